@@ -1,0 +1,15 @@
+# What every process shares: the layer over Cyclone, configuration, runtime, measures, launcher.
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+
+# Pure pieces (no DDS): configuration, measures, progress.
+add_library(foresight_core STATIC config.cpp cyclone.cpp measures.cpp progress.cpp)
+target_include_directories(foresight_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(foresight_core PUBLIC foresight_config_proto nlohmann_json::nlohmann_json
+  PRIVATE foresight_warnings)
+
+# The DDS layer and the component runtime.
+add_library(foresight_dds STATIC dds.cpp runtime.cpp)
+target_include_directories(foresight_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(foresight_dds PUBLIC foresight_topics CycloneDDS::ddsc foresight_core
+  PRIVATE foresight_warnings)

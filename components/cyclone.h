@@ -1,0 +1,17 @@
+// Cyclone DDS configuration generated from a DdsConfig: on one machine, loopback only, multicast
+// off, 127.0.0.1 as the only peer; across machines, the interfaces and peers the launch file names.
+#pragma once
+
+#include <string>
+
+#include "config.pb.h"
+
+namespace foresight {
+
+// The Cyclone XML (the content of CYCLONEDDS_URI) for this DDS configuration.
+std::string cyclone_xml(const config::DdsConfig& dds);
+
+// True when the configuration keeps all traffic on this machine (loopback, no multicast).
+bool is_loopback_only(const config::DdsConfig& dds);
+
+}  // namespace foresight
