@@ -1,0 +1,141 @@
+#include "measures.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <nlohmann/json.hpp>
+
+namespace foresight {
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// RMS of f(i) over steps with t in [t0, t1); NaN if the window is empty.
+template <typename F>
+double rms(const RunSeries& s, double t0, double t1, F f) {
+  double acc = 0;
+  size_t n = 0;
+  for (size_t i = 0; i < s.size(); ++i) {
+    if (s.t_s[i] >= t0 && s.t_s[i] < t1) {
+      const double e = f(i);
+      acc += e * e;
+      ++n;
+    }
+  }
+  return n ? std::sqrt(acc / static_cast<double>(n)) : kNaN;
+}
+}  // namespace
+
+void RunSeries::push(double t, double x, double y, double fn, double xd, double yd, double vyd, double fd) {
+  t_s.push_back(t);
+  x_m.push_back(x);
+  y_m.push_back(y);
+  fn_n.push_back(fn);
+  xd_m.push_back(xd);
+  yd_m.push_back(yd);
+  vyd_m_s.push_back(vyd);
+  fd_n.push_back(fd);
+}
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return kNaN;
+  std::sort(v.begin(), v.end());
+  const double rank = std::ceil(p / 100.0 * static_cast<double>(v.size()));
+  const size_t idx = rank < 1 ? 0 : std::min(v.size() - 1, static_cast<size_t>(rank) - 1);
+  return v[idx];
+}
+
+Measures compute_measures(const RunSeries& s) {
+  Measures m{};
+  const size_t n = s.size();
+  const double t_end = n ? s.t_s.back() + 1e-9 : 0.0;
+  // Phase boundaries, from the data: first contact, first force request, slide, retreat.
+  double tc = kNaN, tf = kNaN, tslide = kNaN, tret = kNaN;
+  for (size_t i = 0; i < n; ++i)
+    if (s.fn_n[i] > 0) { tc = s.t_s[i]; break; }
+  size_t i_f = n;
+  for (size_t i = 0; i < n; ++i)
+    if (s.fd_n[i] > 0) { tf = s.t_s[i]; i_f = i; break; }
+  size_t i_s = n;
+  for (size_t i = i_f; i < n; ++i)
+    if (s.fd_n[i] > 0 && std::abs(s.vyd_m_s[i]) > 1e-12) { tslide = s.t_s[i]; i_s = i; break; }
+  for (size_t i = (i_s < n ? i_s : i_f); i < n; ++i)
+    if (s.fd_n[i] <= 0) { tret = s.t_s[i]; break; }
+  if (std::isnan(tret)) tret = t_end;
+  m.t_contact_s = tc;
+  m.t_force_s = tf;
+  m.t_slide_s = tslide;
+  m.t_retreat_s = tret;
+
+  const double free_end = std::isnan(tc) ? t_end : tc;
+  m.free_rms_mm = 1e3 * rms(s, 0.2, free_end, [&](size_t i) {
+    return std::hypot(s.x_m[i] - s.xd_m[i], s.y_m[i] - s.yd_m[i]);
+  });
+
+  m.impact_peak_n = kNaN;
+  m.impact_slip_mm = kNaN;
+  if (!std::isnan(tc)) {
+    const double w_end = std::min(std::isnan(tf) ? tc + 0.2 : std::max(tf, tc), tc + 0.2);
+    double peak = 0, slip = 0;
+    for (size_t i = 0; i < n; ++i) {
+      if (s.t_s[i] < tc || s.t_s[i] > w_end) continue;
+      peak = std::max(peak, s.fn_n[i]);
+      slip = std::max(slip, std::abs(s.y_m[i] - s.yd_m[i]));
+    }
+    m.impact_peak_n = peak;
+    m.impact_slip_mm = 1e3 * slip;
+  }
+
+  // A bounce is a separation (force back to zero) after the force exceeded 1 N, before the retreat.
+  m.bounces = 0;
+  bool armed = false;
+  for (size_t i = 0; i < n && s.t_s[i] < tret; ++i) {
+    if (s.fn_n[i] > 1.0) armed = true;
+    if (armed && s.fn_n[i] <= 0) {
+      ++m.bounces;
+      armed = false;
+    }
+  }
+
+  m.hold_force_rms_n = kNaN;
+  if (!std::isnan(tf)) {
+    // The hold level is reached where the force reference first attains its value after the step.
+    const double level = s.fd_n[i_f];
+    double t_level = tf;
+    for (size_t i = i_f; i < n; ++i)
+      if (s.fd_n[i] >= level) { t_level = s.t_s[i]; break; }
+    const double hold_end = std::isnan(tslide) ? tret : tslide;
+    m.hold_force_rms_n = rms(s, t_level + 0.3, hold_end, [&](size_t i) { return s.fn_n[i] - s.fd_n[i]; });
+  }
+  m.slide_force_rms_n = kNaN;
+  m.slide_track_rms_mm = kNaN;
+  if (!std::isnan(tslide)) {
+    m.slide_force_rms_n = rms(s, tslide + 0.2, tret - 0.05, [&](size_t i) { return s.fn_n[i] - s.fd_n[i]; });
+    m.slide_track_rms_mm = 1e3 * rms(s, tslide + 0.2, tret - 0.05, [&](size_t i) { return s.y_m[i] - s.yd_m[i]; });
+  }
+  m.step_us_p50 = percentile(s.step_us, 50);
+  m.step_us_p99 = percentile(s.step_us, 99);
+  m.deadline_misses = s.deadline_misses;
+  m.lost_samples = s.lost_samples;
+  return m;
+}
+
+std::string measures_json(const Measures& m) {
+  auto num = [](double v) -> nlohmann::json { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  nlohmann::ordered_json j;
+  j["free_rms_mm"] = num(m.free_rms_mm);
+  j["impact_peak_n"] = num(m.impact_peak_n);
+  j["impact_slip_mm"] = num(m.impact_slip_mm);
+  j["bounces"] = m.bounces;
+  j["hold_force_rms_n"] = num(m.hold_force_rms_n);
+  j["slide_force_rms_n"] = num(m.slide_force_rms_n);
+  j["slide_track_rms_mm"] = num(m.slide_track_rms_mm);
+  j["step_us_p50"] = num(m.step_us_p50);
+  j["step_us_p99"] = num(m.step_us_p99);
+  j["deadline_misses"] = m.deadline_misses;
+  j["lost_samples"] = m.lost_samples;
+  return j.dump(2) + "\n";
+}
+
+}  // namespace foresight

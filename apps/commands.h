@@ -1,0 +1,15 @@
+// Every `foresight` subcommand: int name(argc, argv) with argv[0] the subcommand's name.
+// Each returns the process exit code (0 only on success) and prints --help on request.
+#pragma once
+
+namespace foresight::cmd {
+
+int plant(int argc, char** argv);       // sim plant process (plant/plant_node.cpp)
+int planner(int argc, char** argv);     // reference trajectory process (planner/planner_node.cpp)
+int controller(int argc, char** argv);  // controller process (mpc/controller_node.cpp)
+int sim(int argc, char** argv);         // open-loop plant simulation from a torque CSV (plant/sim_cli.cpp)
+int config(int argc, char** argv);      // print default configurations, check files (apps/config_cmd.cpp)
+int launch(int argc, char** argv);      // start the components of a launch file (components/launcher.cpp)
+int run(int argc, char** argv);         // run a scenario in lockstep and measure it (apps/run_cmd.cpp)
+
+}  // namespace foresight::cmd

@@ -1,0 +1,64 @@
+// `foresight`: one program, one subcommand per tool or component process.
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <string>
+
+#include "commands.h"
+
+namespace {
+
+struct Command {
+  const char* name;
+  int (*fn)(int, char**);
+  const char* help;
+};
+
+// The table of subcommands; add one line per command.
+const Command kCommands[] = {
+    {"run", foresight::cmd::run, "run a scenario in lockstep, every component its own process; writes measures"},
+    {"launch", foresight::cmd::launch, "start the components of a launch file as separate processes"},
+    {"plant", foresight::cmd::plant, "the sim plant process (arm, friction, contact, sensors, actuators)"},
+    {"planner", foresight::cmd::planner, "the reference trajectory process (scenario segments)"},
+    {"controller", foresight::cmd::controller, "the controller process (stiffness, EMPI, ...)"},
+    {"sim", foresight::cmd::sim, "open-loop plant simulation: torques CSV in, state CSV out"},
+    {"config", foresight::cmd::config, "print default configurations, check configuration files"},
+};
+
+void usage(FILE* out) {
+  std::fprintf(out,
+               "foresight: model predictive force and motion control of a robot arm in contact\n\n"
+               "usage: foresight <command> [options]   (foresight <command> --help for each)\n\ncommands:\n");
+  for (const auto& c : kCommands) std::fprintf(out, "  %-12s %s\n", c.name, c.help);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    usage(stderr);
+    return 2;
+  }
+  const std::string name = argv[1];
+  if (name == "--help" || name == "-h" || name == "help") {
+    usage(stdout);
+    return 0;
+  }
+  if (name == "--version") {
+    std::printf("foresight %s\n", FORESIGHT_VERSION_STRING);
+    return 0;
+  }
+  for (const auto& c : kCommands) {
+    if (name == c.name) {
+      try {
+        return c.fn(argc - 1, argv + 1);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "foresight %s: error: %s\n", c.name, e.what());
+        return 1;
+      }
+    }
+  }
+  std::fprintf(stderr, "foresight: unknown command '%s'\n\n", name.c_str());
+  usage(stderr);
+  return 2;
+}

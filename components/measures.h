@@ -1,0 +1,47 @@
+// The measures of a run (DESIGN.md §6), computed by one pure function of the run's time series, so
+// that a live run and a replayed recording are judged the same way.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace foresight {
+
+// Time series of one run, one entry per control step (from plant truth where the sim gives it).
+struct RunSeries {
+  std::vector<double> t_s;
+  std::vector<double> x_m, y_m;          // tip position
+  std::vector<double> fn_n;              // normal contact force on the wall (+ into the wall)
+  std::vector<double> xd_m, yd_m;        // reference position
+  std::vector<double> vyd_m_s;           // reference tangential velocity
+  std::vector<double> fd_n;              // reference normal force
+  std::vector<double> step_us;           // controller compute time per step, µs (may be empty)
+  uint64_t deadline_misses = 0;
+  uint64_t lost_samples = 0;
+  // Appends one step; every series grows together.
+  void push(double t, double x, double y, double fn, double xd, double yd, double vyd, double fd);
+  size_t size() const { return t_s.size(); }
+};
+
+// The keys of measures.json (NaN where a run does not define one, e.g. no contact).
+struct Measures {
+  double free_rms_mm, impact_peak_n, impact_slip_mm;
+  int bounces;
+  double hold_force_rms_n, slide_force_rms_n, slide_track_rms_mm;
+  double step_us_p50, step_us_p99;
+  uint64_t deadline_misses, lost_samples;
+  // Phase boundaries found from the reference and the force (s; NaN if absent), for reports.
+  double t_contact_s, t_force_s, t_slide_s, t_retreat_s;
+};
+
+// Computes the measures of DESIGN.md §6 from a run's series.
+Measures compute_measures(const RunSeries& s);
+
+// measures.json text: the keys of the foundation issue, NaN written as null.
+std::string measures_json(const Measures& m);
+
+// Percentile p in [0, 100] of values (nearest rank); NaN when empty.
+double percentile(std::vector<double> values, double p);
+
+}  // namespace foresight
