@@ -9,7 +9,7 @@ target_link_libraries(foresight_core PUBLIC foresight_config_proto nlohmann_json
   PRIVATE foresight_warnings)
 
 # The DDS layer and the component runtime.
-add_library(foresight_dds STATIC dds.cpp runtime.cpp)
+add_library(foresight_dds STATIC dds.cpp runtime.cpp series.cpp)
 target_include_directories(foresight_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(foresight_dds PUBLIC foresight_topics CycloneDDS::ddsc foresight_core
   PRIVATE foresight_warnings)

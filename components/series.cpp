@@ -1,0 +1,70 @@
+#include "series.h"
+
+namespace foresight {
+
+void SeqCounter::see(uint64_t seq) {
+  ++count_;
+  if (any_ && seq > last_ + 1) lost_ += seq - last_ - 1;
+  if (!any_ || seq > last_) last_ = seq;
+  any_ = true;
+}
+
+void SeriesBuilder::on_truth(const foresight_msg_PlantTruth& s) {
+  seq_["plant_truth"].see(s.seq);
+  Row& r = rows_[s.seq];
+  r.has_truth = true;
+  r.t = static_cast<double>(s.stamp_ns) * 1e-9;
+  r.x = s.tip_m[0];
+  r.y = s.tip_m[1];
+  r.fn = s.contact_force_n[0];
+}
+
+void SeriesBuilder::on_reference(const foresight_msg_Reference& s) {
+  seq_["reference"].see(s.seq);
+  if (s.horizon._length == 0) return;
+  Row& r = rows_[s.seq];
+  const auto& h = s.horizon._buffer[0];
+  r.has_ref = true;
+  r.xd = h.pos_m[0];
+  r.yd = h.pos_m[1];
+  r.vyd = h.vel_m_s[1];
+  r.fd = h.force_n;
+}
+
+void SeriesBuilder::on_status(const foresight_msg_ControllerStatus& s) {
+  seq_["controller_status"].see(s.seq);
+  Row& r = rows_[s.seq];
+  r.has_status = true;
+  r.step_us = s.compute_s * 1e6;
+}
+
+void SeriesBuilder::on_command(const foresight_msg_JointTorqueCommand& s) { seq_["joint_torque_command"].see(s.seq); }
+void SeriesBuilder::on_joint_state(const foresight_msg_JointState& s) { seq_["joint_state"].see(s.seq); }
+void SeriesBuilder::on_health(const foresight_msg_Health& s) { deadline_misses_[s.component] = s.deadline_misses; }
+void SeriesBuilder::on_other(const std::string& topic, uint64_t seq) { seq_[topic].see(seq); }
+
+RunSeries SeriesBuilder::series() const {
+  RunSeries out;
+  for (const auto& [seq, r] : rows_) {
+    if (!r.has_truth || !r.has_ref) continue;
+    out.push(r.t, r.x, r.y, r.fn, r.xd, r.yd, r.vyd, r.fd);
+    if (r.has_status) out.step_us.push_back(r.step_us);
+  }
+  out.lost_samples = lost_samples();
+  out.deadline_misses = deadline_misses();
+  return out;
+}
+
+uint64_t SeriesBuilder::lost_samples() const {
+  uint64_t n = 0;
+  for (const auto& [k, c] : seq_) n += c.lost();
+  return n;
+}
+
+uint64_t SeriesBuilder::deadline_misses() const {
+  uint64_t n = 0;
+  for (const auto& [k, v] : deadline_misses_) n += v;
+  return n;
+}
+
+}  // namespace foresight

@@ -1,0 +1,52 @@
+// Builds a run's time series (measures.h) from topic samples, joined by step number, and counts
+// samples lost by sequence number. Used by the live run and by `foresight measure` on a recording.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+
+#include "foresight.h"
+#include "measures.h"
+
+namespace foresight {
+
+// Counts samples missing by sequence number on one stream (seq must increase by one).
+class SeqCounter {
+ public:
+  void see(uint64_t seq);
+  uint64_t lost() const { return lost_; }
+  uint64_t count() const { return count_; }
+
+ private:
+  bool any_ = false;
+  uint64_t last_ = 0, lost_ = 0, count_ = 0;
+};
+
+// Collects PlantTruth, Reference and ControllerStatus samples and joins them by seq.
+class SeriesBuilder {
+ public:
+  void on_truth(const foresight_msg_PlantTruth& s);
+  void on_reference(const foresight_msg_Reference& s);
+  void on_status(const foresight_msg_ControllerStatus& s);
+  void on_command(const foresight_msg_JointTorqueCommand& s);
+  void on_joint_state(const foresight_msg_JointState& s);
+  void on_health(const foresight_msg_Health& s);
+  // Counts a sample of any other topic for lost-sample accounting.
+  void on_other(const std::string& topic, uint64_t seq);
+  // The joined series: steps that have both truth and reference, in step order.
+  RunSeries series() const;
+  uint64_t lost_samples() const;
+  uint64_t deadline_misses() const;
+
+ private:
+  struct Row {
+    bool has_truth = false, has_ref = false, has_status = false;
+    double t, x, y, fn, xd, yd, vyd, fd, step_us;
+  };
+  std::map<uint64_t, Row> rows_;
+  std::map<std::string, SeqCounter> seq_;
+  std::map<std::string, uint64_t> deadline_misses_;  // by component, latest
+};
+
+}  // namespace foresight
