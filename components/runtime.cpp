@@ -1,0 +1,126 @@
+#include "runtime.h"
+
+#include <cmath>
+#include <csignal>
+#include <cstring>
+#include <map>
+#include <vector>
+
+#include "cyclone.h"
+
+namespace foresight {
+
+namespace {
+std::atomic<bool> g_stop{false};
+constexpr int kMaxWaitsets = 8;
+std::atomic<const dds::WaitSet*> g_waitsets[kMaxWaitsets];
+
+extern "C" void on_signal(int) {
+  g_stop.store(true);
+  for (auto& w : g_waitsets) {
+    const dds::WaitSet* ws = w.load();
+    if (ws) ws->stop();
+  }
+}
+}  // namespace
+
+void install_stop_handlers() {
+  struct sigaction sa;
+  std::memset(&sa, 0, sizeof sa);
+  sa.sa_handler = on_signal;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+void unwake_on_stop(const dds::WaitSet* ws) {
+  for (auto& w : g_waitsets) {
+    const dds::WaitSet* expected = ws;
+    if (w.compare_exchange_strong(expected, nullptr)) return;
+  }
+}
+
+bool stop_requested() { return g_stop.load(); }
+
+void wake_on_stop(const dds::WaitSet* ws) {
+  for (auto& w : g_waitsets) {
+    const dds::WaitSet* expected = nullptr;
+    if (w.compare_exchange_strong(expected, ws)) return;
+  }
+}
+
+int64_t steady_now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+bool any_non_finite(const double* v, int n) {
+  for (int i = 0; i < n; ++i)
+    if (!std::isfinite(v[i])) return true;
+  return false;
+}
+
+Node::Node(std::string component, const config::RuntimeConfig& rt, const config::DdsConfig& dds)
+    : component_(std::move(component)),
+      rt_(rt),
+      participant_(dds.domain_id(), cyclone_xml(dds)),
+      health_t_(participant_),
+      health_w_(participant_, health_t_),
+      health_r_(participant_, health_t_) {
+  install_stop_handlers();
+}
+
+void Node::publish_health(LifeState s, const std::string& message, uint64_t last_seq) {
+  foresight_msg_Health h;
+  std::memset(&h, 0, sizeof h);
+  h.robot_id = rt_.robot_id();
+  std::strncpy(h.component, component_.c_str(), sizeof h.component - 1);
+  h.seq = health_seq_++;
+  h.stamp_ns = 0;
+  h.state = static_cast<uint8_t>(s);
+  h.rejected = counters_.rejected;
+  h.clamped = counters_.clamped;
+  h.deadline_misses = counters_.deadline_misses;
+  h.last_seq = last_seq;
+  std::strncpy(h.message, message.c_str(), sizeof h.message - 1);
+  health_w_.write(h);
+}
+
+void Node::drain_health() {
+  health_r_.take_each([this](const foresight_msg_Health& h) {
+    if (h.robot_id != rt_.robot_id()) return;
+    seen_[h.component] = {static_cast<LifeState>(h.state), h.last_seq};
+  });
+}
+
+LifeState Node::state_of(const std::string& c) {
+  drain_health();
+  auto it = seen_.find(c);
+  return it == seen_.end() ? LifeState::kStarting : it->second.state;
+}
+
+uint64_t Node::last_seq_of(const std::string& c) {
+  drain_health();
+  auto it = seen_.find(c);
+  return it == seen_.end() ? 0 : it->second.last_seq;
+}
+
+bool Node::wait_ready(const std::vector<std::string>& components, double timeout_s) {
+  dds::WaitSet ws(participant_);
+  ws.attach(health_r_);
+  StopWake wake(&ws);
+  const int64_t deadline = steady_now_ns() + static_cast<int64_t>(timeout_s * 1e9);
+  for (;;) {
+    drain_health();
+    bool all = true;
+    for (const auto& c : components) {
+      auto it = seen_.find(c);
+      if (it == seen_.end() || it->second.state < LifeState::kReady) all = false;
+    }
+    if (all) return true;
+    const int64_t left = deadline - steady_now_ns();
+    if (left <= 0 || stop_requested()) return false;
+    ws.wait(std::min<int64_t>(left, DDS_MSECS(200)));
+  }
+}
+
+}  // namespace foresight

@@ -1,0 +1,100 @@
+// The component runtime: a process's participant on its configured domain, its Health, stop
+// signals, and the two clocks (lockstep sim time, steady real time). Processes are thin: they bind
+// a pure library to topics through this.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "config.pb.h"
+#include "dds.h"
+
+namespace foresight {
+
+// Component life cycle states carried by Health.state.
+enum class LifeState : uint8_t { kStarting = 0, kReady = 1, kRunning = 2, kFinished = 3, kFailed = 4 };
+
+// Installs SIGINT/SIGTERM handlers that request a stop (idempotent).
+void install_stop_handlers();
+// True once SIGINT/SIGTERM arrived.
+bool stop_requested();
+// Registers a waitset to be woken by a stop signal (at most a few per process); unregister it
+// before it is destroyed.
+void wake_on_stop(const dds::WaitSet* ws);
+void unwake_on_stop(const dds::WaitSet* ws);
+
+// Registers a waitset for stop signals for the guard's lifetime.
+class StopWake {
+ public:
+  explicit StopWake(const dds::WaitSet* ws) : ws_(ws) { wake_on_stop(ws); }
+  StopWake(const StopWake&) = delete;
+  StopWake& operator=(const StopWake&) = delete;
+  ~StopWake() { unwake_on_stop(ws_); }
+
+ private:
+  const dds::WaitSet* ws_;
+};
+
+// Steady wall clock in ns since an arbitrary origin (real-time mode only; lockstep never reads it).
+int64_t steady_now_ns();
+
+// Counters a component reports on its Health topic.
+struct Counters {
+  uint64_t rejected = 0;         // inputs refused (NaN, out of range, stale)
+  uint64_t clamped = 0;          // outputs limited
+  uint64_t deadline_misses = 0;  // real-time periods missed
+};
+
+// One process: participant, Health writer and reader, the run's settings.
+class Node {
+ public:
+  Node(std::string component, const config::RuntimeConfig& rt, const config::DdsConfig& dds);
+  Node(const Node&) = delete;
+  Node& operator=(const Node&) = delete;
+  const std::string& component() const { return component_; }
+  const config::RuntimeConfig& runtime() const { return rt_; }
+  uint32_t robot_id() const { return rt_.robot_id(); }
+  const dds::Participant& participant() const { return participant_; }
+  Counters& counters() { return counters_; }
+  // Publishes this component's Health with the current counters.
+  void publish_health(LifeState s, const std::string& message = "", uint64_t last_seq = 0);
+  // Blocks until every named component is READY or later (or stop/timeout); false on timeout/stop.
+  bool wait_ready(const std::vector<std::string>& components, double timeout_s);
+  // Latest Health state seen from a component (kStarting if never seen); drains the reader.
+  LifeState state_of(const std::string& component);
+  // last_seq the component published with its latest Health.
+  uint64_t last_seq_of(const std::string& component);
+  // Reader of every component's Health, to attach to a waitset.
+  const dds::Reader<foresight_msg_Health>& health_reader() const { return health_r_; }
+  // Processes newly arrived Health samples (call when the health reader triggers).
+  void drain_health();
+
+ private:
+  std::string component_;
+  config::RuntimeConfig rt_;
+  dds::Participant participant_;
+  dds::Topic<foresight_msg_Health> health_t_;
+  dds::Writer<foresight_msg_Health> health_w_;
+  dds::Reader<foresight_msg_Health> health_r_;
+  Counters counters_;
+  uint64_t health_seq_ = 0;
+  struct Seen {
+    LifeState state;
+    uint64_t last_seq;
+  };
+  std::map<std::string, Seen> seen_;
+};
+
+// Sim time of step k, ns.
+inline int64_t step_stamp_ns(uint64_t k, double period_s) {
+  return static_cast<int64_t>(k) * static_cast<int64_t>(period_s * 1e9 + 0.5);
+}
+
+// True if any value is NaN or infinite.
+bool any_non_finite(const double* v, int n);
+
+}  // namespace foresight
