@@ -2,14 +2,19 @@
 // Each returns the process exit code (0 only on success) and prints --help on request.
 #pragma once
 
+#include <string>
+
 namespace foresight::cmd {
+
+// True if `foresight NAME` exists (apps/main.cpp's table).
+bool has(const std::string& name);
 
 int plant(int argc, char** argv);       // sim plant process (plant/plant_node.cpp)
 int planner(int argc, char** argv);     // reference trajectory process (planner/planner_node.cpp)
 int controller(int argc, char** argv);  // controller process (mpc/controller_node.cpp)
 int sim(int argc, char** argv);         // open-loop plant simulation from a torque CSV (plant/sim_cli.cpp)
 int config(int argc, char** argv);      // print default configurations, check files (apps/config_cmd.cpp)
-int launch(int argc, char** argv);      // start the components of a launch file (components/launcher.cpp)
+int launch(int argc, char** argv);      // start the components of a launch file (apps/launch_cmd.cpp)
 int run(int argc, char** argv);         // run a scenario in lockstep and measure it (apps/run_cmd.cpp)
 
 }  // namespace foresight::cmd

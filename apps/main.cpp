@@ -18,10 +18,14 @@ struct Command {
 const Command kCommands[] = {
     {"run", foresight::cmd::run, "run a scenario in lockstep, every component its own process; writes measures"},
     {"launch", foresight::cmd::launch, "start the components of a launch file as separate processes"},
+#ifdef FORESIGHT_HAVE_PLANT
     {"plant", foresight::cmd::plant, "the sim plant process (arm, friction, contact, sensors, actuators)"},
+#endif
     {"planner", foresight::cmd::planner, "the reference trajectory process (scenario segments)"},
     {"controller", foresight::cmd::controller, "the controller process (stiffness, EMPI, ...)"},
+#ifdef FORESIGHT_HAVE_SIM
     {"sim", foresight::cmd::sim, "open-loop plant simulation: torques CSV in, state CSV out"},
+#endif
     {"config", foresight::cmd::config, "print default configurations, check configuration files"},
 };
 
@@ -33,6 +37,12 @@ void usage(FILE* out) {
 }
 
 }  // namespace
+
+bool foresight::cmd::has(const std::string& name) {
+  for (const auto& c : kCommands)
+    if (name == c.name) return true;
+  return false;
+}
 
 int main(int argc, char** argv) {
   if (argc < 2) {

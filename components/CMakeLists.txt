@@ -1,6 +1,4 @@
 # What every process shares: the layer over Cyclone, configuration, runtime, measures, launcher.
-find_package(CLI11 REQUIRED)
-find_package(nlohmann_json REQUIRED)
 
 # Pure pieces (no DDS): configuration, measures, progress.
 add_library(foresight_core STATIC config.cpp cyclone.cpp measures.cpp progress.cpp)
@@ -13,3 +11,7 @@ add_library(foresight_dds STATIC dds.cpp runtime.cpp series.cpp)
 target_include_directories(foresight_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(foresight_dds PUBLIC foresight_topics CycloneDDS::ddsc foresight_core
   PRIVATE foresight_warnings)
+
+# The launcher: components as separate processes.
+add_library(foresight_launcher STATIC launcher.cpp)
+target_link_libraries(foresight_launcher PUBLIC foresight_dds PRIVATE foresight_warnings)

@@ -273,6 +273,7 @@ std::unique_ptr<pb::Message> default_for(const std::string& kind) {
 
 std::string to_text(const pb::Message& m) {
   pb::TextFormat::Printer p;
+  p.SetUseShortRepeatedPrimitives(true);
   std::string out;
   p.PrintToString(m, &out);
   return out;

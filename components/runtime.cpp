@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <csignal>
+#include <cstdlib>
 #include <cstring>
 #include <map>
 #include <vector>
@@ -59,10 +60,23 @@ bool any_non_finite(const double* v, int n) {
   return false;
 }
 
+namespace {
+// Under a launcher, its launch file's DDS settings (CYCLONEDDS_URI, FORESIGHT_DOMAIN_ID) rule every
+// component, so that a launch file alone decides interfaces and peers.
+uint32_t launch_domain(const config::DdsConfig& dds) {
+  const char* d = std::getenv("FORESIGHT_DOMAIN_ID");
+  return d ? static_cast<uint32_t>(std::strtoul(d, nullptr, 10)) : dds.domain_id();
+}
+std::string launch_xml(const config::DdsConfig& dds) {
+  if (std::getenv("FORESIGHT_DOMAIN_ID") && std::getenv("CYCLONEDDS_URI")) return std::getenv("CYCLONEDDS_URI");
+  return cyclone_xml(dds);
+}
+}  // namespace
+
 Node::Node(std::string component, const config::RuntimeConfig& rt, const config::DdsConfig& dds)
     : component_(std::move(component)),
       rt_(rt),
-      participant_(dds.domain_id(), cyclone_xml(dds)),
+      participant_(launch_domain(dds), launch_xml(dds)),
       health_t_(participant_),
       health_w_(participant_, health_t_),
       health_r_(participant_, health_t_) {

@@ -2,3 +2,6 @@
 add_library(foresight_mpc STATIC controller.cpp stiffness.cpp)
 target_include_directories(foresight_mpc PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(foresight_mpc PUBLIC foresight_arm foresight_planner Eigen3::Eigen foresight_config_proto PRIVATE foresight_warnings)
+
+add_library(foresight_mpc_node STATIC controller_node.cpp)
+target_link_libraries(foresight_mpc_node PUBLIC foresight_mpc foresight_dds CLI11::CLI11 PRIVATE foresight_warnings)

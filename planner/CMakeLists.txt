@@ -2,3 +2,6 @@
 add_library(foresight_planner STATIC trajectory.cpp)
 target_include_directories(foresight_planner PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(foresight_planner PUBLIC Eigen3::Eigen foresight_config_proto PRIVATE foresight_warnings)
+
+add_library(foresight_planner_node STATIC planner_node.cpp)
+target_link_libraries(foresight_planner_node PUBLIC foresight_planner foresight_dds CLI11::CLI11 PRIVATE foresight_warnings)

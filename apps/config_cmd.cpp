@@ -1,0 +1,42 @@
+// `foresight config`: print any component's full default configuration, or check a file.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+
+#include "commands.h"
+#include "config.h"
+
+namespace foresight::cmd {
+
+int config(int argc, char** argv) {
+  CLI::App app{"Configuration files: print a component's full default, or check a file against its schema."};
+  std::string kinds;
+  for (const auto& k : config_kinds()) kinds += (kinds.empty() ? "" : ", ") + k;
+  std::string print_kind, check_kind, check_file;
+  app.add_option("--print-default", print_kind, "print the full default configuration of: " + kinds);
+  auto* chk = app.add_option("--check", check_file, "check a configuration file (with --kind)");
+  app.add_option("--kind", check_kind, "kind of the file given to --check")->needs(chk);
+  CLI11_PARSE(app, argc, argv);
+  if (!print_kind.empty()) {
+    auto m = default_for(print_kind);
+    std::printf("# foresight %s configuration (defaults)\n%s", print_kind.c_str(), to_text(*m).c_str());
+    return 0;
+  }
+  if (!check_file.empty()) {
+    if (check_kind.empty()) throw ConfigError("--check needs --kind (one of: " + kinds + ")");
+    auto m = default_for(check_kind);
+    auto src = merge_file(check_file, m.get());
+    if (auto* p = dynamic_cast<config::PlantConfig*>(m.get())) validate(*p, src.get());
+    if (auto* p = dynamic_cast<config::PlannerConfig*>(m.get())) validate(*p, src.get());
+    if (auto* p = dynamic_cast<config::ControllerConfig*>(m.get())) validate(*p, src.get());
+    if (auto* p = dynamic_cast<config::Scenario*>(m.get())) validate(*p, src.get());
+    if (auto* p = dynamic_cast<config::RecorderConfig*>(m.get())) validate(*p, src.get());
+    if (auto* p = dynamic_cast<config::LaunchFile*>(m.get())) validate(*p, src.get());
+    std::printf("%s: ok\n", check_file.c_str());
+    return 0;
+  }
+  std::fprintf(stderr, "%s", app.help().c_str());
+  return 2;
+}
+
+}  // namespace foresight::cmd

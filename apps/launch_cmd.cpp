@@ -1,0 +1,21 @@
+// `foresight launch FILE`: every component of a launch file as its own process.
+#include <CLI/CLI.hpp>
+
+#include "cli.h"
+#include "commands.h"
+#include "config.h"
+#include "launcher.h"
+
+namespace foresight::cmd {
+
+int launch(int argc, char** argv) {
+  CLI::App app{"Start the components a launch file lists, each its own process; logs are prefixed with the\n"
+               "component's name; all stop at the end of the run, on Ctrl-C, or when a required one fails."};
+  std::string file;
+  app.add_option("file", file, "LaunchFile textproto")->required();
+  CLI11_PARSE(app, argc, argv);
+  const auto l = load_config(file, default_launch());
+  return run_launch(l, config_dir(file));
+}
+
+}  // namespace foresight::cmd

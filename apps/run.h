@@ -1,0 +1,41 @@
+// Running a scenario end to end: generate every component's configuration into an output folder,
+// launch each component as its own process in lockstep, watch the run, and measure it.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "measures.h"
+
+namespace foresight {
+
+// What to run.
+struct RunOptions {
+  std::string scenario = "thesis";     // built-in name or a Scenario textproto path
+  std::string controller = "stiffness";
+  std::string out_dir = "runs/thesis";
+  uint32_t domain_id = 0;              // DDS domain (tests running in parallel use distinct ones)
+  std::string plant_overrides;         // PlantConfig text merged over the generated one
+  std::string controller_overrides;    // ControllerConfig text merged over the generated one
+  double wall_offset_m = 0.0;          // true wall this far beyond where the controller believes it
+  double stiffness_scale = 1.0;        // true contact stiffness = scale × the scenario's
+  bool record = true;                  // record every topic to out_dir/run.mcap (when available)
+  bool with_estimators = false;        // run the force estimator (and controllers read it)
+  bool progress = true;                // progress bar on stderr
+};
+
+// How it went.
+struct RunResult {
+  bool ok = false;
+  std::string error;
+  Measures measures{};
+  RunSeries series;
+  uint64_t commands = 0;               // commands seen
+};
+
+// Runs the scenario; writes out_dir/{launch.textproto, *.textproto, measures.json, commands.csv,
+// series.csv}. Never throws for a failed run: ok=false with error.
+RunResult run_scenario(const RunOptions& o);
+
+}  // namespace foresight

@@ -1,0 +1,249 @@
+#include <CLI/CLI.hpp>
+
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+#include <unistd.h>
+
+#include "commands.h"
+#include "config.h"
+#include "cyclone.h"
+#include "launcher.h"
+#include "progress.h"
+#include "run.h"
+#include "runtime.h"
+#include "series.h"
+
+namespace foresight {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+void write_file(const fs::path& p, const std::string& text) {
+  std::ofstream f(p);
+  if (!f) throw std::runtime_error(p.string() + ": cannot be written");
+  f << text;
+}
+
+config::Scenario scenario_named(const std::string& s) {
+  if (s == "thesis") return thesis_scenario();
+  return load_config(s, thesis_scenario());
+}
+
+bool has_command(const std::string& name);
+
+}  // namespace
+
+RunResult run_scenario(const RunOptions& o) {
+  RunResult res;
+  try {
+    install_stop_handlers();
+    const fs::path dir(o.out_dir);
+    fs::create_directories(dir);
+    const config::Scenario sc = scenario_named(o.scenario);
+    validate(sc, nullptr);
+    double duration = sc.segment(sc.segment_size() - 1).t_end_s();
+
+    config::DdsConfig dds;
+    dds.set_domain_id(o.domain_id);
+
+    // Plant: the scenario's environment, made "true" by the offsets under test.
+    config::PlantConfig plant = default_plant();
+    *plant.mutable_dds() = dds;
+    plant.mutable_runtime()->set_duration_s(duration);
+    *plant.mutable_environment() = sc.environment();
+    plant.mutable_environment()->set_wall_x_m(sc.environment().wall_x_m() + o.wall_offset_m);
+    plant.mutable_environment()->set_stiffness_n_m(sc.environment().stiffness_n_m() * o.stiffness_scale);
+    for (int i = 0; i < 2; ++i)
+      plant.mutable_friction()->set_static_nm(i, sc.static_friction_ratio() * plant.friction().kinetic_nm(i));
+    plant.clear_start_tip_m();
+    plant.add_start_tip_m(sc.start_m(0));
+    plant.add_start_tip_m(sc.start_m(1));
+    plant.clear_q0_rad();
+    plant.clear_wait_for();
+    for (const char* c : {"planner", "controller", "monitor"}) plant.add_wait_for(c);
+    const bool record = o.record && has_command("recorder");
+    if (record) plant.add_wait_for("recorder");
+    if (o.with_estimators) plant.add_wait_for("force");
+    if (!o.plant_overrides.empty()) merge_text("--plant-set", o.plant_overrides, &plant);
+    validate(plant, nullptr);
+
+    config::PlannerConfig planner = default_planner();
+    *planner.mutable_dds() = dds;
+    planner.mutable_runtime()->set_duration_s(duration);
+    planner.clear_scenario();
+    planner.set_scenario_file("scenario.textproto");
+
+    config::ControllerConfig ctrl = default_controller(o.controller);
+    *ctrl.mutable_dds() = dds;
+    ctrl.mutable_runtime()->set_duration_s(duration);
+    *ctrl.mutable_model_environment() = sc.environment();
+    ctrl.set_use_filtered_force(o.with_estimators);
+    if (!o.controller_overrides.empty()) merge_text("--controller-set", o.controller_overrides, &ctrl);
+    validate(ctrl, nullptr);
+
+    config::LaunchFile launch = default_launch();
+    *launch.mutable_dds() = dds;
+    launch.set_timeout_s(std::max(120.0, 60.0 * duration));
+    auto add = [&](const char* kind, const char* file) {
+      auto* c = launch.add_component();
+      c->set_kind(kind);
+      c->set_config(file);
+    };
+    add("plant", "plant.textproto");
+    add("planner", "planner.textproto");
+    add("controller", "controller.textproto");
+    if (record) {
+      config::RecorderConfig rec = default_recorder();
+      *rec.mutable_dds() = dds;
+      rec.set_out_file("run.mcap");
+      write_file(dir / "recorder.textproto", to_text(rec));
+      auto* c = launch.add_component();
+      c->set_kind("recorder");
+      c->set_config("recorder.textproto");
+      for (const char* f : {"launch", "plant", "planner", "controller", "scenario"}) {
+        c->add_args("--meta");
+        c->add_args(std::string(f) + "=" + (dir / (std::string(f) + ".textproto")).string());
+      }
+      c->add_args("--out");
+      c->add_args((dir / "run.mcap").string());
+    }
+    if (o.with_estimators) {
+      config::ForceEstimatorConfig fe = default_force_estimator();
+      *fe.mutable_dds() = dds;
+      write_file(dir / "force.textproto", to_text(fe));
+      add("force", "force.textproto");
+    }
+    write_file(dir / "scenario.textproto", to_text(sc));
+    write_file(dir / "plant.textproto", to_text(plant));
+    write_file(dir / "planner.textproto", to_text(planner));
+    write_file(dir / "controller.textproto", to_text(ctrl));
+    write_file(dir / "launch.textproto", to_text(launch));
+
+    // The monitor joins the run as a component: the plant waits for it, so it misses nothing.
+    Node mon("monitor", plant.runtime(), dds);
+    const auto& p = mon.participant();
+    dds::Topic<foresight_msg_PlantTruth> tr_t(p);
+    dds::Topic<foresight_msg_Reference> ref_t(p);
+    dds::Topic<foresight_msg_ControllerStatus> st_t(p);
+    dds::Topic<foresight_msg_JointTorqueCommand> cmd_t(p);
+    dds::Topic<foresight_msg_JointState> js_t(p);
+    dds::Reader<foresight_msg_PlantTruth> tr_r(p, tr_t);
+    dds::Reader<foresight_msg_Reference> ref_r(p, ref_t);
+    dds::Reader<foresight_msg_ControllerStatus> st_r(p, st_t);
+    dds::Reader<foresight_msg_JointTorqueCommand> cmd_r(p, cmd_t);
+    dds::Reader<foresight_msg_JointState> js_r(p, js_t);
+    dds::WaitSet ws(p);
+    ws.attach(tr_r);
+    ws.attach(ref_r);
+    ws.attach(st_r);
+    ws.attach(cmd_r);
+    ws.attach(js_r);
+    ws.attach(mon.health_reader());
+    StopWake wake(&ws);
+
+    ProcessGroup group(launch_env(dds));
+    for (const auto& c : launch.component()) group.start(child_for(c, dir.string()));
+    mon.publish_health(LifeState::kReady);
+
+    SeriesBuilder sb;
+    std::ofstream cmds(dir / "commands.csv");
+    cmds << "seq,tau1_nm,tau2_nm\n";
+    std::atomic<bool> group_done{false};
+    std::atomic<bool> monitor_done{false};
+    const uint64_t total = static_cast<uint64_t>(std::llround(duration / plant.runtime().control_period_s()));
+    std::thread watcher([&] {
+      Progress bar("run " + o.controller, static_cast<double>(total), o.progress);
+      uint64_t truth_seen = 0;
+      while (!group_done.load() && !stop_requested()) {
+        ws.wait(DDS_MSECS(200));
+        tr_r.take_each([&](const foresight_msg_PlantTruth& s) { sb.on_truth(s); truth_seen = std::max(truth_seen, s.seq); });
+        ref_r.take_each([&](const foresight_msg_Reference& s) { sb.on_reference(s); });
+        st_r.take_each([&](const foresight_msg_ControllerStatus& s) { sb.on_status(s); });
+        js_r.take_each([&](const foresight_msg_JointState& s) { sb.on_joint_state(s); });
+        cmd_r.take_each([&](const foresight_msg_JointTorqueCommand& s) {
+          sb.on_command(s);
+          char line[128];
+          std::snprintf(line, sizeof line, "%llu,%a,%a\n", static_cast<unsigned long long>(s.seq), s.tau_nm[0], s.tau_nm[1]);
+          cmds << line;
+          ++res.commands;
+        });
+        mon.drain_health();
+        bar.update(static_cast<double>(truth_seen));
+        const LifeState ps = mon.state_of("plant");
+        if (ps == LifeState::kFailed) break;
+        if (ps == LifeState::kFinished && truth_seen >= mon.last_seq_of("plant")) break;
+      }
+      bar.finish();
+      mon.publish_health(LifeState::kFinished);
+      monitor_done.store(true);
+    });
+    const bool ok = group.wait_all(launch.timeout_s());
+    group_done.store(true);
+    watcher.join();
+    cmds.close();
+
+    res.series = sb.series();
+    res.measures = compute_measures(res.series);
+    write_file(dir / "measures.json", measures_json(res.measures));
+    {
+      std::ofstream f(dir / "series.csv");
+      f << "t_s,x_m,y_m,fn_n,xd_m,yd_m,fd_n,step_us\n";
+      const auto& s = res.series;
+      for (size_t i = 0; i < s.size(); ++i) {
+        f << s.t_s[i] << ',' << s.x_m[i] << ',' << s.y_m[i] << ',' << s.fn_n[i] << ',' << s.xd_m[i] << ','
+          << s.yd_m[i] << ',' << s.fd_n[i] << ',' << (i < s.step_us.size() ? s.step_us[i] : 0.0) << '\n';
+      }
+    }
+    res.ok = ok && res.series.size() >= total;
+    if (!ok) res.error = "a component failed or the run was stopped (see the log above)";
+    else if (!res.ok) res.error = "the run ended with " + std::to_string(res.series.size()) + " of " + std::to_string(total) + " steps";
+  } catch (const std::exception& e) {
+    res.ok = false;
+    res.error = e.what();
+  }
+  return res;
+}
+
+namespace cmd {
+
+int run(int argc, char** argv) {
+  CLI::App app{"Run a scenario in lockstep with every component its own process; writes DIR/measures.json."};
+  RunOptions o;
+  o.out_dir = "";
+  app.add_option("--scenario", o.scenario, "built-in scenario name (thesis) or a Scenario textproto")->capture_default_str();
+  app.add_option("--controller", o.controller, "controller kind")->capture_default_str();
+  app.add_option("--out", o.out_dir, "output folder")->required();
+  app.add_option("--domain", o.domain_id, "DDS domain id (0-230)")->capture_default_str();
+  app.add_option("--wall-offset", o.wall_offset_m, "true wall this far beyond the controller's belief, m");
+  app.add_option("--stiffness-scale", o.stiffness_scale, "true contact stiffness as a multiple of the scenario's");
+  app.add_option("--plant-set", o.plant_overrides, "PlantConfig text merged over the generated plant config");
+  app.add_option("--controller-set", o.controller_overrides, "ControllerConfig text merged over the generated one");
+  app.add_flag("--estimators", o.with_estimators, "run the force estimator; the controller reads the filtered force");
+  bool no_record = false, quiet = false;
+  app.add_flag("--no-record", no_record, "do not record the topics to DIR/run.mcap");
+  app.add_flag("--quiet", quiet, "no progress bar");
+  CLI11_PARSE(app, argc, argv);
+  o.record = !no_record;
+  o.progress = !quiet;
+  const RunResult r = run_scenario(o);
+  std::printf("%s", measures_json(r.measures).c_str());
+  if (!r.ok) {
+    std::fprintf(stderr, "foresight run: %s\n", r.error.c_str());
+    return 1;
+  }
+  std::fprintf(stderr, "foresight run: %zu steps; measures in %s/measures.json\n", r.series.size(), o.out_dir.c_str());
+  return 0;
+}
+
+}  // namespace cmd
+
+namespace {
+bool has_command(const std::string& name) { return cmd::has(name); }
+}  // namespace
+
+}  // namespace foresight

@@ -1,0 +1,210 @@
+#include "launcher.h"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <stdexcept>
+
+#include "cli.h"
+#include "cyclone.h"
+#include "runtime.h"
+
+extern char** environ;
+
+namespace foresight {
+
+std::string self_exe() {
+  char buf[4096];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) throw std::runtime_error("readlink /proc/self/exe failed: " + std::string(std::strerror(errno)));
+  buf[n] = 0;
+  return buf;
+}
+
+ProcessGroup::ProcessGroup(std::map<std::string, std::string> env) : env_(std::move(env)) {}
+
+ProcessGroup::~ProcessGroup() {
+  if (running() > 0) terminate_all(1.0);
+}
+
+void ProcessGroup::start(const ChildSpec& spec) {
+  int fds[2];
+  if (pipe(fds) != 0) throw std::runtime_error("pipe failed: " + std::string(std::strerror(errno)));
+  std::fflush(stdout);
+  std::fflush(stderr);
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("fork failed: " + std::string(std::strerror(errno)));
+  if (pid == 0) {
+    dup2(fds[1], STDOUT_FILENO);
+    dup2(fds[1], STDERR_FILENO);
+    close(fds[0]);
+    close(fds[1]);
+    for (const auto& [k, v] : env_) setenv(k.c_str(), v.c_str(), 1);
+    std::vector<char*> args;
+    for (const auto& a : spec.argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    execv(args[0], args.data());
+    std::fprintf(stderr, "exec %s failed: %s\n", args[0], std::strerror(errno));
+    _exit(127);
+  }
+  close(fds[1]);
+  fcntl(fds[0], F_SETFL, O_NONBLOCK);
+  children_.push_back({spec, pid, fds[0], "", false});
+}
+
+int ProcessGroup::running() const {
+  int n = 0;
+  for (const auto& c : children_) n += !c.done;
+  return n;
+}
+
+void ProcessGroup::pump(int timeout_ms) {
+  std::vector<pollfd> p;
+  std::vector<size_t> idx;
+  for (size_t i = 0; i < children_.size(); ++i) {
+    if (children_[i].out_fd >= 0) {
+      p.push_back({children_[i].out_fd, POLLIN, 0});
+      idx.push_back(i);
+    }
+  }
+  if (p.empty()) {
+    usleep(static_cast<useconds_t>(timeout_ms) * 1000u);
+    return;
+  }
+  if (poll(p.data(), p.size(), timeout_ms) <= 0) return;
+  for (size_t j = 0; j < p.size(); ++j) {
+    if (!(p[j].revents & (POLLIN | POLLHUP))) continue;
+    Child& c = children_[idx[j]];
+    char buf[4096];
+    for (;;) {
+      const ssize_t n = read(c.out_fd, buf, sizeof buf);
+      if (n > 0) {
+        c.partial.append(buf, static_cast<size_t>(n));
+        size_t pos;
+        while ((pos = c.partial.find('\n')) != std::string::npos) {
+          std::fprintf(stderr, "[%s] %s\n", c.spec.name.c_str(), c.partial.substr(0, pos).c_str());
+          c.partial.erase(0, pos + 1);
+        }
+        continue;
+      }
+      if (n == 0) {  // end of file: the child closed its output
+        if (!c.partial.empty()) std::fprintf(stderr, "[%s] %s\n", c.spec.name.c_str(), c.partial.c_str());
+        c.partial.clear();
+        close(c.out_fd);
+        c.out_fd = -1;
+      }
+      break;
+    }
+  }
+}
+
+void ProcessGroup::reap() {
+  for (auto& c : children_) {
+    if (c.done) continue;
+    int status = 0;
+    const pid_t r = waitpid(c.pid, &status, WNOHANG);
+    if (r != c.pid) continue;
+    c.done = true;
+    ChildResult res;
+    res.name = c.spec.name;
+    res.required = c.spec.required;
+    if (WIFEXITED(status)) res.exit_code = WEXITSTATUS(status);
+    if (WIFSIGNALED(status)) res.signal = WTERMSIG(status);
+    results_.push_back(res);
+  }
+}
+
+bool ProcessGroup::wait_all(double timeout_s) {
+  const int64_t deadline = steady_now_ns() + static_cast<int64_t>(timeout_s * 1e9);
+  bool ok = true;
+  bool stopping = false;
+  while (running() > 0) {
+    pump(100);
+    reap();
+    for (const auto& r : results_) {
+      if (r.required && r.exit_code != 0 && !stopping) {
+        std::fprintf(stderr, "launch: %s failed (%s %d); stopping the others\n", r.name.c_str(),
+                     r.signal ? "signal" : "exit code", r.signal ? r.signal : r.exit_code);
+        ok = false;
+        stopping = true;
+        terminate_all();
+      }
+    }
+    if (!stopping && stop_requested()) {
+      std::fprintf(stderr, "launch: stop requested; stopping every component\n");
+      ok = false;
+      stopping = true;
+      terminate_all();
+    }
+    if (!stopping && steady_now_ns() > deadline) {
+      std::fprintf(stderr, "launch: timeout after %.0f s; stopping every component\n", timeout_s);
+      ok = false;
+      stopping = true;
+      terminate_all();
+    }
+  }
+  for (int i = 0; i < 5; ++i) pump(10);  // last lines
+  for (const auto& r : results_)
+    if (r.required && r.exit_code != 0) ok = false;
+  return ok;
+}
+
+void ProcessGroup::terminate_all(double grace_s) {
+  for (auto& c : children_)
+    if (!c.done) kill(c.pid, SIGTERM);
+  const int64_t deadline = steady_now_ns() + static_cast<int64_t>(grace_s * 1e9);
+  while (running() > 0 && steady_now_ns() < deadline) {
+    pump(50);
+    reap();
+  }
+  for (auto& c : children_)
+    if (!c.done) kill(c.pid, SIGKILL);
+  while (running() > 0) {
+    pump(20);
+    reap();
+  }
+}
+
+ChildSpec child_for(const config::ComponentLaunch& c, const std::string& launch_dir) {
+  ChildSpec s;
+  s.name = !c.name().empty() ? c.name() : (c.kind() == "gateway" ? std::string("plant") : c.kind());
+  s.required = true;
+  s.argv = {self_exe(), c.kind()};
+  if (!c.config().empty()) {
+    s.argv.push_back("--config");
+    s.argv.push_back(resolve_path(launch_dir, c.config()));
+  }
+  s.argv.push_back("--name");
+  s.argv.push_back(s.name);
+  for (const auto& a : c.args()) s.argv.push_back(a);
+  return s;
+}
+
+std::map<std::string, std::string> launch_env(const config::DdsConfig& dds) {
+  return {{"CYCLONEDDS_URI", cyclone_xml(dds)}, {"FORESIGHT_DOMAIN_ID", std::to_string(dds.domain_id())}};
+}
+
+int run_launch(const config::LaunchFile& launch, const std::string& launch_dir) {
+  install_stop_handlers();
+  ProcessGroup group(launch_env(launch.dds()));
+  for (const auto& c : launch.component()) {
+    const ChildSpec s = child_for(c, launch_dir);
+    std::fprintf(stderr, "launch: starting %s:", s.name.c_str());
+    for (const auto& a : s.argv) std::fprintf(stderr, " %s", a.c_str());
+    std::fprintf(stderr, "\n");
+    group.start(s);
+  }
+  const bool ok = group.wait_all(launch.timeout_s());
+  for (const auto& r : group.results())
+    std::fprintf(stderr, "launch: %s exited %s %d\n", r.name.c_str(), r.signal ? "by signal" : "with code",
+                 r.signal ? r.signal : r.exit_code);
+  return ok ? 0 : 1;
+}
+
+}  // namespace foresight

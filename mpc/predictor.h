@@ -1,0 +1,106 @@
+// The Cartesian predictor of the EMPI family (§5.2.5-5.2.6, eq 5.58-5.61 corrected as in DESIGN.md
+// §4): ẍ = c + M_x⁻¹ f_tip(x, ẋ) + d̂ over the horizon, c constant (mean level), with the wall's
+// restitution contact law and surface friction inside. Fixed-size storage; no allocation.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "config.pb.h"
+#include "plant/arm.h"
+
+namespace foresight::mpc {
+
+using plant::Mat2;
+using plant::Vec2;
+
+// Largest predictor horizon in steps (160 steps is the benchmark's top; room to spare).
+inline constexpr int kMaxHorizonSteps = 400;
+
+// The controller's belief about the wall x = x_wall_m (normal −x towards the arm), eq 5.14-5.22.
+struct WallModel {
+  double x_wall_m = 0.40;
+  double radius_m = 0.01;
+  double stiffness_n_m = 5.0e4;
+  double restitution = 0.5;
+  double mu = 0.2;
+  double unload_band_m_s = 0.002;  // ḋ band over which loading (K·d) blends into unloading (e·K·d)
+};
+
+// Wall model from an environment configuration.
+WallModel wall_model(const config::EnvironmentConfig& e);
+
+// Scalar with two forward-mode derivatives (sensitivities of the rollout to a 2-vector decision).
+struct Dual2 {
+  double v = 0.0;
+  double d0 = 0.0, d1 = 0.0;
+  Dual2() = default;
+  Dual2(double x) : v(x) {}  // NOLINT: implicit from a constant on purpose
+  Dual2(double x, double a, double b) : v(x), d0(a), d1(b) {}
+};
+inline Dual2 operator+(Dual2 a, Dual2 b) { return {a.v + b.v, a.d0 + b.d0, a.d1 + b.d1}; }
+inline Dual2 operator-(Dual2 a, Dual2 b) { return {a.v - b.v, a.d0 - b.d0, a.d1 - b.d1}; }
+inline Dual2 operator-(Dual2 a) { return {-a.v, -a.d0, -a.d1}; }
+inline Dual2 operator*(Dual2 a, Dual2 b) { return {a.v * b.v, a.d0 * b.v + a.v * b.d0, a.d1 * b.v + a.v * b.d1}; }
+inline Dual2 operator*(double s, Dual2 a) { return {s * a.v, s * a.d0, s * a.d1}; }
+inline Dual2 operator*(Dual2 a, double s) { return {s * a.v, s * a.d0, s * a.d1}; }
+inline double value(double x) { return x; }
+inline double value(const Dual2& x) { return x.v; }
+
+// Normal load P(d, ḋ) on the wall for tip x and normal speed vx (eq 5.15 with the regularizing band
+// of DESIGN.md §4): K·d loading, e·K·d unloading, 0 when d ≤ 0.
+template <typename S>
+S normal_load(const WallModel& w, const S& x, const S& vx) {
+  const S d = x + (w.radius_m - w.x_wall_m);
+  if (value(d) <= 0.0) return S(0.0);
+  S s(1.0);  // 1: loading (moving into the wall), 0: unloading
+  if (w.unload_band_m_s > 0) {
+    const double u = 0.5 + 0.5 * value(vx) / w.unload_band_m_s;
+    if (u <= 0.0) s = S(0.0);
+    else if (u < 1.0) s = 0.5 + (0.5 / w.unload_band_m_s) * vx;
+  } else if (value(vx) < 0.0) {
+    s = S(0.0);
+  }
+  return (w.stiffness_n_m * d) * (w.restitution + (1.0 - w.restitution) * s);
+}
+
+// Everything a rollout needs besides the decision: initial state, frozen M_x⁻¹, disturbance,
+// reference and weights; filled once per control step.
+struct PredictorProblem {
+  int steps = 40;                 // horizon in predictor steps
+  double step_s = 0.0005;         // predictor step, s
+  Vec2 x0_m = Vec2::Zero();       // tip position now
+  Vec2 v0_m_s = Vec2::Zero();     // tip velocity now
+  Mat2 mx_inv = Mat2::Identity(); // M_x(q0)⁻¹ = J M⁻¹ Jᵀ, 1/kg
+  Vec2 dist_m_s2 = Vec2::Zero();  // estimated constant disturbance acceleration
+  WallModel wall;
+  std::array<double, 5> q1{};     // Q1 diagonal on (x, y, ẋ, ẏ, f_n)
+  // Reference at predictor step k = 1..steps (index k - 1).
+  std::array<double, kMaxHorizonSteps> rx{}, ry{}, rvx{}, rvy{}, rf{};
+  // Predictive impedance: M_x(q) re-evaluated along the prediction (q integrated from q0).
+  bool reevaluate = false;
+  plant::ArmParams arm;
+  Vec2 q0_rad = Vec2::Zero();
+};
+
+// What a rollout found besides the cost.
+struct RolloutInfo {
+  bool contact = false;        // any positive normal load in the horizon
+  Vec2 x_end_m = Vec2::Zero();
+  Vec2 v_end_m_s = Vec2::Zero();
+  double f_end_n = 0.0;        // normal load at the horizon's end
+  Vec2 v_first_m_s = Vec2::Zero();  // velocity after `first_steps` steps
+};
+
+// Tracking cost Σ_k (y_k − r_k)ᵀ Q1 (y_k − r_k) of eq 5.35 for the constant command acceleration c
+// (the Q2 term is added by the caller). `first_steps` selects where v_first is recorded.
+double rollout_cost(const PredictorProblem& p, const Vec2& c, RolloutInfo* info, int first_steps = 0);
+
+// Same with exact first derivatives: fills the Gauss-Newton normal matrix H = Σ ∂eᵀQ1∂e and the
+// gradient half g = Σ ∂eᵀQ1 e with respect to c (frozen M_x only).
+double rollout_gauss_newton(const PredictorProblem& p, const Vec2& c, Mat2* h, Vec2* g, RolloutInfo* info);
+
+}  // namespace foresight::mpc
