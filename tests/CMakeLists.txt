@@ -1,1 +1,4 @@
+include(GoogleTest)
+add_subdirectory(core)
 
+add_subdirectory(components)
