@@ -15,3 +15,4 @@ target_link_libraries(foresight_dds PUBLIC foresight_topics CycloneDDS::ddsc for
 # The launcher: components as separate processes.
 add_library(foresight_launcher STATIC launcher.cpp)
 target_link_libraries(foresight_launcher PUBLIC foresight_dds PRIVATE foresight_warnings)
+include(${CMAKE_CURRENT_SOURCE_DIR}/recorder.cmake)  # recordings: MCAP, recorder, tools (issue 5)
