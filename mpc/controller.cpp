@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "empi.h"
 #include "stiffness.h"
 
 namespace foresight::mpc {
@@ -45,7 +46,11 @@ RefSample reference_at(const ControllerInput& in, double dt_s) {
 }
 
 std::unique_ptr<Controller> make_controller(const config::ControllerConfig& c) {
-  if (c.kind() == "stiffness") return std::make_unique<StiffnessController>(c);
+  const std::string& k = c.kind();
+  if (k == "stiffness") return std::make_unique<StiffnessController>(c);
+  if (k == "empi-thesis") return std::make_unique<EmpiController>(c, EmpiController::Mode::kThesis);
+  if (k == "pi") return std::make_unique<EmpiController>(c, EmpiController::Mode::kPredictiveImpedance);
+  if (k == "empi") return std::make_unique<EmpiController>(c, EmpiController::Mode::kImproved);
   throw std::invalid_argument("controller kind '" + c.kind() + "' is not built in");
 }
 

@@ -4,10 +4,12 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/LU>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <type_traits>
 
 #include "config.pb.h"
 #include "plant/arm.h"
@@ -50,21 +52,25 @@ inline Dual2 operator*(Dual2 a, double s) { return {s * a.v, s * a.d0, s * a.d1}
 inline double value(double x) { return x; }
 inline double value(const Dual2& x) { return x.v; }
 
-// Normal load P(d, ḋ) on the wall for tip x and normal speed vx (eq 5.15 with the regularizing band
-// of DESIGN.md §4): K·d loading, e·K·d unloading, 0 when d ≤ 0.
+// Normal load P(d, ḋ) on the wall for tip x and normal speed vx (eq 5.15 regularized exactly as
+// plant::unload_factor of plant/contact.h: 1 while loading, e once unloading faster than the band,
+// a C1 smoothstep between), K·d·factor, 0 when d ≤ 0. Written generically here so that the
+// Gauss-Newton rollout gets its derivatives.
 template <typename S>
 S normal_load(const WallModel& w, const S& x, const S& vx) {
   const S d = x + (w.radius_m - w.x_wall_m);
   if (value(d) <= 0.0) return S(0.0);
-  S s(1.0);  // 1: loading (moving into the wall), 0: unloading
-  if (w.unload_band_m_s > 0) {
-    const double u = 0.5 + 0.5 * value(vx) / w.unload_band_m_s;
-    if (u <= 0.0) s = S(0.0);
-    else if (u < 1.0) s = 0.5 + (0.5 / w.unload_band_m_s) * vx;
-  } else if (value(vx) < 0.0) {
-    s = S(0.0);
+  const double vd = value(vx);
+  S fac(1.0);
+  if (vd < 0.0) {
+    if (!(w.unload_band_m_s > 0.0) || vd <= -w.unload_band_m_s) {
+      fac = S(w.restitution);
+    } else {
+      const S u = (-1.0 / w.unload_band_m_s) * vx;  // 0 .. 1 across the band
+      fac = 1.0 - (1.0 - w.restitution) * (u * u * (3.0 - 2.0 * u));
+    }
   }
-  return (w.stiffness_n_m * d) * (w.restitution + (1.0 - w.restitution) * s);
+  return (w.stiffness_n_m * d) * fac;
 }
 
 // Everything a rollout needs besides the decision: initial state, frozen M_x⁻¹, disturbance,

@@ -2,3 +2,5 @@ include(GoogleTest)
 add_subdirectory(core)
 
 add_subdirectory(components)
+add_subdirectory(fixtures)
+add_subdirectory(mpc)

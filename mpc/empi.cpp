@@ -1,0 +1,319 @@
+#include "empi.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "brent.h"
+#include "stiffness.h"
+
+namespace foresight::mpc {
+
+namespace {
+
+// Interval of s for which lo ≤ a + b·s ≤ hi holds componentwise (empty: lo > hi on return).
+void torque_interval(const Vec2& tau0, const Vec2& b, const Vec2& limit, double* lo, double* hi) {
+  *lo = -1e9;
+  *hi = 1e9;
+  for (int i = 0; i < 2; ++i) {
+    if (std::abs(b[i]) < 1e-12) continue;
+    double s1 = (-limit[i] - tau0[i]) / b[i];
+    double s2 = (limit[i] - tau0[i]) / b[i];
+    if (s1 > s2) std::swap(s1, s2);
+    *lo = std::max(*lo, s1);
+    *hi = std::min(*hi, s2);
+  }
+}
+
+// Minimizes ½ΔᵀHΔ + gᵀΔ over the box lo ≤ Δ ≤ hi (2-D, H positive definite): the unconstrained
+// minimizer if it is inside, else the best of the four edges (each a clamped 1-D minimum).
+Vec2 box_qp(const Mat2& h, const Vec2& g, const Vec2& lo, const Vec2& hi) {
+  auto model = [&](const Vec2& d) { return 0.5 * d.dot(h * d) + g.dot(d); };
+  const double det = h(0, 0) * h(1, 1) - h(0, 1) * h(1, 0);
+  if (det > 1e-300) {
+    const Vec2 d(-(h(1, 1) * g[0] - h(0, 1) * g[1]) / det, -(-h(1, 0) * g[0] + h(0, 0) * g[1]) / det);
+    if ((d.array() >= lo.array()).all() && (d.array() <= hi.array()).all()) return d;
+  }
+  Vec2 best = lo.cwiseMax(Vec2::Zero()).cwiseMin(hi);
+  double best_m = model(best);
+  for (int i = 0; i < 2; ++i) {
+    const int j = 1 - i;
+    for (double bound : {lo[i], hi[i]}) {
+      Vec2 d;
+      d[i] = bound;
+      d[j] = h(j, j) > 0 ? -(g[j] + h(j, i) * bound) / h(j, j) : 0.0;
+      d[j] = std::clamp(d[j], lo[j], hi[j]);
+      const double m = model(d);
+      if (m < best_m) {
+        best_m = m;
+        best = d;
+      }
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+EmpiController::EmpiController(const config::ControllerConfig& c, Mode mode)
+    : mode_(mode),
+      arm_(model_params(c)),
+      tk_nm_{c.model().theta(3), c.model().theta(4)},
+      limit_nm_(c.torque_limit_nm(0), c.torque_limit_nm(1)),
+      wall0_(wall_model(c.model_environment())),
+      q2_(c.empi().q2(0), c.empi().q2(1)),
+      gamma_x_(c.empi().gamma_x()),
+      gamma_v_(c.empi().gamma_v()),
+      gamma_f_(c.empi().gamma_f()),
+      max_iterations_(std::max<uint32_t>(1, c.empi().max_iterations())),
+      tolerance_(c.empi().tolerance() > 0 ? c.empi().tolerance() : 1e-6),
+      directions_(mode == Mode::kImproved ? std::clamp<uint32_t>(c.empi().directions(), 1, 2) : 1),
+      predicted_errors_(mode == Mode::kImproved && c.empi().predicted_errors()),
+      cap_reference_(mode == Mode::kImproved && c.empi().cap_reference()),
+      estimate_wall_(mode == Mode::kImproved && c.empi().estimate_wall()),
+      wall_gain_(c.empi().wall_gain()),
+      disturbance_gain_(mode == Mode::kImproved ? c.empi().disturbance_gain() : 0.0),
+      friction_band_rad_s_(c.empi().friction_band_rad_s() > 0 ? c.empi().friction_band_rad_s() : 0.01),
+      period_s_(c.runtime().control_period_s() > 0 ? c.runtime().control_period_s() : 0.001) {
+  prob_.step_s = c.empi().step_s();
+  prob_.steps = std::clamp(static_cast<int>(std::lround(c.empi().horizon_s() / prob_.step_s)), 1, kMaxHorizonSteps);
+  for (int i = 0; i < 5; ++i) prob_.q1[i] = c.empi().q1(i);
+  prob_.reevaluate = mode == Mode::kPredictiveImpedance || (mode == Mode::kThesis && c.empi().reevaluate_mx());
+  prob_.arm = arm_;
+  period_steps_ = std::clamp(static_cast<int>(std::lround(period_s_ / prob_.step_s)), 1, prob_.steps);
+  reset();
+}
+
+const char* EmpiController::name() const {
+  switch (mode_) {
+    case Mode::kThesis: return "empi-thesis";
+    case Mode::kPredictiveImpedance: return "pi";
+    default: return "empi";
+  }
+}
+
+void EmpiController::reset() {
+  prob_.wall = wall0_;
+  prob_.dist_m_s2.setZero();
+  p_prev_ = Vec2(1.0, 0.0);
+  c_prev_.setZero();
+  v_pred_.setZero();
+  have_pred_ = false;
+  clamped_ = 0;
+}
+
+void EmpiController::set_parameters(const double theta[5]) {
+  arm_.theta1_kgm2 = theta[0];
+  arm_.theta2_kgm2 = theta[1];
+  arm_.theta3_kgm2 = theta[2];
+  tk_nm_[0] = theta[3];
+  tk_nm_[1] = theta[4];
+  prob_.arm = arm_;
+}
+
+double EmpiController::q2_cost(const Vec2& tau) const {
+  // eq 5.38: the mean-level torque counted over the h_p steps of the horizon.
+  return prob_.steps * (q2_[0] * tau[0] * tau[0] + q2_[1] * tau[1] * tau[1]);
+}
+
+void EmpiController::fill_reference(const ControllerInput& in) {
+  const WallModel& w = prob_.wall;
+  for (int k = 1; k <= prob_.steps; ++k) {
+    RefSample r = reference_at(in, k * prob_.step_s);
+    if (cap_reference_) {
+      // A position reference past the wall is unreachable without the force it implies: cap it at
+      // the depth the requested force needs, x_d ≤ x_wall − R + f_d/K.
+      const double cap = w.x_wall_m - w.radius_m + std::max(0.0, r.force_n) / w.stiffness_n_m;
+      if (r.pos_m[0] > cap) {
+        r.pos_m[0] = cap;
+        r.vel_m_s[0] = std::min(0.0, r.vel_m_s[0]);
+      }
+    }
+    const int i = k - 1;
+    prob_.rx[i] = r.pos_m[0];
+    prob_.ry[i] = r.pos_m[1];
+    prob_.rvx[i] = r.vel_m_s[0];
+    prob_.rvy[i] = r.vel_m_s[1];
+    prob_.rf[i] = r.force_n;
+  }
+}
+
+void EmpiController::update_wall(const ControllerInput& in, const Vec2& x0) {
+  WallModel& w = prob_.wall;
+  if (!in.force_valid) return;
+  const double fn = in.force_n[0];
+  if (in.contact_event && in.in_contact) {
+    // §6.4: the force trigger's onset position is where the ball touched the wall.
+    w.x_wall_m = in.onset_tip_m[0] + w.radius_m;
+  }
+  if (in.in_contact) {
+    // The measured force says how deep the ball is: x_wall = x + R − f/K, low-passed.
+    const double target = x0[0] + w.radius_m - std::max(0.0, fn) / w.stiffness_n_m;
+    w.x_wall_m += wall_gain_ * (target - w.x_wall_m);
+  } else if (fn < 0.5) {
+    // No force measured: the wall is at least where the ball is.
+    w.x_wall_m = std::max(w.x_wall_m, x0[0] + w.radius_m);
+  }
+}
+
+Vec2 EmpiController::search_direction(const ControllerInput& in, const Vec2& x0, const Vec2& v0) {
+  Vec2 e;
+  if (predicted_errors_) {
+    // The errors where they will be if nothing is commanded: the zero-command response at t + T_h
+    // already holds the wall's reaction and any impact to come.
+    RolloutInfo z;
+    rollout_cost(prob_, Vec2::Zero(), &z);
+    const int n = prob_.steps - 1;
+    const double gf = gamma_x_ / prob_.wall.stiffness_n_m;  // force turned into a position via K
+    e = gamma_x_ * (Vec2(prob_.rx[n], prob_.ry[n]) - z.x_end_m) +
+        gamma_v_ * (Vec2(prob_.rvx[n], prob_.rvy[n]) - z.v_end_m_s) +
+        gf * Vec2(prob_.rf[n] - z.f_end_n, 0.0);
+  } else {
+    // eq 5.47 with the measured state and force (normal component: f_d is a normal force).
+    const RefSample r = reference_at(in, 0.0);
+    const double f = in.force_valid ? in.force_n[0] : 0.0;
+    e = gamma_x_ * (r.pos_m - x0) + gamma_v_ * (r.vel_m_s - v0) + gamma_f_ * Vec2(r.force_n - f, 0.0);
+  }
+  const double n = e.norm();
+  if (n < 1e-12) return p_prev_;
+  p_prev_ = e / n;
+  return p_prev_;
+}
+
+double EmpiController::search_scalar(const Vec2& p, const Vec2& tau0, const Mat2& b, bool closed_form_first,
+                                     uint32_t* evals) {
+  const Vec2 bp = b * p;
+  double lo, hi;
+  torque_interval(tau0, bp, limit_nm_, &lo, &hi);
+  if (lo > hi) {  // no λ keeps both joints inside: the one that violates least (clamped later)
+    lo = hi = 0.5 * (lo + hi);
+  }
+  auto cost = [&](double lam) {
+    return rollout_cost(prob_, lam * p, nullptr) + q2_cost(tau0 + lam * bp);
+  };
+  if (closed_form_first) {
+    // Contact-free horizon: the cost is quadratic in λ and one Gauss-Newton step is exact.
+    Mat2 h;
+    Vec2 g;
+    RolloutInfo i0;
+    rollout_gauss_newton(prob_, Vec2::Zero(), &h, &g, &i0);
+    double hl = p.dot(h * p) + prob_.steps * (q2_[0] * bp[0] * bp[0] + q2_[1] * bp[1] * bp[1]);
+    double gl = p.dot(g) + prob_.steps * (q2_[0] * bp[0] * tau0[0] + q2_[1] * bp[1] * tau0[1]);
+    *evals += 1;
+    if (!i0.contact && hl > 0) {
+      const double lam = std::clamp(-gl / hl, lo, hi);
+      RolloutInfo i1;
+      rollout_cost(prob_, lam * p, &i1);
+      *evals += 1;
+      if (!i1.contact) return lam;
+    }
+  }
+  const ScalarMin m = brent_minimize(cost, lo, hi, tolerance_, max_iterations_);
+  *evals += m.evaluations;
+  return m.x;
+}
+
+Vec2 EmpiController::search_plane(const Vec2& tau0, const Mat2& b, const Mat2& binv, uint32_t* evals) {
+  // Decision u = B c, the torque beyond τ0 (so that the torque limits are a box); c = B⁻¹ u.
+  const Vec2 ulo = -limit_nm_ - tau0, uhi = limit_nm_ - tau0;
+  Vec2 u = (b * c_prev_).cwiseMax(ulo).cwiseMin(uhi);
+  auto total = [&](const Vec2& uu, RolloutInfo* info) {
+    return rollout_cost(prob_, binv * uu, info) + q2_cost(tau0 + uu);
+  };
+  double f = total(u, nullptr);
+  *evals += 1;
+  for (uint32_t it = 0; it < max_iterations_; ++it) {
+    Mat2 hc;
+    Vec2 gc;
+    RolloutInfo gi;
+    rollout_gauss_newton(prob_, binv * u, &hc, &gc, &gi);
+    *evals += 1;
+    Mat2 h = binv.transpose() * hc * binv;
+    Vec2 g = binv.transpose() * gc;
+    for (int i = 0; i < 2; ++i) {
+      h(i, i) += prob_.steps * q2_[i] + 1e-12 * (1.0 + h(i, i));
+      g[i] += prob_.steps * q2_[i] * (tau0[i] + u[i]);
+    }
+    Vec2 d = box_qp(h, g, ulo - u, uhi - u);
+    // Backtrack while the true cost does not fall (mode switches make the model local).
+    double fn = f;
+    bool accepted = false;
+    RolloutInfo ni;
+    for (int bt = 0; bt < 4; ++bt) {
+      fn = total(u + d, &ni);
+      *evals += 1;
+      if (fn <= f) {
+        accepted = true;
+        break;
+      }
+      d *= 0.5;
+    }
+    if (!accepted) break;
+    u += d;
+    const double step = d.norm();
+    f = fn;
+    if (!gi.contact && !ni.contact) break;  // quadratic: the step was exact
+    if (step < tolerance_) break;
+  }
+  return binv * u;
+}
+
+void EmpiController::step(const ControllerInput& in, ControllerOutput* out) {
+  const Vec2& q = in.q_rad;
+  const Vec2& qd = in.qd_rad_s;
+  const Vec2 x0 = plant::forward_kinematics(arm_, q);
+  const Mat2 j = plant::jacobian(arm_, q);
+  const Vec2 v0 = j * qd;
+  const Mat2 m = plant::mass_matrix(arm_, q);
+  const Mat2 jinv = j.inverse();
+  const Mat2 b = m * jinv;          // c ↦ joint torque: M J⁻¹
+  const Mat2 binv = j * m.inverse();
+  // Torque for zero command acceleration: friction (outside the Jacobian), Coriolis, −M J⁻¹ J̇q̇.
+  const Vec2 tau0 = friction_compensation(tk_nm_[0], tk_nm_[1], qd, friction_band_rad_s_) +
+                    plant::coriolis(arm_, q, qd) - b * plant::jacobian_dot_qd(arm_, q, qd);
+
+  if (estimate_wall_) update_wall(in, x0);
+  if (disturbance_gain_ > 0 && have_pred_) {
+    // Velocity innovation over the last period → constant disturbance acceleration (integral action).
+    prob_.dist_m_s2 += disturbance_gain_ * (v0 - v_pred_) / period_s_;
+    const double cap = 20.0;
+    prob_.dist_m_s2 = prob_.dist_m_s2.cwiseMax(Vec2(-cap, -cap)).cwiseMin(Vec2(cap, cap));
+  }
+  prob_.x0_m = x0;
+  prob_.v0_m_s = v0;
+  prob_.mx_inv = binv * j.transpose();  // M_x⁻¹ = J M⁻¹ Jᵀ, frozen at q0 (§5.2.6)
+  prob_.q0_rad = q;
+  fill_reference(in);
+
+  uint32_t evals = 0;
+  Vec2 c;
+  double lambda = 0.0;
+  if (directions_ == 2) {
+    c = search_plane(tau0, b, binv, &evals);
+    lambda = c.norm();  // the size of the mean-level command acceleration
+  } else {
+    const Vec2 p = search_direction(in, x0, v0);
+    lambda = search_scalar(p, tau0, b, mode_ == Mode::kImproved, &evals);
+    c = lambda * p;
+  }
+  // τ = τ̂f + Ĵᵀ(N̂x + M̂x c), computed in joint space (DESIGN.md §4).
+  Vec2 tau = tau0 + b * c;
+  if (clamp_torque(limit_nm_, &tau)) {
+    ++clamped_;
+    c = binv * (tau - tau0);
+  }
+  c_prev_ = c;
+  RolloutInfo info;
+  const double cost = rollout_cost(prob_, c, &info, period_steps_) + q2_cost(tau);
+  ++evals;
+  v_pred_ = info.v_first_m_s;
+  have_pred_ = true;
+
+  out->tau_nm = tau;
+  out->cost = cost;
+  out->iterations = evals;
+  out->lambda = lambda;
+  out->wall_x_m = prob_.wall.x_wall_m;
+  out->clamped = clamped_;
+}
+
+}  // namespace foresight::mpc

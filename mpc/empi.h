@@ -1,0 +1,58 @@
+// The extended model predictive impedance family (§5.2.4-5.2.6): `empi-thesis` (the literal law of
+// DESIGN.md §4), `pi` (predictive impedance, M_x(q) re-evaluated along the prediction) and `empi`
+// (the improved law: errors on the predicted response, capped reference, wall re-estimation,
+// disturbance observer, two search directions solved by projected Gauss-Newton).
+#pragma once
+
+#include "controller.h"
+#include "predictor.h"
+
+namespace foresight::mpc {
+
+// One of the EMPI-family controllers; the kind decides which (see the file comment).
+class EmpiController final : public Controller {
+ public:
+  // Variant of the law.
+  enum class Mode { kThesis, kPredictiveImpedance, kImproved };
+  EmpiController(const config::ControllerConfig& c, Mode mode);
+  const char* name() const override;
+  void reset() override;
+  void step(const ControllerInput& in, ControllerOutput* out) override;
+  void set_parameters(const double theta[5]) override;
+
+  // Current wall estimate (x of the wall plane), m.
+  double wall_x_m() const { return prob_.wall.x_wall_m; }
+
+ private:
+  double q2_cost(const Vec2& tau) const;
+  void fill_reference(const ControllerInput& in);
+  void update_wall(const ControllerInput& in, const Vec2& x0);
+  Vec2 search_direction(const ControllerInput& in, const Vec2& x0, const Vec2& v0);
+  // Scalar search along p (Brent over the torque-limited interval); returns λ.
+  double search_scalar(const Vec2& p, const Vec2& tau0, const Mat2& b, bool closed_form_first, uint32_t* evals);
+  // Two-direction search (projected Gauss-Newton in the torque box); returns c.
+  Vec2 search_plane(const Vec2& tau0, const Mat2& b, const Mat2& binv, uint32_t* evals);
+
+  Mode mode_;
+  plant::ArmParams arm_;
+  double tk_nm_[2];
+  Vec2 limit_nm_;
+  WallModel wall0_;
+  Vec2 q2_;
+  double gamma_x_, gamma_v_, gamma_f_;
+  uint32_t max_iterations_;
+  double tolerance_;
+  uint32_t directions_;
+  bool predicted_errors_, cap_reference_, estimate_wall_;
+  double wall_gain_, disturbance_gain_, friction_band_rad_s_, period_s_;
+  int period_steps_;
+
+  PredictorProblem prob_;
+  Vec2 p_prev_ = Vec2(1.0, 0.0);
+  Vec2 c_prev_ = Vec2::Zero();
+  Vec2 v_pred_ = Vec2::Zero();
+  bool have_pred_ = false;
+  uint64_t clamped_ = 0;
+};
+
+}  // namespace foresight::mpc
