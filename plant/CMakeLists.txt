@@ -2,3 +2,18 @@
 add_library(foresight_arm STATIC arm.cpp)
 target_include_directories(foresight_arm PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(foresight_arm PUBLIC Eigen3::Eigen foresight_config_proto PRIVATE foresight_warnings)
+
+# The pure sim-plant model (no DDS, no files, no clock).
+add_library(foresight_plant STATIC contact.cpp sensors.cpp plant.cpp)
+target_include_directories(foresight_plant PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(foresight_plant PUBLIC foresight_arm Eigen3::Eigen foresight_core PRIVATE foresight_warnings)
+
+# `foresight sim`: open-loop run from a torque CSV.
+find_package(CLI11 REQUIRED)
+add_library(foresight_sim_cli STATIC sim_cli.cpp)
+target_include_directories(foresight_sim_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../apps)
+target_link_libraries(foresight_sim_cli PUBLIC foresight_plant PRIVATE CLI11::CLI11 foresight_warnings)
+
+# Plant step cost.
+add_executable(bench_plant bench_plant.cpp)
+target_link_libraries(bench_plant PRIVATE foresight_plant benchmark::benchmark foresight_warnings)

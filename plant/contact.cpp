@@ -1,0 +1,80 @@
+#include "contact.h"
+
+#include <Eigen/LU>
+
+#include <cmath>
+
+namespace foresight::plant {
+
+ContactParams contact_params(const config::EnvironmentConfig& env) {
+  ContactParams c;
+  c.wall_x_m = env.wall_x_m();
+  c.tip_radius_m = env.tip_radius_m();
+  c.stiffness_n_m = env.stiffness_n_m();
+  c.restitution = env.restitution();
+  c.mu_kinetic = env.mu_kinetic();
+  c.mu_static = env.mu_static();
+  c.law = env.law();
+  c.unload_band_m_s = env.unload_band_m_s();
+  c.restitution_min = env.restitution_min();
+  c.restitution_critical_speed_m_s = env.restitution_critical_speed_m_s();
+  c.restitution_half_speed_m_s = env.restitution_speed_m_s();
+  c.restitution_exponent = env.restitution_exponent() > 0 ? env.restitution_exponent() : 2.0;
+  c.smooth_width_m = env.smooth_width_m();
+  c.smooth_exponent = env.smooth_exponent() > 0 ? env.smooth_exponent() : 2.0;
+  c.surface_stick_band_m_s = env.surface_stick_band_m_s();
+  return c;
+}
+
+double penetration(const ContactParams& c, const Vec2& tip) { return tip[0] + c.tip_radius_m - c.wall_x_m; }
+
+double restitution_at(const ContactParams& c, double v_imp) {
+  if (c.law != config::SPEED_RESTITUTION) return c.restitution;
+  const double vc = c.restitution_critical_speed_m_s;
+  if (v_imp <= vc) return c.restitution;
+  // eq 2.32 with β chosen so that e(v_half) is half-way between e_max and e_min.
+  const double span = c.restitution_half_speed_m_s - vc;
+  if (!(span > 0)) return c.restitution_min;
+  const double u = (v_imp - vc) / span;
+  return c.restitution_min +
+         (c.restitution - c.restitution_min) * std::exp(-std::log(2.0) * std::pow(u, c.restitution_exponent));
+}
+
+double unload_factor(double e, double d_dot, double band) {
+  if (d_dot >= 0.0) return 1.0;
+  if (!(band > 0.0) || d_dot <= -band) return e;
+  const double u = -d_dot / band;                // 0 .. 1 across the band
+  const double s = u * u * (3.0 - 2.0 * u);      // C1 smoothstep
+  return 1.0 - (1.0 - e) * s;
+}
+
+double normal_force(const ContactParams& c, double d, double d_dot, double e) {
+  if (!(d > 0.0)) return 0.0;
+  double k = c.stiffness_n_m;
+  if (c.law == config::SMOOTH && c.smooth_width_m > 0.0)  // eq 2.26: smooth onset over ε
+    k *= 1.0 - std::exp(-std::pow(d / c.smooth_width_m, c.smooth_exponent));
+  return unload_factor(e, d_dot, c.unload_band_m_s) * k * d;  // eq 2.31 (regularized)
+}
+
+double normal_force(const config::EnvironmentConfig& env, double d, double d_dot, double v_imp) {
+  const ContactParams c = contact_params(env);
+  return normal_force(c, d, d_dot, restitution_at(c, v_imp));
+}
+
+double equivalent_tangential_force(const ArmParams& p, const Vec2& q, const Vec2& qd, const Vec2& tau_net) {
+  const Mat2 j = jacobian(p, q);
+  const double det = j.determinant();
+  if (std::abs(det) < 1e-12) return 0.0;
+  const Vec2 rhs = tau_net - coriolis(p, q, qd);  // eq 6.10, G = 0
+  // F = J^{-T} rhs; y component by Cramer's rule on Jᵀ F = rhs.
+  return (j(0, 0) * rhs[1] - j(0, 1) * rhs[0]) / det;
+}
+
+double surface_friction(const ContactParams& c, double p_n, double y_dot, double f_eq) {
+  if (!(p_n > 0.0)) return 0.0;
+  if (std::abs(y_dot) >= c.surface_stick_band_m_s) return -c.mu_kinetic * p_n * (y_dot > 0 ? 1.0 : -1.0);
+  if (std::abs(f_eq) < c.mu_static * p_n) return -f_eq;
+  return -c.mu_static * p_n * (f_eq > 0 ? 1.0 : -1.0);
+}
+
+}  // namespace foresight::plant
