@@ -16,5 +16,14 @@ int sim(int argc, char** argv);         // open-loop plant simulation from a tor
 int config(int argc, char** argv);      // print default configurations, check files (apps/config_cmd.cpp)
 int launch(int argc, char** argv);      // start the components of a launch file (apps/launch_cmd.cpp)
 int run(int argc, char** argv);         // run a scenario in lockstep and measure it (apps/run_cmd.cpp)
+// Recordings (components/recorder_node.cpp and components/*_cmd.cpp).
+int recorder(int argc, char** argv);    // the recorder process (components/recorder_node.cpp)
+int info(int argc, char** argv);        // what a recording holds (components/info_cmd.cpp)
+int recover(int argc, char** argv);     // rewrite a truncated recording (components/recover_cmd.cpp)
+int measure(int argc, char** argv);     // measures from a recording (components/measure_cmd.cpp)
+int export_csv(int argc, char** argv);  // `export`: one CSV per topic (components/export_cmd.cpp)
+int replay(int argc, char** argv);      // publish a recording (components/replay_cmd.cpp)
+int plot(int argc, char** argv);        // gnuplot figures of a recording (components/plot_cmd.cpp)
+int view(int argc, char** argv);        // HTML animation of a recording (components/view_cmd.cpp)
 
 }  // namespace foresight::cmd

@@ -27,6 +27,16 @@ const Command kCommands[] = {
     {"sim", foresight::cmd::sim, "open-loop plant simulation: torques CSV in, state CSV out"},
 #endif
     {"config", foresight::cmd::config, "print default configurations, check configuration files"},
+#ifdef FORESIGHT_HAVE_RECORDER
+    {"recorder", foresight::cmd::recorder, "the recorder process: every topic to an MCAP file"},
+    {"info", foresight::cmd::info, "what a recording holds: topics, counts, rates, lost samples, configuration"},
+    {"recover", foresight::cmd::recover, "rewrite a truncated recording as a complete indexed MCAP file"},
+    {"measure", foresight::cmd::measure, "compute a run's measures (measures.json) from its recording"},
+    {"export", foresight::cmd::export_csv, "export a recording as one CSV file per topic"},
+    {"replay", foresight::cmd::replay, "publish a recording's samples, at a rate or in lockstep with a component"},
+    {"plot", foresight::cmd::plot, "PNG figures of a recording (tracking, force, torques, compute time) via gnuplot"},
+    {"view", foresight::cmd::view, "HTML page animating a recorded run (arm, wall, reference, contact force)"},
+#endif
 };
 
 void usage(FILE* out) {

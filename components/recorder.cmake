@@ -7,7 +7,7 @@ add_library(foresight_mcap STATIC mcap.cpp)
 target_include_directories(foresight_mcap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(foresight_mcap PRIVATE PkgConfig::ZSTD PkgConfig::LZ4 foresight_warnings)
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/recorder_node.cpp)
+
 add_library(foresight_recorder STATIC recording.cpp recorder_node.cpp recording_tools.cpp
   info_cmd.cpp recover_cmd.cpp measure_cmd.cpp export_cmd.cpp replay_cmd.cpp plot_cmd.cpp view_cmd.cpp)
 target_include_directories(foresight_recorder PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${CMAKE_SOURCE_DIR})
@@ -15,4 +15,4 @@ target_compile_definitions(foresight_recorder PRIVATE
   FORESIGHT_RECORDER_VERSION="${FORESIGHT_VERSION}-${FORESIGHT_GIT}")
 target_link_libraries(foresight_recorder PUBLIC foresight_mcap foresight_dds CLI11::CLI11
   PRIVATE foresight_warnings)
-endif()
+

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <stdexcept>
 #include <string>
 
 #include "foresight_idl_text.h"
@@ -124,7 +125,61 @@ TopicInfo info(const char* short_name, bool step_stream, void (*fields)(const vo
                    fields};
 }
 
+template <typename T>
+class TypedReader : public AnyReader {
+ public:
+  TypedReader(const dds::Participant& p, dds::WaitSet& ws) : t_(p), r_(p, t_, dds::Profile::kStream) { ws.attach(r_); }
+  dds_entity_t reader() const override { return r_.get(); }
+
+ private:
+  dds::Topic<T> t_;
+  dds::Reader<T> r_;
+};
+
+template <typename T>
+class TypedWriter : public AnyWriter {
+ public:
+  TypedWriter(const dds::Participant& p, const char* name) : t_(p, name), w_(p, t_) {}
+  void write(const void* sample) const override { w_.write(*static_cast<const T*>(sample)); }
+  uint32_t matched() const override { return w_.matched(); }
+
+ private:
+  dds::Topic<T> t_;
+  dds::Writer<T> w_;
+};
+
+// Calls f(T{}) with the generated type whose descriptor is desc.
+template <typename F>
+auto with_type(const dds_topic_descriptor_t* desc, F&& f) {
+#define FORESIGHT_TRY(Type) \
+  if (desc == &foresight_msg_##Type##_desc) return f(foresight_msg_##Type{});
+  FORESIGHT_TRY(JointState)
+  FORESIGHT_TRY(JointTorqueCommand)
+  FORESIGHT_TRY(RawWrench)
+  FORESIGHT_TRY(FilteredWrench)
+  FORESIGHT_TRY(Reference)
+  FORESIGHT_TRY(ControllerStatus)
+  FORESIGHT_TRY(PlantTruth)
+  FORESIGHT_TRY(ParameterEstimate)
+  FORESIGHT_TRY(Health)
+#undef FORESIGHT_TRY
+  throw std::runtime_error(std::string("no Foresight topic type for descriptor ") + desc->m_typename);
+}
+
 }  // namespace
+
+std::unique_ptr<AnyReader> make_reader(const TopicInfo& t, const dds::Participant& p, dds::WaitSet& ws) {
+  return with_type(t.desc, [&](auto tag) -> std::unique_ptr<AnyReader> {
+    return std::make_unique<TypedReader<decltype(tag)>>(p, ws);
+  });
+}
+
+std::unique_ptr<AnyWriter> make_writer(const TopicInfo& t, const dds::Participant& p, const std::string& name) {
+  const std::string n = name.empty() ? t.topic : name;
+  return with_type(t.desc, [&](auto tag) -> std::unique_ptr<AnyWriter> {
+    return std::make_unique<TypedWriter<decltype(tag)>>(p, n.c_str());
+  });
+}
 
 const std::vector<TopicInfo>& topics() {
   static const std::vector<TopicInfo> all = {

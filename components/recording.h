@@ -45,6 +45,25 @@ const std::vector<TopicInfo>& topics();
 // The topic named `name` ("foresight/joint_state" or "joint_state"), or nullptr.
 const TopicInfo* find_topic(const std::string& name);
 
+// A keep-all reliable reader of one topic, attached to a waitset, for raw CDR takes.
+class AnyReader {
+ public:
+  virtual ~AnyReader() = default;
+  virtual dds_entity_t reader() const = 0;
+};
+// Creates the topic and a reader for it (Profile::kStream: reliable, keep-all) attached to ws.
+std::unique_ptr<AnyReader> make_reader(const TopicInfo& t, const dds::Participant& p, dds::WaitSet& ws);
+
+// A writer of one topic (the topic's own QoS profile) that publishes decoded samples.
+class AnyWriter {
+ public:
+  virtual ~AnyWriter() = default;
+  virtual void write(const void* sample) const = 0;
+  virtual uint32_t matched() const = 0;
+};
+// Creates topic `name` (the topic's own name if empty) and a writer for it.
+std::unique_ptr<AnyWriter> make_writer(const TopicInfo& t, const dds::Participant& p, const std::string& name = "");
+
 // A decoded sample of a topic's type; frees what the decoder allocated (sequences).
 class Sample {
  public:

@@ -1,0 +1,32 @@
+// `foresight measure FILE [--out measures.json]`: the measures of DESIGN.md §6 computed from a
+// recording by the same function as the live run.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <fstream>
+
+#include "apps/commands.h"
+#include "recording_tools.h"
+
+namespace foresight::cmd {
+
+int measure(int argc, char** argv) {
+  CLI::App app{"Compute a run's measures (measures.json keys) from its recording."};
+  std::string file, out;
+  app.add_option("file", file, "MCAP recording")->required();
+  app.add_option("--out", out, "also write the JSON here");
+  CLI11_PARSE(app, argc, argv);
+  const rec::Recording r = rec::read_recording(file);
+  if (!r.scan.has_footer) std::fprintf(stderr, "foresight measure: %s is truncated (%s); measuring what is readable\n",
+                                        file.c_str(), r.scan.stop_reason.c_str());
+  const std::string j = measures_json(rec::measure_recording(r));
+  std::printf("%s\n", j.c_str());
+  if (!out.empty()) {
+    std::ofstream f(out);
+    f << j << "\n";
+    if (!f) throw std::runtime_error(out + ": cannot be written");
+  }
+  return 0;
+}
+
+}  // namespace foresight::cmd

@@ -1,0 +1,44 @@
+// What the recording commands compute from a recording (no DDS): the run's measures (the same
+// SeriesBuilder + compute_measures as the live run), CSV export, the plot data and gnuplot script,
+// and the self-contained HTML viewer.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "measures.h"
+#include "recording.h"
+
+namespace foresight::rec {
+
+// The measures of DESIGN.md §6 from a recording's PlantTruth, Reference and ControllerStatus
+// (lost samples counted by sequence number over every step stream).
+Measures measure_recording(const Recording& r);
+
+// Writes one CSV per topic into dir (created): `<short_name>.csv`, a header row of field names
+// (log_time_ns first, arrays as name_0, name_1), one row per sample. Returns the files written.
+std::vector<std::string> export_csv(const Recording& r, const std::string& dir);
+
+// The run joined by step, one row per step that has plant truth: t, tip, reference, force,
+// commanded torques and compute time (the data of the plots and the viewer).
+struct StepRow {
+  uint64_t seq;
+  double t_s, q1, q2, x, y, fx, fy, xd, yd, fd, tau1, tau2, step_us;
+  bool has_ref, has_cmd, has_status;
+};
+std::vector<StepRow> step_rows(const Recording& r);
+
+// Writes DIR/series.dat and DIR/plots.gp and runs gnuplot on it, giving tracking_x.png,
+// tracking_y.png, force.png, torques.png, compute_time.png. Returns the PNG files written; throws
+// if gnuplot is missing or fails.
+std::vector<std::string> plot(const Recording& r, const std::string& dir, const std::string& gnuplot = "gnuplot");
+
+// Writes DIR/index.html: the arm, the wall, the reference path and the contact-force arrow,
+// animated with a time slider (link lengths and wall from the recorded configuration, or the
+// thesis defaults). Returns the file written.
+std::string view(const Recording& r, const std::string& dir);
+
+// A number field `name: value` from a recorded textproto (first match), or fallback.
+double textproto_number(const std::string& text, const std::string& name, double fallback);
+
+}  // namespace foresight::rec
