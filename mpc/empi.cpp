@@ -73,7 +73,12 @@ EmpiController::EmpiController(const config::ControllerConfig& c, Mode mode)
       wall_gain_(c.empi().wall_gain()),
       disturbance_gain_(mode == Mode::kImproved ? c.empi().disturbance_gain() : 0.0),
       friction_band_rad_s_(c.empi().friction_band_rad_s() > 0 ? c.empi().friction_band_rad_s() : 0.01),
-      period_s_(c.runtime().control_period_s() > 0 ? c.runtime().control_period_s() : 0.001) {
+      period_s_(c.runtime().control_period_s() > 0 ? c.runtime().control_period_s() : 0.001),
+      preload_n_(mode == Mode::kImproved ? c.empi().contact_preload_n() : 0.0),
+      predictive_friction_(mode == Mode::kImproved && c.empi().predictive_friction()),
+      force_ki_(mode == Mode::kImproved ? c.empi().force_ki() : 0.0),
+      predicted_band_rad_s_(c.empi().predicted_band_rad_s() > 0 ? c.empi().predicted_band_rad_s()
+                                                                 : friction_band_rad_s_) {
   prob_.step_s = c.empi().step_s();
   prob_.steps = std::clamp(static_cast<int>(std::lround(c.empi().horizon_s() / prob_.step_s)), 1, kMaxHorizonSteps);
   for (int i = 0; i < 5; ++i) prob_.q1[i] = c.empi().q1(i);
@@ -94,6 +99,7 @@ const char* EmpiController::name() const {
 void EmpiController::reset() {
   prob_.wall = wall0_;
   prob_.dist_m_s2.setZero();
+  force_bias_n_ = 0.0;
   p_prev_ = Vec2(1.0, 0.0);
   c_prev_.setZero();
   v_pred_.setZero();
@@ -122,7 +128,12 @@ void EmpiController::fill_reference(const ControllerInput& in) {
     if (cap_reference_) {
       // A position reference past the wall is unreachable without the force it implies: cap it at
       // the depth the requested force needs, x_d ≤ x_wall − R + f_d/K.
-      const double cap = w.x_wall_m - w.radius_m + std::max(0.0, r.force_n) / w.stiffness_n_m;
+      // A reference that runs into the wall with no force asked for means "touch it": ask for a
+      // light preload so that the contact is made, and kept, where the reference meets the wall.
+      const double touch = w.x_wall_m - w.radius_m;
+      if (r.pos_m[0] > touch) r.force_n = std::max(r.force_n, preload_n_);
+      if (r.force_n > 0) r.force_n = std::max(0.0, r.force_n + force_bias_n_);
+      const double cap = touch + std::max(0.0, r.force_n) / w.stiffness_n_m;
       if (r.pos_m[0] > cap) {
         r.pos_m[0] = cap;
         r.vel_m_s[0] = std::min(0.0, r.vel_m_s[0]);
@@ -272,6 +283,18 @@ void EmpiController::step(const ControllerInput& in, ControllerOutput* out) {
                     plant::coriolis(arm_, q, qd) - b * plant::jacobian_dot_qd(arm_, q, qd);
 
   if (estimate_wall_) update_wall(in, x0);
+  if (force_ki_ > 0) {
+    // Integral action on the force: what joint stiction and model error leave of the force error
+    // moves the force target the predictor is asked to reach (held while no force is asked for
+    // or none is measured, bounded).
+    const RefSample r0 = reference_at(in, 0.0);
+    if (in.force_valid && in.in_contact && r0.force_n > 0) {
+      force_bias_n_ += force_ki_ * period_s_ * (r0.force_n - in.force_n[0]);
+      force_bias_n_ = std::clamp(force_bias_n_, -0.5 * r0.force_n, 0.5 * r0.force_n);
+    } else if (r0.force_n <= 0) {
+      force_bias_n_ = 0.0;
+    }
+  }
   if (disturbance_gain_ > 0 && have_pred_) {
     // Velocity innovation over the last period → constant disturbance acceleration (integral action).
     prob_.dist_m_s2 += disturbance_gain_ * (v0 - v_pred_) / period_s_;
@@ -295,8 +318,22 @@ void EmpiController::step(const ControllerInput& in, ControllerOutput* out) {
     lambda = search_scalar(p, tau0, b, mode_ == Mode::kImproved, &evals);
     c = lambda * p;
   }
+  if (!std::isfinite(c[0]) || !std::isfinite(c[1])) c.setZero();  // a failed search commands nothing
   // τ = τ̂f + Ĵᵀ(N̂x + M̂x c), computed in joint space (DESIGN.md §4).
   Vec2 tau = tau0 + b * c;
+  if (predictive_friction_) {
+    // The predictor assumes the joint friction compensated; a joint at rest that the command is
+    // about to set moving needs its friction compensated now, not once the encoder sees it move:
+    // use the predicted joint speed one period ahead (the model's own acceleration).
+    Vec2 ft;
+    const double pn = normal_load(prob_.wall, x0[0], v0[0]);
+    ft << -pn, 0.0;
+    const Vec2 qdd = jinv * (c + prob_.dist_m_s2 + prob_.mx_inv * ft - plant::jacobian_dot_qd(arm_, q, qd));
+    const Vec2 qd_next = qd + period_s_ * qdd;
+    tau += friction_compensation(tk_nm_[0], tk_nm_[1], qd_next, predicted_band_rad_s_) -
+           friction_compensation(tk_nm_[0], tk_nm_[1], qd, friction_band_rad_s_);
+    if (!std::isfinite(tau[0]) || !std::isfinite(tau[1])) tau = tau0 + b * c;
+  }
   if (clamp_torque(limit_nm_, &tau)) {
     ++clamped_;
     c = binv * (tau - tau0);
