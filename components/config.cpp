@@ -179,13 +179,32 @@ config::ControllerConfig default_controller(const std::string& kind) {
   em->set_reevaluate_mx(false);
   em->set_max_iterations(40);
   em->set_tolerance(1e-6);
+  em->set_directions(1);
+  em->set_friction_band_rad_s(0.01);
+  if (kind == "empi") {  // the improved law (mpc/empi.h); tuning from the closed-loop fixture
+    em->set_directions(2);
+    em->set_predicted_errors(true);
+    em->set_cap_reference(true);
+    em->set_estimate_wall(true);
+    em->set_wall_gain(0.02);
+    em->set_max_iterations(6);
+    em->set_tolerance(1e-4);
+    em->set_contact_preload_n(0.5);
+    em->set_predictive_friction(true);
+    em->set_predicted_band_rad_s(0.001);
+    em->set_disturbance_gain(0.2);
+    em->set_force_ki(2.0);
+    em->set_gamma_f(em->gamma_x() / c.model_environment().stiffness_n_m());  // γf = γx / K
+  }
+  if (kind == "pi") em->set_reevaluate_mx(true);
+  if (kind == "empi-thesis") em->set_thesis(true);
   auto* bf = c.mutable_bfgs();  // eq 6.30
   for (double q : {1e4, 1e6, 0.1, 0.1, 10.0}) bf->add_q1(q);
   set2(bf->mutable_q2(), 0.0, 0.0);
   bf->set_horizon_s(0.04);
   bf->set_step_s(0.0005);
-  bf->set_max_iterations(20);
-  bf->set_tolerance(1e-6);
+  bf->set_max_iterations(10);
+  bf->set_tolerance(1e-4);
   auto* nl = c.mutable_nlp();
   for (double q : {1e4, 1e6, 0.1, 0.1, 10.0}) nl->add_q1(q);
   set2(nl->mutable_q2(), 1e-6, 1e-6);

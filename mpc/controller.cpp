@@ -4,7 +4,9 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "baselines.h"
 #include "empi.h"
+#include "joint_mpc.h"
 #include "stiffness.h"
 
 namespace foresight::mpc {
@@ -51,6 +53,11 @@ std::unique_ptr<Controller> make_controller(const config::ControllerConfig& c) {
   if (k == "empi-thesis") return std::make_unique<EmpiController>(c, EmpiController::Mode::kThesis);
   if (k == "pi") return std::make_unique<EmpiController>(c, EmpiController::Mode::kPredictiveImpedance);
   if (k == "empi") return std::make_unique<EmpiController>(c, EmpiController::Mode::kImproved);
+  if (k == "joint-sd") return std::make_unique<JointSearchController>(c);
+  if (k == "bfgs") return std::make_unique<BfgsController>(c);
+  if (k == "impedance") return std::make_unique<SwitchingController>(c, SwitchingController::Law::kImpedance);
+  if (k == "hybrid") return std::make_unique<SwitchingController>(c, SwitchingController::Law::kHybrid);
+  if (k == "reduced") return std::make_unique<SwitchingController>(c, SwitchingController::Law::kReduced);
   throw std::invalid_argument("controller kind '" + c.kind() + "' is not built in");
 }
 

@@ -1,0 +1,202 @@
+#include "joint_mpc.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "brent.h"
+#include "stiffness.h"
+
+namespace foresight::mpc {
+
+namespace {
+void set_theta(const double theta[5], plant::ArmParams* arm, double tk[2]) {
+  arm->theta1_kgm2 = theta[0];
+  arm->theta2_kgm2 = theta[1];
+  arm->theta3_kgm2 = theta[2];
+  tk[0] = theta[3];
+  tk[1] = theta[4];
+}
+
+int horizon_steps(double horizon_s, double step_s) {
+  return std::clamp(static_cast<int>(std::lround(horizon_s / step_s)), 1, kMaxHorizonSteps);
+}
+}  // namespace
+
+// ------------------------------------------------------------------------------------ joint-sd
+
+JointSearchController::JointSearchController(const config::ControllerConfig& c)
+    : arm_(model_params(c)),
+      tk_nm_{c.model().theta(3), c.model().theta(4)},
+      limit_nm_(c.torque_limit_nm(0), c.torque_limit_nm(1)),
+      q2_(c.empi().q2(0), c.empi().q2(1)),
+      gamma_x_(c.empi().gamma_x()),
+      gamma_v_(c.empi().gamma_v()),
+      gamma_f_(c.empi().gamma_f()),
+      tolerance_(c.empi().tolerance() > 0 ? c.empi().tolerance() : 1e-6),
+      max_iterations_(std::max<uint32_t>(1, c.empi().max_iterations())) {
+  prob_.step_s = c.empi().step_s();
+  prob_.steps = horizon_steps(c.empi().horizon_s(), prob_.step_s);
+  for (int i = 0; i < 5; ++i) prob_.q1[i] = c.empi().q1(i);
+  prob_.wall = wall_model(c.model_environment());
+  prob_.arm = arm_;
+}
+
+void JointSearchController::set_parameters(const double theta[5]) {
+  set_theta(theta, &arm_, tk_nm_);
+  prob_.arm = arm_;
+}
+
+void JointSearchController::step(const ControllerInput& in, ControllerOutput* out) {
+  const Vec2& q = in.q_rad;
+  const Vec2& qd = in.qd_rad_s;
+  const Vec2 x = plant::forward_kinematics(arm_, q);
+  const Mat2 j = plant::jacobian(arm_, q);
+  const Vec2 v = j * qd;
+  const RefSample r = reference_at(in, 0.0);
+  const double f = in.force_valid ? in.force_n[0] : 0.0;
+  // eq 5.47: Cartesian direction; eq 5.48 maps it to joint torque space (through Jᵀ, the map of a
+  // Cartesian force to joint torques; the printed J_c p has the wrong units for a torque direction).
+  Vec2 p = gamma_x_ * (r.pos_m - x) + gamma_v_ * (r.vel_m_s - v) + gamma_f_ * Vec2(r.force_n - f, 0.0);
+  if (p.norm() < 1e-12) p = Vec2(1.0, 0.0);
+  Vec2 s = j.transpose() * p;
+  s /= s.norm();
+  prob_.q0_rad = q;
+  prob_.qd0_rad_s = qd;
+  fill_joint_reference(in, &prob_);
+  const Vec2 tau0 = friction_compensation(tk_nm_[0], tk_nm_[1], qd, 0.01) + plant::coriolis(arm_, q, qd);  // eq 5.49
+  double lo = -1e9, hi = 1e9;
+  for (int i = 0; i < 2; ++i) {
+    if (std::abs(s[i]) < 1e-12) continue;
+    double a = (-limit_nm_[i] - tau0[i]) / s[i], b = (limit_nm_[i] - tau0[i]) / s[i];
+    if (a > b) std::swap(a, b);
+    lo = std::max(lo, a);
+    hi = std::min(hi, b);
+  }
+  if (lo > hi) lo = hi = 0.5 * (lo + hi);
+  const double n = prob_.steps;
+  auto cost = [&](double t) {
+    const Vec2 tau = tau0 + t * s;
+    return joint_rollout_cost(prob_, t * s) + n * (q2_[0] * tau[0] * tau[0] + q2_[1] * tau[1] * tau[1]);
+  };
+  const ScalarMin m = brent_minimize(cost, lo, hi, tolerance_, max_iterations_);
+  Vec2 tau = tau0 + m.x * s;
+  if (clamp_torque(limit_nm_, &tau)) ++clamped_;
+  out->tau_nm = tau;
+  out->cost = m.f;
+  out->iterations = m.evaluations;
+  out->lambda = m.x;
+  out->wall_x_m = prob_.wall.x_wall_m;
+  out->clamped = clamped_;
+}
+
+// ------------------------------------------------------------------------------------ bfgs
+
+BfgsController::BfgsController(const config::ControllerConfig& c)
+    : arm_(model_params(c)),
+      tk_nm_{c.model().theta(3), c.model().theta(4)},
+      limit_nm_(c.torque_limit_nm(0), c.torque_limit_nm(1)),
+      q2_(c.bfgs().q2_size() == 2 ? Vec2(c.bfgs().q2(0), c.bfgs().q2(1)) : Vec2::Zero()),
+      tolerance_(c.bfgs().tolerance() > 0 ? c.bfgs().tolerance() : 1e-6),
+      max_iterations_(std::max<uint32_t>(1, c.bfgs().max_iterations())) {
+  prob_.step_s = c.bfgs().step_s();
+  prob_.steps = horizon_steps(c.bfgs().horizon_s(), prob_.step_s);
+  for (int i = 0; i < 5; ++i) prob_.q1[i] = c.bfgs().q1(i);
+  prob_.wall = wall_model(c.model_environment());
+  prob_.arm = arm_;
+}
+
+void BfgsController::reset() {
+  u_prev_.setZero();
+  clamped_ = 0;
+}
+
+void BfgsController::set_parameters(const double theta[5]) {
+  set_theta(theta, &arm_, tk_nm_);
+  prob_.arm = arm_;
+}
+
+double BfgsController::cost(const Vec2& u, const Vec2& tau0) const {
+  const Vec2 tau = tau0 + u;
+  return joint_rollout_cost(prob_, u) + prob_.steps * (q2_[0] * tau[0] * tau[0] + q2_[1] * tau[1] * tau[1]);
+}
+
+void BfgsController::step(const ControllerInput& in, ControllerOutput* out) {
+  const Vec2& q = in.q_rad;
+  const Vec2& qd = in.qd_rad_s;
+  prob_.q0_rad = q;
+  prob_.qd0_rad_s = qd;
+  fill_joint_reference(in, &prob_);
+  // eq 5.44: friction and Coriolis compensated outside the optimization (G = 0).
+  const Vec2 tau0 = friction_compensation(tk_nm_[0], tk_nm_[1], qd, 0.01) + plant::coriolis(arm_, q, qd);
+  const Vec2 lo = -limit_nm_ - tau0, hi = limit_nm_ - tau0;
+  auto project = [&](const Vec2& u) { return Vec2(u.cwiseMax(lo).cwiseMin(hi)); };
+  uint32_t evals = 0;
+  auto f = [&](const Vec2& u) {
+    ++evals;
+    return cost(u, tau0);
+  };
+  // Numerical gradient (Algorithm 5.2 steps 4 and 11), central differences.
+  auto grad = [&](const Vec2& u) {
+    Vec2 g;
+    for (int i = 0; i < 2; ++i) {
+      const double h = 1e-4 * std::max(1.0, std::abs(u[i]));
+      Vec2 a = u, b = u;
+      a[i] += h;
+      b[i] -= h;
+      g[i] = (f(a) - f(b)) / (2 * h);
+    }
+    return g;
+  };
+  Vec2 u = project(u_prev_);  // warm start: last step's torque (step 1)
+  double fu = f(u);
+  Vec2 g = grad(u);
+  Mat2 h = Mat2::Identity();  // inverse-Hessian estimate (step 5)
+  // The identity is a poor scale for a cost of size ~1e4 per N·m²: scale it by the gradient.
+  const double gn = g.norm();
+  if (gn > 0) h *= std::min(1.0, 1.0 / gn);
+  uint32_t it = 0;
+  for (; it < max_iterations_; ++it) {
+    Vec2 s = -h * g;  // steps 6 and 13
+    if (s.dot(g) >= 0) {
+      h = Mat2::Identity() * (gn > 0 ? 1.0 / gn : 1.0);
+      s = -h * g;
+    }
+    // Step 8: approximate line minimization (backtracking with a quadratic interpolation).
+    double a = 1.0;
+    Vec2 un = project(u + a * s);
+    double fn = f(un);
+    for (int bt = 0; bt < 6 && fn > fu + 1e-4 * a * g.dot(s); ++bt) {
+      const double d = g.dot(s);
+      const double am = -d * a * a / (2.0 * (fn - fu - d * a));
+      a = std::clamp(am, 0.1 * a, 0.5 * a);
+      un = project(u + a * s);
+      fn = f(un);
+    }
+    if (fn > fu) break;
+    const Vec2 gnew = grad(un);
+    const Vec2 delta = un - u, gamma = gnew - g;
+    const double dg = delta.dot(gamma);
+    // Step 12: BFGS update of the inverse Hessian (the standard form; eq 5.43 as printed is garbled).
+    if (dg > 1e-12) {
+      const Vec2 hg = h * gamma;
+      h += (1.0 + gamma.dot(hg) / dg) * (delta * delta.transpose()) / dg -
+           (delta * hg.transpose() + hg * delta.transpose()) / dg;
+    }
+    const bool converged = delta.norm() < tolerance_ * (1.0 + u.norm()) || std::abs(fu - fn) < tolerance_ * (1.0 + fu);
+    u = un;
+    fu = fn;
+    g = gnew;
+    if (converged) break;
+  }
+  u_prev_ = u;
+  Vec2 tau = tau0 + u;  // step 14
+  if (clamp_torque(limit_nm_, &tau)) ++clamped_;
+  out->tau_nm = tau;
+  out->cost = fu;
+  out->iterations = evals;
+  out->lambda = 0.0;
+  out->wall_x_m = prob_.wall.x_wall_m;
+  out->clamped = clamped_;
+}
+
+}  // namespace foresight::mpc
