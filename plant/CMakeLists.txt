@@ -17,3 +17,7 @@ target_link_libraries(foresight_sim_cli PUBLIC foresight_plant PRIVATE CLI11::CL
 # Plant step cost.
 add_executable(bench_plant bench_plant.cpp)
 target_link_libraries(bench_plant PRIVATE foresight_plant benchmark::benchmark foresight_warnings)
+
+# The sim-plant process (lead's; binds the model to topics).
+add_library(foresight_plant_node STATIC plant_node.cpp)
+target_link_libraries(foresight_plant_node PUBLIC foresight_plant foresight_dds CLI11::CLI11 PRIVATE foresight_warnings)
