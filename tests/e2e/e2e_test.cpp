@@ -1,0 +1,111 @@
+// End to end: real processes over Cyclone DDS (loopback only), launched by `foresight`.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// Runs a shell command; returns its exit code and captures its output.
+int sh(const std::string& cmd, std::string* out = nullptr) {
+  std::string full = cmd + " 2>&1";
+  FILE* p = popen(full.c_str(), "r");
+  if (!p) return -1;
+  std::string text;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) text.append(buf, n);
+  const int st = pclose(p);
+  if (out) *out = text;
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+fs::path tmpdir(const std::string& name) {
+  fs::path d = fs::temp_directory_path() / ("foresight_e2e_" + name + "_" + std::to_string(getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+const std::string kBin = FORESIGHT_BIN;
+
+TEST(EndToEnd, LockstepThesisRunFinishesAndIsBitIdenticalTwice) {
+  const fs::path a = tmpdir("a"), b = tmpdir("b");
+  std::string log;
+  ASSERT_EQ(sh(kBin + " run --scenario thesis --controller stiffness --quiet --no-record --domain 41 --out " + a.string(), &log), 0) << log;
+  ASSERT_EQ(sh(kBin + " run --scenario thesis --controller stiffness --quiet --no-record --domain 42 --out " + b.string(), &log), 0) << log;
+  const std::string ca = slurp(a / "commands.csv"), cb = slurp(b / "commands.csv");
+  // 8 s at 1 kHz: 8000 answered steps (plus a possible answer to the final state) and a header.
+  size_t lines = 0;
+  for (char c : ca) lines += c == '\n';
+  EXPECT_GE(lines, 8001u);
+  EXPECT_EQ(ca, cb) << "two lockstep runs gave different command sequences";
+  const std::string m = slurp(a / "measures.json");
+  for (const char* key : {"free_rms_mm", "impact_peak_n", "impact_slip_mm", "bounces", "hold_force_rms_n",
+                          "slide_force_rms_n", "slide_track_rms_mm", "step_us_p50", "step_us_p99",
+                          "deadline_misses", "lost_samples"})
+    EXPECT_NE(m.find(std::string("\"") + key + "\""), std::string::npos) << key << " missing in " << m;
+  EXPECT_NE(m.find("\"lost_samples\": 0"), std::string::npos) << m;
+  EXPECT_EQ(m.find("\"impact_peak_n\": null"), std::string::npos) << "the stiffness run never touched the wall: " << m;
+  // The run folder says how to reproduce it.
+  for (const char* f : {"launch.textproto", "plant.textproto", "planner.textproto", "controller.textproto", "scenario.textproto"})
+    EXPECT_TRUE(fs::exists(a / f)) << f;
+}
+
+TEST(EndToEnd, BadConfigurationIsRefusedBeforeAnythingStarts) {
+  const fs::path d = tmpdir("bad");
+  { std::ofstream(d / "plant.textproto") << "environment {\n  stiffness_n_m: -5\n}\n"; }
+  std::string log;
+  EXPECT_NE(sh(kBin + " plant --config " + (d / "plant.textproto").string(), &log), 0);
+  EXPECT_NE(log.find("plant.textproto:2:"), std::string::npos) << log;
+  EXPECT_NE(log.find("stiffness_n_m"), std::string::npos) << log;
+}
+
+TEST(EndToEnd, LaunchFailsWhenARequiredComponentFails) {
+  const fs::path d = tmpdir("launch");
+  { std::ofstream(d / "bad_controller.textproto") << "kind: \"no-such-controller\"\n"; }
+  {
+    std::ofstream(d / "launch.textproto") << "dds { domain_id: 43 }\ntimeout_s: 60\n"
+                                             "component { kind: \"planner\" }\n"
+                                             "component { kind: \"controller\" config: \"bad_controller.textproto\" }\n";
+  }
+  std::string log;
+  EXPECT_NE(sh(kBin + " launch " + (d / "launch.textproto").string(), &log), 0) << log;
+  EXPECT_NE(log.find("[controller]"), std::string::npos) << "logs are not prefixed: " << log;
+  EXPECT_NE(log.find("no-such-controller"), std::string::npos) << log;
+}
+
+TEST(EndToEnd, EveryCommandHasHelp) {
+  std::string out;
+  ASSERT_EQ(sh(kBin + " --help", &out), 0);
+  std::istringstream lines(out);
+  std::string line;
+  int n = 0;
+  while (std::getline(lines, line)) {
+    if (line.rfind("  ", 0) != 0) continue;
+    std::istringstream w(line);
+    std::string name;
+    w >> name;
+    std::string h;
+    EXPECT_EQ(sh(kBin + " " + name + " --help", &h), 0) << name << ": " << h;
+    ++n;
+  }
+  EXPECT_GE(n, 5);
+}
+
+}  // namespace
