@@ -97,6 +97,8 @@ void validate(const config::PlannerConfig& c, const ConfigSource* src);
 void validate(const config::ControllerConfig& c, const ConfigSource* src);
 void validate(const config::Scenario& c, const ConfigSource* src);
 void validate(const config::RecorderConfig& c, const ConfigSource* src);
+void validate(const config::ForceEstimatorConfig& c, const ConfigSource* src);
+void validate(const config::RlsConfig& c, const ConfigSource* src);
 void validate(const config::LaunchFile& c, const ConfigSource* src);
 
 // Loads a component configuration: default, merged file (if path non-empty), validated.
