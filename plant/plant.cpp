@@ -108,7 +108,27 @@ void evaluate(const PlantModel& m, const Modes& md, const Vec2& tau, const State
     // Both joints stuck: the arm cannot move; the wall's tangential share is indeterminate, the
     // joints take it (T = 0) and their friction is whatever keeps q̈ = 0.
     e->qdd.setZero();
-    e->tau_f += b;
+    if (surf) {
+      // Joints and wall all stuck: 2 balance equations for 3 reactions (statically indeterminate).
+      // Take the distribution that loads each in proportion to its static limit (weighted least
+      // squares: min Σ (λ_i / L_i)² s.t. b + λ0 e0 + λ1 e1 + T J_yᵀ = 0).
+      const double l0 = m.static_nm[0], l1 = m.static_nm[1], l2 = m.contact.mu_static * e->p_n;
+      const Vec2 jy = j.row(1).transpose();
+      Mat2 a = l2 * l2 * jy * jy.transpose();
+      a(0, 0) += l0 * l0;
+      a(1, 1) += l1 * l1;
+      const double det = a.determinant();
+      if (det > 1e-12 * a.squaredNorm()) {
+        const Vec2 mu = a.inverse() * (-b);
+        e->tau_f[0] += -(l0 * l0 * mu[0]);
+        e->tau_f[1] += -(l1 * l1 * mu[1]);
+        e->t_n = l2 * l2 * jy.dot(mu);
+      } else {
+        e->tau_f += b;
+      }
+    } else {
+      e->tau_f += b;
+    }
   } else {
     // Constraint rows G q̈ = c with multipliers λ: M q̈ = b + Gᵀ λ.
     Vec2 g[2];
@@ -246,48 +266,102 @@ void select_modes(const PlantModel& m, PlantData* d, const Vec2& tau, Locks* loc
     md.surface = SlipMode::kStuck;
   }
 
-  // Release the worst violation until the stuck set is consistent.
-  for (int iter = 0; iter < 4; ++iter) {
-    evaluate(m, md, tau, s, e);
-    int worst = -1;
-    double worst_ratio = 0;
-    for (int i = 0; i < 2; ++i)
-      if (md.joint[i] == SlipMode::kStuck && !locks->item[i] && joint_violates(m, i, *e)) {
-        const double r = std::abs(e->tau_f[i]) / std::max(m.static_nm[i], 1e-300);
-        if (worst < 0 || r > worst_ratio) worst = i, worst_ratio = r;
+  // Items inside their stick band choose among stuck / sliding + / sliding - (a small
+  // complementarity problem solved by enumeration, most stuck items first): a stuck item must be
+  // within its static limit, a sliding one must accelerate the way it slides.
+  int cand[3];
+  int nc = 0;
+  for (int i = 0; i < 2; ++i)
+    if (md.joint[i] == SlipMode::kStuck) cand[nc++] = i;
+  if (md.surface == SlipMode::kStuck) cand[nc++] = 2;
+  bool solved = nc == 0;
+  if (solved) evaluate(m, md, tau, s, e);
+  int total = 1;
+  for (int k = 0; k < nc; ++k) total *= 3;
+  for (int want_stuck = nc; want_stuck >= 0 && !solved; --want_stuck) {
+    for (int code = 0; code < total && !solved; ++code) {
+      int digit[3] = {0, 0, 0}, c = code, n_stuck = 0;
+      for (int k = 0; k < nc; ++k) {
+        digit[k] = c % 3;
+        c /= 3;
+        n_stuck += digit[k] == 0;
       }
-    if (md.surface == SlipMode::kStuck && !locks->item[2] && surface_violates(m, *e)) {
-      const double r = std::max(std::abs(e->f_eq), std::abs(e->t_n)) / std::max(m.contact.mu_static * e->p_n, 1e-300);
-      if (worst < 0 || r > worst_ratio) worst = 2, worst_ratio = r;
-    }
-    if (worst < 0) break;
-    if (worst < 2) {
-      md.joint[worst] = SlipMode::kSliding;
-      double dir = sgn(e->tau_f[worst]);  // the joint moves the way its sticking torque resisted
-      for (int tries = 0; tries < 2; ++tries) {
-        md.joint_dir[worst] = dir;
-        evaluate(m, md, tau, s, e);
-        if (dir * e->qdd[worst] >= 0) break;
-        dir = -dir;
-        if (tries == 1) {
-          md.joint[worst] = SlipMode::kStuck;
-          locks->item[worst] = true;
+      if (n_stuck != want_stuck) continue;
+      for (int k = 0; k < nc; ++k) {
+        const SlipMode mode = digit[k] == 0 ? SlipMode::kStuck : SlipMode::kSliding;
+        const double dir = digit[k] == 1 ? 1.0 : -1.0;
+        if (cand[k] < 2) {
+          md.joint[cand[k]] = mode;
+          md.joint_dir[cand[k]] = dir;
+        } else {
+          md.surface = mode;
+          md.surface_dir = dir;
         }
       }
-    } else {
-      md.surface = SlipMode::kSliding;
-      double dir = std::abs(e->f_eq) >= std::abs(e->t_n) ? sgn(e->f_eq) : -sgn(e->t_n);
-      for (int tries = 0; tries < 2; ++tries) {
-        md.surface_dir = dir;
-        evaluate(m, md, tau, s, e);
-        if (dir * e->ydd >= 0) break;
-        dir = -dir;
-        if (tries == 1) {
-          md.surface = SlipMode::kStuck;
-          locks->item[2] = true;
+      evaluate(m, md, tau, s, e);
+      bool ok = true;
+      for (int k = 0; k < nc && ok; ++k) {
+        const int it = cand[k];
+        const double dir = digit[k] == 1 ? 1.0 : -1.0;
+        if (digit[k] == 0)
+          ok = it < 2 ? !joint_violates(m, it, *e) : !surface_violates(m, *e);
+        else
+          ok = dir * (it < 2 ? e->qdd[it] : e->ydd) > 0;
+      }
+      solved = ok;
+    }
+  }
+  if (!solved) {
+    // No consistent combination (degenerate geometry): release the worst violation at a time.
+    for (int k = 0; k < nc; ++k) {
+      if (cand[k] < 2)
+        md.joint[cand[k]] = SlipMode::kStuck;
+      else
+        md.surface = SlipMode::kStuck;
+    }
+    for (int iter = 0; iter < 4; ++iter) {
+      evaluate(m, md, tau, s, e);
+      int worst = -1;
+      double worst_ratio = 0;
+      for (int i = 0; i < 2; ++i)
+        if (md.joint[i] == SlipMode::kStuck && !locks->item[i] && joint_violates(m, i, *e)) {
+          const double r = std::abs(e->tau_f[i]) / std::max(m.static_nm[i], 1e-300);
+          if (worst < 0 || r > worst_ratio) worst = i, worst_ratio = r;
+        }
+      if (md.surface == SlipMode::kStuck && !locks->item[2] && surface_violates(m, *e)) {
+        const double r = std::max(std::abs(e->f_eq), std::abs(e->t_n)) / std::max(m.contact.mu_static * e->p_n, 1e-300);
+        if (worst < 0 || r > worst_ratio) worst = 2, worst_ratio = r;
+      }
+      if (worst < 0) break;
+      if (worst < 2) {
+        md.joint[worst] = SlipMode::kSliding;
+        double dir = sgn(e->tau_f[worst]);  // the joint moves the way its sticking torque resisted
+        for (int tries = 0; tries < 2; ++tries) {
+          md.joint_dir[worst] = dir;
+          evaluate(m, md, tau, s, e);
+          if (dir * e->qdd[worst] >= 0) break;
+          dir = -dir;
+          if (tries == 1) {
+            md.joint[worst] = SlipMode::kStuck;
+            locks->item[worst] = true;
+          }
+        }
+      } else {
+        md.surface = SlipMode::kSliding;
+        double dir = std::abs(e->f_eq) >= std::abs(e->t_n) ? sgn(e->f_eq) : -sgn(e->t_n);
+        for (int tries = 0; tries < 2; ++tries) {
+          md.surface_dir = dir;
+          evaluate(m, md, tau, s, e);
+          if (dir * e->ydd >= 0) break;
+          dir = -dir;
+          if (tries == 1) {
+            md.surface = SlipMode::kStuck;
+            locks->item[2] = true;
+          }
         }
       }
     }
+
   }
 
   // Stick: remove the velocity along the stuck directions with the impulse friction applies
@@ -335,7 +409,9 @@ bool event_at(const PlantModel& m, const PlantData& d, const Locks& locks, const
   }
   bool need_eval = md.surface != SlipMode::kSmooth;
   for (int i = 0; i < 2; ++i) {
-    if (md.joint[i] == SlipMode::kSliding && md.joint_dir[i] * s1.qd[i] < 0) return true;
+    // a reversal: a sliding joint that moved its way at the start now moves against it
+    if (md.joint[i] == SlipMode::kSliding && md.joint_dir[i] * s1.qd[i] < 0 && md.joint_dir[i] * d.x.qd[i] >= 0)
+      return true;
     if (md.joint[i] == SlipMode::kStuck && !locks.item[i]) need_eval = true;
   }
   if (!need_eval) return false;
@@ -343,7 +419,9 @@ bool event_at(const PlantModel& m, const PlantData& d, const Locks& locks, const
   evaluate(m, md, hold.at(t1), s1, &e);
   for (int i = 0; i < 2; ++i)
     if (md.joint[i] == SlipMode::kStuck && !locks.item[i] && joint_violates(m, i, e)) return true;
-  if (md.surface == SlipMode::kSliding && md.surface_dir * e.tip_vel[1] < 0) return true;
+  if (md.surface == SlipMode::kSliding && md.surface_dir * e.tip_vel[1] < 0 &&
+      md.surface_dir * (jacobian(m.arm, d.x.q).row(1).dot(d.x.qd)) >= 0)
+    return true;
   if (md.surface == SlipMode::kStuck && !locks.item[2] && surface_violates(m, e)) return true;
   return false;
 }
