@@ -23,7 +23,7 @@ class SwitchingController : public Controller {
   plant::ArmParams arm_;
   double tk_nm_[2];
   Vec2 limit_nm_, kp_n_m_, kd_n_s_m_, mass_kg_;
-  double force_kp_, force_ki_, period_s_, wall_x_m_;
+  double force_kp_, force_ki_, period_s_, wall_x_m_, stiffness_n_m_;
   bool contact_ = false;       // the switching law's state
   double force_int_ = 0.0;     // ∫(f_d − f) dt while in contact, N·s
   uint64_t clamped_ = 0;

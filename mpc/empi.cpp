@@ -54,6 +54,21 @@ Vec2 box_qp(const Mat2& h, const Vec2& g, const Vec2& lo, const Vec2& hi) {
 
 }  // namespace
 
+RefSample capped_reference(const WallModel& w, RefSample r, double preload_n, double force_bias_n) {
+  // A position reference past the wall is unreachable without the force it implies. One that runs
+  // into the wall with no force asked for means "touch it": ask for a light preload so that the
+  // contact is made, and kept, where the reference meets the wall.
+  const double touch = w.x_wall_m - w.radius_m;
+  if (r.pos_m[0] > touch) r.force_n = std::max(r.force_n, preload_n);
+  if (r.force_n > 0) r.force_n = std::max(0.0, r.force_n + force_bias_n);
+  const double cap = touch + std::max(0.0, r.force_n) / w.stiffness_n_m;
+  if (r.pos_m[0] > cap) {
+    r.pos_m[0] = cap;
+    r.vel_m_s[0] = std::min(0.0, r.vel_m_s[0]);
+  }
+  return r;
+}
+
 EmpiController::EmpiController(const config::ControllerConfig& c, Mode mode)
     : mode_(mode),
       arm_(model_params(c)),
@@ -125,20 +140,7 @@ void EmpiController::fill_reference(const ControllerInput& in) {
   const WallModel& w = prob_.wall;
   for (int k = 1; k <= prob_.steps; ++k) {
     RefSample r = reference_at(in, k * prob_.step_s);
-    if (cap_reference_) {
-      // A position reference past the wall is unreachable without the force it implies: cap it at
-      // the depth the requested force needs, x_d ≤ x_wall − R + f_d/K.
-      // A reference that runs into the wall with no force asked for means "touch it": ask for a
-      // light preload so that the contact is made, and kept, where the reference meets the wall.
-      const double touch = w.x_wall_m - w.radius_m;
-      if (r.pos_m[0] > touch) r.force_n = std::max(r.force_n, preload_n_);
-      if (r.force_n > 0) r.force_n = std::max(0.0, r.force_n + force_bias_n_);
-      const double cap = touch + std::max(0.0, r.force_n) / w.stiffness_n_m;
-      if (r.pos_m[0] > cap) {
-        r.pos_m[0] = cap;
-        r.vel_m_s[0] = std::min(0.0, r.vel_m_s[0]);
-      }
-    }
+    if (cap_reference_) r = capped_reference(w, r, preload_n_, force_bias_n_);
     const int i = k - 1;
     prob_.rx[i] = r.pos_m[0];
     prob_.ry[i] = r.pos_m[1];

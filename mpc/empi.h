@@ -9,6 +9,12 @@
 
 namespace foresight::mpc {
 
+// The reference the improved law tracks (DESIGN.md §4): past the wall the position is capped at the
+// depth the requested force needs, x_d ≤ x_wall − R + f/K (normal speed no longer into the wall),
+// where a reference that runs into the wall asks at least `preload_n`; `force_bias_n` (integral
+// action) shifts a positive force request.
+RefSample capped_reference(const WallModel& w, RefSample r, double preload_n, double force_bias_n);
+
 // One of the EMPI-family controllers; the kind decides which (see the file comment).
 class EmpiController final : public Controller {
  public:

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "bfgs_min.h"
 #include "brent.h"
 #include "stiffness.h"
 
@@ -129,65 +130,12 @@ void BfgsController::step(const ControllerInput& in, ControllerOutput* out) {
   // eq 5.44: friction and Coriolis compensated outside the optimization (G = 0).
   const Vec2 tau0 = friction_compensation(tk_nm_[0], tk_nm_[1], qd, 0.01) + plant::coriolis(arm_, q, qd);
   const Vec2 lo = -limit_nm_ - tau0, hi = limit_nm_ - tau0;
-  auto project = [&](const Vec2& u) { return Vec2(u.cwiseMax(lo).cwiseMin(hi)); };
-  uint32_t evals = 0;
-  auto f = [&](const Vec2& u) {
-    ++evals;
-    return cost(u, tau0);
-  };
-  // Numerical gradient (Algorithm 5.2 steps 4 and 11), central differences.
-  auto grad = [&](const Vec2& u) {
-    Vec2 g;
-    for (int i = 0; i < 2; ++i) {
-      const double h = 1e-4 * std::max(1.0, std::abs(u[i]));
-      Vec2 a = u, b = u;
-      a[i] += h;
-      b[i] -= h;
-      g[i] = (f(a) - f(b)) / (2 * h);
-    }
-    return g;
-  };
-  Vec2 u = project(u_prev_);  // warm start: last step's torque (step 1)
-  double fu = f(u);
-  Vec2 g = grad(u);
-  Mat2 h = Mat2::Identity();  // inverse-Hessian estimate (step 5)
-  // The identity is a poor scale for a cost of size ~1e4 per N·m²: scale it by the gradient.
-  const double gn = g.norm();
-  if (gn > 0) h *= std::min(1.0, 1.0 / gn);
-  uint32_t it = 0;
-  for (; it < max_iterations_; ++it) {
-    Vec2 s = -h * g;  // steps 6 and 13
-    if (s.dot(g) >= 0) {
-      h = Mat2::Identity() * (gn > 0 ? 1.0 / gn : 1.0);
-      s = -h * g;
-    }
-    // Step 8: approximate line minimization (backtracking with a quadratic interpolation).
-    double a = 1.0;
-    Vec2 un = project(u + a * s);
-    double fn = f(un);
-    for (int bt = 0; bt < 6 && fn > fu + 1e-4 * a * g.dot(s); ++bt) {
-      const double d = g.dot(s);
-      const double am = -d * a * a / (2.0 * (fn - fu - d * a));
-      a = std::clamp(am, 0.1 * a, 0.5 * a);
-      un = project(u + a * s);
-      fn = f(un);
-    }
-    if (fn > fu) break;
-    const Vec2 gnew = grad(un);
-    const Vec2 delta = un - u, gamma = gnew - g;
-    const double dg = delta.dot(gamma);
-    // Step 12: BFGS update of the inverse Hessian (the standard form; eq 5.43 as printed is garbled).
-    if (dg > 1e-12) {
-      const Vec2 hg = h * gamma;
-      h += (1.0 + gamma.dot(hg) / dg) * (delta * delta.transpose()) / dg -
-           (delta * hg.transpose() + hg * delta.transpose()) / dg;
-    }
-    const bool converged = delta.norm() < tolerance_ * (1.0 + u.norm()) || std::abs(fu - fn) < tolerance_ * (1.0 + fu);
-    u = un;
-    fu = fn;
-    g = gnew;
-    if (converged) break;
-  }
+  // Algorithm 5.2 from last step's torque (warm start, step 1).
+  const BfgsResult m = bfgs_minimize([&](const Vec2& u) { return cost(u, tau0); }, u_prev_, lo, hi,
+                                     max_iterations_, tolerance_);
+  const Vec2 u = m.x;
+  const double fu = m.f;
+  const uint32_t evals = m.evaluations;
   u_prev_ = u;
   Vec2 tau = tau0 + u;  // step 14
   if (clamp_torque(limit_nm_, &tau)) ++clamped_;

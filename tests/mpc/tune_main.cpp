@@ -20,7 +20,7 @@ int main(int argc, char** argv) {
   o.time_steps = true;
   const fixtures::ClosedLoopResult r = fixtures::run_closed_loop(o);
   std::printf("%-12s %s clamped %llu%s\n", argv[1], fixtures::measures_line(r.measures).c_str(),
-              static_cast<unsigned long long>(r.clamped), r.finite ? "" : " NON-FINITE");
+              static_cast<unsigned long long>(r.clamped), r.finite ? "" : (r.plant_failed ? " PLANT-NAN" : " NON-FINITE"));
   if (argc > 5) {
     FILE* f = std::fopen(argv[5], "w");
     if (!f) return 1;
