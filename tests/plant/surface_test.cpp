@@ -98,3 +98,49 @@ TEST(SurfaceFriction, EquivalentForceOfEq610) {
 
 }  // namespace
 }  // namespace foresight::plant
+
+namespace foresight::plant {
+namespace {
+
+// Resting on the wall under a constant push, with the default joint stiction: the modes settle
+// once (no stick/slip chatter at the integrator rate) and the normal force holds the push.
+TEST(SurfaceFriction, RestingOnWallWithJointStictionDoesNotChatter) {
+  config::PlantConfig c = testing::quiet_config();
+  const PlantModel m = make_plant_model(c);
+  const ContactParams& cp = m.contact;
+  const Vec2 q0 = testing::ik(m, Vec2{cp.wall_x_m - cp.tip_radius_m + kNormalN / cp.stiffness_n_m, -0.05});
+  PlantData d;
+  reset_to(m, &d, q0, Vec2::Zero());
+  const Vec2 tau = jacobian(m.arm, q0).transpose() * Vec2{kNormalN, 0.5};
+  testing::run(m, &d, tau, 100);
+  const uint64_t switches = d.mode_switches, events = d.events;
+  const auto out = testing::run(m, &d, tau, 1000);
+  EXPECT_EQ(d.mode_switches, switches) << "no mode switch once settled";
+  EXPECT_EQ(d.events, events);
+  for (const auto& o : out) ASSERT_NEAR(o.contact_force_n[0], out.front().contact_force_n[0], 1e-9);
+  EXPECT_NEAR(out.back().contact_force_n[0], kNormalN, 0.1);
+  EXPECT_LE(switches, 4u);
+}
+
+// The loading/unloading switch of eq 2.31 is regularized over unload_band_m_s: a tip resting on a
+// wall after a normal disturbance settles to the push instead of chattering on ḋ = 0.
+TEST(SurfaceFriction, RestitutionSwitchDoesNotChatterWhileResting) {
+  config::PlantConfig c = testing::quiet_config();
+  c.mutable_friction()->set_model(config::NONE);  // the wall's stiction keeps the tip from sliding
+  const PlantModel m = make_plant_model(c);
+  const ContactParams& cp = m.contact;
+  const Vec2 q0 = testing::ik(m, Vec2{cp.wall_x_m - cp.tip_radius_m + kNormalN / cp.stiffness_n_m, -0.05});
+  PlantData d;
+  reset_to(m, &d, q0, jacobian(m.arm, q0).inverse() * Vec2{0.003, 0.0});  // a small knock
+  const Vec2 tau = jacobian(m.arm, q0).transpose() * Vec2{kNormalN, 0.0};
+  const auto out = testing::run(m, &d, tau, 1500);
+  double worst_jump = 0;
+  for (size_t k = 1000; k < out.size(); ++k)
+    worst_jump = std::max(worst_jump, std::abs(out[k].contact_force_n[0] - out[k - 1].contact_force_n[0]));
+  EXPECT_LT(worst_jump, 1e-3) << "N per period";
+  EXPECT_NEAR(out.back().contact_force_n[0], kNormalN, 0.05);
+  for (const auto& o : out) ASSERT_GT(o.contact_force_n[0], 0.0) << "never leaves the wall";
+}
+
+}  // namespace
+}  // namespace foresight::plant
