@@ -6,3 +6,7 @@ target_link_libraries(foresight_mpc PUBLIC foresight_arm foresight_planner Eigen
 
 add_library(foresight_mpc_node STATIC controller_node.cpp)
 target_link_libraries(foresight_mpc_node PUBLIC foresight_mpc foresight_dds CLI11::CLI11 PRIVATE foresight_warnings)
+
+# Per-step compute of the controllers (Google Benchmark).
+add_executable(bench_mpc bench_mpc.cpp)
+target_link_libraries(bench_mpc PRIVATE foresight_mpc foresight_core benchmark::benchmark foresight_warnings)
