@@ -64,12 +64,25 @@ bool surface_frictional(const PlantModel& m) { return m.contact.mu_static > 0 ||
 // a stuck tip (ÿ = 0) as constraints whose multipliers are the friction torque / force (eq 6.3-6.4).
 void evaluate(const PlantModel& m, const Modes& md, const Vec2& tau, const State& s, Eval* e) {
   const ArmParams& p = m.arm;
-  const Mat2 j = jacobian(p, s.q);
-  e->tip = forward_kinematics(p, s.q);
+  // The expressions of arm.h (eq 6.1, corrected) with the six trigonometric values computed once.
+  const double s1 = std::sin(s.q[0]), c1 = std::cos(s.q[0]), s2 = std::sin(s.q[1]), c2 = std::cos(s.q[1]);
+  const double s12 = std::sin(s.q[0] + s.q[1]), c12 = std::cos(s.q[0] + s.q[1]);
+  Mat2 j;
+  j << -p.l1_m * s1 - p.l2_m * s12, -p.l2_m * s12,  //
+      p.l1_m * c1 + p.l2_m * c12, p.l2_m * c12;
+  e->tip = {p.l1_m * c1 + p.l2_m * c12, p.l1_m * s1 + p.l2_m * s12};
   e->tip_vel = j * s.qd;
-  const Mat2 mm = mass_matrix(p, s.q);
-  const Mat2 minv = mm.inverse();
-  Vec2 b = tau - coriolis(p, s.q, s.qd);
+  const double m00 = p.theta1_kgm2 + 2.0 * p.theta3_kgm2 * c2, m01 = p.theta2_kgm2 + p.theta3_kgm2 * c2,
+               m11 = p.theta2_kgm2;
+  const double mdet = m00 * m11 - m01 * m01;
+  Mat2 minv;
+  minv << m11 / mdet, -m01 / mdet, -m01 / mdet, m00 / mdet;
+  const Vec2 nq{-p.theta3_kgm2 * s2 * (2.0 * s.qd[0] * s.qd[1] + s.qd[1] * s.qd[1]),
+                p.theta3_kgm2 * s2 * s.qd[0] * s.qd[0]};
+  const double w1 = s.qd[0], w12 = s.qd[0] + s.qd[1];
+  const Vec2 jdqd{-p.l1_m * c1 * w1 * w1 - p.l2_m * c12 * w12 * w12,
+                  -p.l1_m * s1 * w1 * w1 - p.l2_m * s12 * w12 * w12};
+  Vec2 b = tau - nq;
 
   e->d_m = penetration(m.contact, e->tip);
   e->p_n = m.contact_enabled ? normal_force(m.contact, e->d_m, e->tip_vel[0], md.restitution) : 0.0;
@@ -102,8 +115,6 @@ void evaluate(const PlantModel& m, const Modes& md, const Vec2& tau, const State
 
   const bool st0 = cl && md.joint[0] == SlipMode::kStuck, st1 = cl && md.joint[1] == SlipMode::kStuck;
   const bool surf = loaded && md.surface == SlipMode::kStuck;
-  Vec2 jdqd = Vec2::Zero();
-  if (surf) jdqd = jacobian_dot_qd(p, s.q, s.qd);
   if (st0 && st1) {
     // Both joints stuck: the arm cannot move; the wall's tangential share is indeterminate, the
     // joints take it (T = 0) and their friction is whatever keeps q̈ = 0.
@@ -178,8 +189,10 @@ void evaluate(const PlantModel& m, const Modes& md, const Vec2& tau, const State
   }
   e->ydd = 0;
   if (loaded) {
-    e->f_eq = equivalent_tangential_force(p, s.q, s.qd, tau - e->tau_f);
-    if (!surf) jdqd = jacobian_dot_qd(p, s.q, s.qd);
+    // eq 6.10: F_eq = [J^{-T}(τ - τ_f - N)]_y (Cramer's rule on Jᵀ F = r)
+    const Vec2 r = tau - e->tau_f - nq;
+    const double jdet = j(0, 0) * j(1, 1) - j(0, 1) * j(1, 0);
+    e->f_eq = std::abs(jdet) < 1e-12 ? 0.0 : (j(0, 0) * r[1] - j(0, 1) * r[0]) / jdet;
     e->ydd = j.row(1).dot(e->qdd) + jdqd[1];
   } else {
     e->f_eq = 0;
