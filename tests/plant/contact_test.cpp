@@ -162,3 +162,46 @@ TEST(ContactLaw, ArmImpactFollowsSpeedDependentRestitution) {
 
 }  // namespace
 }  // namespace foresight::plant
+
+namespace foresight::plant {
+namespace {
+
+// Kinetic energy after an elastic (e = 1) frictionless impact, relative to before.
+double elastic_energy_error(bool locate, double gap_m) {
+  config::PlantConfig c = testing::quiet_config();
+  c.mutable_friction()->set_model(config::NONE);
+  auto* env = c.mutable_environment();
+  env->set_mu_kinetic(0.0);
+  env->set_mu_static(0.0);
+  env->set_restitution(1.0);
+  c.mutable_integrator()->set_locate_onset(locate);
+  const PlantModel m = make_plant_model(c);
+  const Vec2 q0 = testing::ik(m, Vec2{m.contact.wall_x_m - m.contact.tip_radius_m - gap_m, -0.05});
+  PlantData d;
+  reset_to(m, &d, q0, jacobian(m.arm, q0).inverse() * Vec2{0.3, 0.0});
+  const double e0 = mechanical_energy(m, d);
+  bool hit = false;
+  for (int k = 0; k < 500; ++k) {
+    step_control_period(m, &d, Vec2::Zero());
+    if (outputs(d).penetration_m > 0) hit = true;
+    if (hit && outputs(d).penetration_m < 0) return std::abs(mechanical_energy(m, d) - e0) / e0;
+  }
+  return NAN;
+}
+
+// The contact onset (and loss) is located inside the plant step: the elastic impact conserves
+// energy to integrator accuracy whatever the phase of the onset against the 0.5 ms step grid;
+// stepping over the kink at d = 0 instead costs orders of magnitude more.
+TEST(ContactLaw, OnsetLocatedInsideTheStep) {
+  double worst_located = 0, worst_missed = 0;
+  for (const double gap : {1.0e-4, 1.37e-4, 1.71e-4, 2.03e-4}) {
+    worst_located = std::max(worst_located, elastic_energy_error(true, gap));
+    worst_missed = std::max(worst_missed, elastic_energy_error(false, gap));
+  }
+  EXPECT_LT(worst_located, 1e-8);
+  EXPECT_GT(worst_missed, 100 * worst_located);
+  std::printf("elastic impact energy error: located %.2g, not located %.2g\n", worst_located, worst_missed);
+}
+
+}  // namespace
+}  // namespace foresight::plant

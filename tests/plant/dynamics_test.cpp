@@ -89,15 +89,20 @@ TEST(Dynamics, NoHeapAllocationInStep) {
   const PlantModel m = make_plant_model(c);
   PlantData d;
   reset(m, &d);
+  double fmax = 0;
   g_allocs = 0;
   g_count_allocs = true;
   for (int k = 0; k < 3000; ++k) {
     const double t = 1e-3 * k;
-    // pushes the tip to the wall (x ~ 0.39) and along it
-    step_control_period(m, &d, Vec2{20.0 * std::sin(2.0 * t), 2.0 * std::cos(3.0 * t)});
+    // toward the wall, then along it
+    const Vec2 tau = t < 1.2 ? Vec2{-25.0 * std::sin(2.5 * t), 6.0 * std::sin(2.5 * t)}
+                             : Vec2{8.0 * std::sin(5.0 * t), 1.0};
+    step_control_period(m, &d, tau);
+    fmax = std::max(fmax, outputs(d).contact_force_n[0]);
   }
   g_count_allocs = false;
   EXPECT_EQ(g_allocs.load(), 0);
+  EXPECT_GT(fmax, 1.0) << "the run must include contact";
 }
 
 // A run with friction, contact, noise and every sensor on, repeated: bit-identical outputs.
