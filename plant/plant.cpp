@@ -121,22 +121,37 @@ void evaluate(const PlantModel& m, const Modes& md, const Vec2& tau, const State
     e->qdd.setZero();
     if (surf) {
       // Joints and wall all stuck: 2 balance equations for 3 reactions (statically indeterminate).
-      // Take the distribution that loads each in proportion to its static limit (weighted least
-      // squares: min Σ (λ_i / L_i)² s.t. b + λ0 e0 + λ1 e1 + T J_yᵀ = 0).
-      const double l0 = m.static_nm[0], l1 = m.static_nm[1], l2 = m.contact.mu_static * e->p_n;
-      const Vec2 jy = j.row(1).transpose();
-      Mat2 a = l2 * l2 * jy * jy.transpose();
-      a(0, 0) += l0 * l0;
-      a(1, 1) += l1 * l1;
-      const double det = a.determinant();
-      if (det > 1e-12 * a.squaredNorm()) {
-        const Vec2 mu = a.inverse() * (-b);
-        e->tau_f[0] += -(l0 * l0 * mu[0]);
-        e->tau_f[1] += -(l1 * l1 * mu[1]);
-        e->t_n = l2 * l2 * jy.dot(mu);
-      } else {
-        e->tau_f += b;
+      // The reactions form a line, λ = -b - s·J_y (joint torques on the joints), T = s (wall);
+      // take the s that loads each in proportion to its static limit (weighted least squares),
+      // clamped into the range where every reaction is within its limit, if that range exists.
+      const double lim[3] = {m.static_nm[0], m.static_nm[1], m.contact.mu_static * e->p_n};
+      const double jy[2] = {j(1, 0), j(1, 1)};
+      double num = 0, den = 0, lo = -std::numeric_limits<double>::infinity(), hi = -lo;
+      bool feasible = true;
+      for (int i = 0; i < 2; ++i) {
+        const double w = 1.0 / std::max(lim[i] * lim[i], 1e-300);
+        num += b[i] * jy[i] * w;
+        den += jy[i] * jy[i] * w;
+        if (jy[i] != 0.0) {
+          double a = (-b[i] - lim[i]) / jy[i], c = (-b[i] + lim[i]) / jy[i];
+          if (a > c) std::swap(a, c);
+          lo = std::max(lo, a);
+          hi = std::min(hi, c);
+        } else if (std::abs(b[i]) >= lim[i]) {
+          feasible = false;
+        }
       }
+      den += 1.0 / std::max(lim[2] * lim[2], 1e-300);
+      lo = std::max(lo, -lim[2]);
+      hi = std::min(hi, lim[2]);
+      double sol = -num / den;
+      if (feasible && lo < hi) {
+        const double margin = 1e-9 * (hi - lo);  // strictly inside: the limits themselves count as slip
+        sol = std::clamp(sol, lo + margin, hi - margin);
+      }
+      e->tau_f[0] += b[0] + jy[0] * sol;
+      e->tau_f[1] += b[1] + jy[1] * sol;
+      e->t_n = sol;
     } else {
       e->tau_f += b;
     }
