@@ -144,3 +144,38 @@ TEST(SurfaceFriction, RestitutionSwitchDoesNotChatterWhileResting) {
 
 }  // namespace
 }  // namespace foresight::plant
+
+namespace foresight::plant {
+namespace {
+
+// Closed loop with a Cartesian stiffness law on the measured signals (all plant effects on):
+// pressing into the wall settles into a stuck state with no mode chatter and no event overflow.
+TEST(SurfaceFriction, StiffnessControlledPushSettlesWithoutChatter) {
+  config::PlantConfig c = default_plant();
+  c.clear_start_tip_m();
+  c.add_start_tip_m(0.38);
+  c.add_start_tip_m(-0.05);
+  const PlantModel m = make_plant_model(c);
+  PlantData d;
+  reset(m, &d);
+  uint64_t switches_at_1s = 0;
+  double fmax = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const PlantOutputs& o = outputs(d);
+    const Vec2 xd{std::min(0.402, 0.38 + 0.04 * o.t_s), -0.05};  // past the wall: joint 1 stiction eats ~11 N
+    const Vec2 x = forward_kinematics(m.arm, o.q_meas_rad);
+    const Mat2 j = jacobian(m.arm, o.q_meas_rad);
+    const Vec2 f = 2000.0 * (xd - x) - 80.0 * (j * o.qd_meas_rad_s);
+    step_control_period(m, &d, j.transpose() * f);
+    if (k == 1000) switches_at_1s = d.mode_switches;
+    fmax = std::max(fmax, outputs(d).contact_force_n[0]);
+  }
+  EXPECT_GT(fmax, 2.0) << "must press on the wall";
+  EXPECT_EQ(d.event_overflows, 0u);
+  EXPECT_LE(d.mode_switches - switches_at_1s, 2u) << "stick/slip chatter while holding";
+  const PlantOutputs& o = outputs(d);
+  EXPECT_LE(std::abs(o.contact_force_n[1]), m.contact.mu_static * o.contact_force_n[0] + 1e-9);
+}
+
+}  // namespace
+}  // namespace foresight::plant
