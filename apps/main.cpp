@@ -17,6 +17,7 @@ struct Command {
 // The table of subcommands; add one line per command.
 const Command kCommands[] = {
     {"run", foresight::cmd::run, "run a scenario in lockstep, every component its own process; writes measures"},
+    {"compare", foresight::cmd::compare, "run a scenario once per controller (and with the wall off); writes compare.md"},
     {"launch", foresight::cmd::launch, "start the components of a launch file as separate processes"},
 #ifdef FORESIGHT_HAVE_PLANT
     {"plant", foresight::cmd::plant, "the sim plant process (arm, friction, contact, sensors, actuators)"},
@@ -27,6 +28,11 @@ const Command kCommands[] = {
     {"sim", foresight::cmd::sim, "open-loop plant simulation: torques CSV in, state CSV out"},
 #endif
     {"config", foresight::cmd::config, "print default configurations, check configuration files"},
+#ifdef FORESIGHT_HAVE_ESTIMATOR
+    {"force", foresight::cmd::force, "the force estimator process (bias, Butterworth + notches, contact detection)"},
+    {"rls", foresight::cmd::rls, "the RLS parameter estimator process (θ1..θ5 of eq 6.12, transient-local)"},
+    {"identify", foresight::cmd::identify, "identification experiment (stiffness + random reference + RLS); writes θ"},
+#endif
 #ifdef FORESIGHT_HAVE_RECORDER
     {"recorder", foresight::cmd::recorder, "the recorder process: every topic to an MCAP file"},
     {"info", foresight::cmd::info, "what a recording holds: topics, counts, rates, lost samples, configuration"},

@@ -11,14 +11,14 @@ namespace foresight::estimator {
 config::ExcitationConfig default_excitation() {
   config::ExcitationConfig e;
   e.set_enabled(true);
-  e.add_center_m(0.30);
+  e.add_center_m(0.28);
   e.add_center_m(0.05);
   e.add_rms_m(0.04);
   e.add_rms_m(0.04);
   e.add_bandwidth_hz(1.5);
   e.add_bandwidth_hz(1.5);
   e.set_damping(0.7);
-  e.add_box_half_m(0.07);
+  e.add_box_half_m(0.06);
   e.add_box_half_m(0.09);
   e.set_seed(1);
   e.set_ramp_s(1.0);

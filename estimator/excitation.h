@@ -45,7 +45,7 @@ struct ExcitationSample {
 // Reference now, then advances one period.
 ExcitationSample excitation_step(const ExcitationModel& m, ExcitationData* d);
 
-// Default excitation for this arm: centre (0.30, 0.05) m, 0.04 m RMS, 1.5 Hz, ζ 0.7, box ±(0.07, 0.09) m.
+// Default excitation for this arm: centre (0.28, 0.05) m, 0.04 m RMS, 1.5 Hz, ζ 0.7, box ±(0.06, 0.09) m.
 config::ExcitationConfig default_excitation();
 
 }  // namespace foresight::estimator

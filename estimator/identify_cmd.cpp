@@ -1,0 +1,119 @@
+// `foresight identify`: the identification experiment of thesis §6.2.2 end to end, in one process
+// (plant, stiffness controller, excitation, RLS: estimator/identify.h). Writes the identified θ in
+// the controllers' format (ModelParams textproto: ControllerConfig.model.parameter_file), the
+// convergence history θ(t) as CSV, and a gnuplot PNG of it.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+
+#include "apps/commands.h"
+#include "config.h"
+#include "estimator/identify.h"
+
+namespace foresight::cmd {
+
+namespace {
+
+void write_file(const std::string& path, const std::string& text) {
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error(path + ": cannot be written");
+  f << text;
+  if (!f) throw std::runtime_error(path + ": write failed");
+}
+
+std::string csv(const estimator::IdentifyResult& r) {
+  std::string s = "t_s,theta1,theta2,theta3,theta4,theta5,trace_p,updates\n";
+  char line[256];
+  for (const auto& h : r.history) {
+    std::snprintf(line, sizeof line, "%.4f,%.8g,%.8g,%.8g,%.8g,%.8g,%.6g,%llu\n", h.t_s, h.theta[0], h.theta[1],
+                  h.theta[2], h.theta[3], h.theta[4], h.trace_p, static_cast<unsigned long long>(h.updates));
+    s += line;
+  }
+  return s;
+}
+
+// gnuplot script: θi(t)/truth, one panel per parameter, time on a log axis (the first second
+// holds most of the convergence).
+std::string gnuplot_script(const estimator::IdentifyResult& r, const std::string& csv_path, const std::string& png,
+                           const std::string& title) {
+  std::string s;
+  s += "set terminal pngcairo size 1000,1100 font ',10'\nset output '" + png + "'\n";
+  s += "set datafile separator ','\nset multiplot layout 5,1 title '" + title + "'\n";
+  s += "set logscale x\nset xrange [0.01:*]\nset grid\nset key bottom right\n";
+  const char* names[] = {"θ1 (kg·m²)", "θ2 (kg·m²)", "θ3 (kg·m²)", "θ4 (N·m)", "θ5 (N·m)"};
+  for (int i = 0; i < 5; ++i) {
+    char buf[512];
+    const double t = r.truth[i];
+    std::snprintf(buf, sizeof buf,
+                  "set ylabel '%s'\nset yrange [%g:%g]\n%splot '%s' every ::1 using 1:%d with lines lw 2 title 'RLS', "
+                  "%g with lines dt 2 lc rgb 'black' title 'plant truth', %g with lines dt 3 lc rgb 'red' title '±%s'"
+                  ", %g with lines dt 3 lc rgb 'red' notitle\n",
+                  names[i], t * (i == 4 ? 0.0 : 0.9), t * (i == 4 ? 2.0 : 1.1), i == 4 ? "set xlabel 'time (s)'\n" : "",
+                  csv_path.c_str(), i + 2, t, t * (i == 4 ? 1.3 : 1.03), i == 4 ? "30 %" : "3 %",
+                  t * (i == 4 ? 0.7 : 0.97));
+    s += buf;
+  }
+  s += "unset multiplot\n";
+  return s;
+}
+
+}  // namespace
+
+int identify(int argc, char** argv) {
+  CLI::App app{"Identification experiment (thesis §6.2.2, figure 6.4): the stiffness controller tracks a random "
+               "Cartesian reference, RLS identifies θ1..θ5; writes them as a ModelParams textproto."};
+  std::string out, config_path, csv_path, png_path;
+  double duration_s = 0.0;
+  int64_t seed = -1;
+  bool no_effects = false;
+  app.add_option("--out", out, "identified parameters (ModelParams textproto)")->required();
+  app.add_option("--config", config_path, "IdentifyConfig textproto (default: 60 s, thesis plant, no wall)");
+  app.add_option("--duration", duration_s, "excitation time, s (default 60)");
+  app.add_option("--seed", seed, "seed of the excitation and of the plant's noise");
+  app.add_option("--csv", csv_path, "θ(t) history (default: OUT.csv)");
+  app.add_option("--png", png_path, "gnuplot figure of θ(t) (default: OUT.png; needs gnuplot)");
+  app.add_flag("--no-sensor-effects", no_effects, "exact encoders, no amplifier, no force sensor");
+  CLI11_PARSE(app, argc, argv);
+
+  config::IdentifyConfig cfg = estimator::default_identify();
+  if (!config_path.empty()) merge_file(config_path, &cfg);
+  if (no_effects) cfg = estimator::without_sensor_effects(cfg);
+  if (duration_s > 0) cfg.set_duration_s(duration_s);
+  if (seed >= 0) {
+    cfg.mutable_excitation()->set_seed(static_cast<uint64_t>(seed));
+    cfg.mutable_plant()->set_seed(static_cast<uint64_t>(seed));
+  }
+  estimator::validate_identify(cfg);
+  if (csv_path.empty()) csv_path = out + ".csv";
+  if (png_path.empty()) png_path = out + ".png";
+
+  const estimator::IdentifyResult r = estimator::run_identify(cfg);
+  char how[256];
+  std::snprintf(how, sizeof how, "foresight identify: %.1f s of excitation, seed %llu, sensor and actuator effects %s.",
+                cfg.duration_s(), static_cast<unsigned long long>(cfg.excitation().seed()), no_effects ? "off" : "on");
+  write_file(out, estimator::model_params_text(r, how));
+  write_file(csv_path, csv(r));
+  std::printf("identified after %.1f s (%llu updates of %llu steps; tracking RMS %.1f mm; tip x %.3f..%.3f m, y %.3f..%.3f m)\n",
+              cfg.duration_s(), static_cast<unsigned long long>(r.updates), static_cast<unsigned long long>(r.steps),
+              1e3 * r.tracking_rms_m, r.tip_min_m[0], r.tip_max_m[0], r.tip_min_m[1], r.tip_max_m[1]);
+  for (int i = 0; i < 5; ++i)
+    std::printf("  theta%d = %.6g   truth %.6g   error %+.2f %%\n", i + 1, r.theta[i], r.truth[i], r.error_pct(i));
+  std::printf("wrote %s, %s", out.c_str(), csv_path.c_str());
+  if (r.contact) std::fprintf(stderr, "warning: the tip touched the wall; the regressor does not hold in contact\n");
+
+  const std::string gp = png_path + ".gp";
+  write_file(gp, gnuplot_script(r, csv_path, png_path, std::string("RLS identification (") + how + ")"));
+  const std::string cmdline = "gnuplot '" + gp + "' 2>/dev/null";
+  if (std::system(cmdline.c_str()) == 0) {
+    std::printf(", %s\n", png_path.c_str());
+  } else {
+    std::printf("\n(gnuplot failed or is missing: %s not drawn)\n", png_path.c_str());
+  }
+  return 0;
+}
+
+}  // namespace foresight::cmd
