@@ -98,7 +98,7 @@ void evaluate(const PlantModel& m, const Modes& md, const Vec2& tau, const State
     } else if (m.friction_model == config::LUGRE) {  // eq 2.14-2.15 (Canudas de Wit form)
       const double g = sliding_level(m, i, s.qd[i]) +
                        (m.static_nm[i] - m.kinetic_nm[i]) *
-                           std::exp(-std::pow(std::abs(s.qd[i]) / m.stribeck_speed_rad_s, 2.0));
+                           std::exp(-std::pow(std::abs(s.qd[i]) / m.stribeck_speed_rad_s, m.stribeck_exponent));
       const double zd = g > 0 ? s.qd[i] - m.lugre_sigma0_nm_rad * std::abs(s.qd[i]) * s.z[i] / g : s.qd[i];
       e->zd[i] = zd;
       e->tau_f[i] = m.lugre_sigma0_nm_rad * s.z[i] + m.lugre_sigma1_nm_s_rad * zd + m.viscous_nm_s_rad[i] * s.qd[i];
@@ -116,8 +116,7 @@ void evaluate(const PlantModel& m, const Modes& md, const Vec2& tau, const State
   const bool st0 = cl && md.joint[0] == SlipMode::kStuck, st1 = cl && md.joint[1] == SlipMode::kStuck;
   const bool surf = loaded && md.surface == SlipMode::kStuck;
   if (st0 && st1) {
-    // Both joints stuck: the arm cannot move; the wall's tangential share is indeterminate, the
-    // joints take it (T = 0) and their friction is whatever keeps q̈ = 0.
+    // Both joints stuck: the arm cannot move; their friction is whatever keeps q̈ = 0.
     e->qdd.setZero();
     if (surf) {
       // Joints and wall all stuck: 2 balance equations for 3 reactions (statically indeterminate).

@@ -19,7 +19,14 @@
 //    sticking torque (force) is inside its static limit is stuck: its velocity is removed by the
 //    impulse the friction would apply (mass-weighted projection) and its acceleration is
 //    constrained to zero; the constraint torque (force) is the friction. A stuck joint's angle is
-//    therefore exactly constant, bit for bit.
+//    therefore exactly constant, bit for bit. The items inside their bands (up to both joints and
+//    the tip) choose stuck / sliding+ / sliding- by enumeration, most stuck first: a stuck item must
+//    be within its limit, a sliding one must accelerate the way it slides (so a switch cannot be
+//    undone at once, no Zeno). The tip's test is eq 6.10's F_eq against μs·P, and the constraint
+//    force that actually holds it must be inside the cone too (eq 6.10 neglects inertia).
+//  - Both joints and the tip stuck is statically indeterminate (3 reactions, 2 equations): the
+//    reactions are loaded in proportion to their static limits, kept inside every limit when
+//    possible. Both joints stuck and the tip not in contact: the joints take everything.
 //  - The amplifier (first-order, 120 Hz) is integrated in closed form: its output is an explicit
 //    function of time over a control period, τ_a(t) = τ_q + (τ_a0 - τ_q) e^{-ω t}.
 #pragma once
