@@ -144,6 +144,7 @@ int recorder(int argc, char** argv) {
 
   const int64_t grace_ns = static_cast<int64_t>(cfg.runtime().step_timeout_s() * 1e9);
   bool finished = false, failed = false;
+  std::map<std::string, uint8_t> others;  // Health state of every other component
   uint64_t last_seq = 0;
   int64_t finished_at = 0;
   int64_t data_time = 0;  // latest sample stamp seen: the log time of stamp-less samples (Health)
@@ -177,6 +178,8 @@ int recorder(int argc, char** argv) {
             if (s.info == health_info) {
               const auto& h = smp.as<foresight_msg_Health>();
               stamp = data_time;
+              if (h.robot_id == node.robot_id() && plant_name != h.component && name != h.component)
+                others[h.component] = h.state;
               if (h.robot_id == node.robot_id() && plant_name == h.component) {
                 if (h.state == static_cast<uint8_t>(LifeState::kFinished) && !finished) {
                   finished = true;
@@ -202,10 +205,18 @@ int recorder(int argc, char** argv) {
     }
   };
 
+  // Health of every other component (by name): the run is over when the plant has FINISHED, its
+  // streams have delivered up to its last step, and every other component has finished too.
+  auto is_plant_stream = [](const rec::TopicInfo* t) {
+    const std::string n = t->short_name;
+    return n == "joint_state" || n == "raw_wrench" || n == "plant_truth";
+  };
   auto complete = [&]() {
     if (!finished) return false;
     for (const auto& s : streams)
-      if (s.info->step_stream && s.any && s.last < last_seq) return false;
+      if (is_plant_stream(s.info) && s.any && s.last < last_seq) return false;
+    for (const auto& [c, st] : others)
+      if (st < static_cast<uint8_t>(LifeState::kFinished)) return false;
     return true;
   };
 
@@ -220,8 +231,11 @@ int recorder(int argc, char** argv) {
     }
     if (complete()) break;
     if (finished && steady_now_ns() - finished_at > grace_ns) {
-      std::fprintf(stderr, "%s: streams did not reach step %llu within %.1f s of the end; closing\n", name.c_str(),
-                   static_cast<unsigned long long>(last_seq), cfg.runtime().step_timeout_s());
+      std::string waiting;
+      for (const auto& [c, st] : others)
+        if (st < static_cast<uint8_t>(LifeState::kFinished)) waiting += " " + c;
+      std::fprintf(stderr, "%s: %.1f s after the plant finished, still waiting for:%s; closing\n", name.c_str(),
+                   cfg.runtime().step_timeout_s(), waiting.empty() ? " plant streams" : waiting.c_str());
       break;
     }
   }
@@ -232,7 +246,8 @@ int recorder(int argc, char** argv) {
   uint64_t total = 0;
   for (auto& s : streams) {
     if (!s.info->step_stream || s.channel == UINT16_MAX) continue;
-    if (finished && s.any && s.last < last_seq) s.lost += last_seq - s.last;
+    // The plant's streams end at its last step; the others' ends are their producers' business.
+    if (finished && is_plant_stream(s.info) && s.any && s.last < last_seq) s.lost += last_seq - s.last;
     lost[s.info->short_name] = std::to_string(s.lost);
     total += s.lost;
   }

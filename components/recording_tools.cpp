@@ -355,7 +355,7 @@ function draw(i) {
     g.strokeStyle = "#2ca02c"; g.fillStyle = "#2ca02c"; g.lineWidth = 3; g.beginPath(); g.moveTo(ax, ay); g.lineTo(bx, by); g.stroke();
     const a = Math.atan2(by - ay, bx - ax); g.beginPath(); g.moveTo(bx, by);
     g.lineTo(bx - 10 * Math.cos(a - 0.4), by - 10 * Math.sin(a - 0.4)); g.lineTo(bx - 10 * Math.cos(a + 0.4), by - 10 * Math.sin(a + 0.4)); g.fill(); }
-  info.textContent = `t = ${f[0].toFixed(3)} s   tip = (${p[0].toFixed(4)}, ${p[1].toFixed(4)}) m   f = (${f[5].toFixed(2)}, ${f[6].toFixed(2)}) N   f_d = ${f[7].toFixed(1)} N   compute ${f[8].toFixed(0)} us`;
+  info.textContent = `t = ${f[0].toFixed(3)} s   tip = (${p[0].toFixed(4)}, ${p[1].toFixed(4)}) m   f = (${f[5].toFixed(2)}, ${f[6].toFixed(2)}) N   f_d = ${f[7].toFixed(1)} N   compute ${f[8].toFixed(1)} us`;
 }
 let i = 0, playing = true;
 slider.oninput = () => { i = +slider.value; draw(i); };

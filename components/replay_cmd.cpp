@@ -153,10 +153,13 @@ int replay(int argc, char** argv) {
     const int64_t step_timeout_ns = static_cast<int64_t>(cfg.runtime().step_timeout_s() * 1e9);
     std::vector<uint8_t> bytes;
     rec::Sample got(*answer_info);
+    // Steps after the last recorded answer (the plant's final state) are published, not awaited.
+    const uint64_t last_answer = recorded.empty() ? UINT64_MAX : recorded.rbegin()->first;
     for (const auto& [k, msgs] : steps) {
       if (stop_requested()) break;
       for (const auto* m : msgs) publish_one(*m);
       last_seq = k;
+      if (k > last_answer) continue;
       bool have = false;
       const int64_t deadline = steady_now_ns() + step_timeout_ns;
       while (!have && !stop_requested()) {

@@ -3,7 +3,8 @@ add_executable(components_tests mcap_test.cpp)
 target_link_libraries(components_tests PRIVATE foresight_mcap GTest::gtest_main foresight_warnings)
 if(TARGET foresight_recorder)
   target_sources(components_tests PRIVATE recording_test.cpp)
-  target_link_libraries(components_tests PRIVATE foresight_recorder)
+  find_package(ZLIB REQUIRED)
+  target_link_libraries(components_tests PRIVATE foresight_recorder ZLIB::ZLIB)
   target_compile_definitions(components_tests PRIVATE
     FORESIGHT_BIN="$<TARGET_FILE:foresight>"
     FORESIGHT_MCAP_JS_DIR="${CMAKE_SOURCE_DIR}/tests/mcap_js")

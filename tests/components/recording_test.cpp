@@ -57,8 +57,9 @@ std::vector<uint8_t> cyclone_cdr(const rec::TopicInfo& t, const void* sample) {
   dds_ostream_t os;
   dds_ostream_init(&os, 0, 1);
   dds_stream_write(&os, static_cast<const char*>(sample), t.desc->m_ops);
-  std::vector<uint8_t> out = {0x00, 0x01, 0x00, 0x00};
-  out.insert(out.end(), os.m_buffer, os.m_buffer + os.m_index);
+  std::vector<uint8_t> out(4 + os.m_index, 0);
+  out[1] = 0x01;  // CDR_LE
+  std::memcpy(out.data() + 4, os.m_buffer, os.m_index);
   dds_ostream_fini(&os);
   return out;
 }
@@ -237,12 +238,17 @@ TEST_F(RecordedRun, EveryStepOfEveryStreamIsRecordedAndNoneIsLost) {
     ++n;
     mx = std::max<uint64_t>(mx, m.sequence);
   }
-  // The thesis run: 8 s at 1 kHz, steps 0..8000.
-  for (const char* t : {"foresight/joint_state", "foresight/raw_wrench", "foresight/plant_truth", "foresight/reference",
-                        "foresight/joint_torque_command", "foresight/controller_status"}) {
+  // The thesis run: 8 s at 1 kHz, states of steps 0..8000, answered up to step 7999 or 8000 (the
+  // plant does not wait for an answer to its final state; the controller may still give one).
+  for (const char* t : {"foresight/joint_state", "foresight/raw_wrench", "foresight/plant_truth", "foresight/reference"}) {
     ASSERT_TRUE(seq_range.count(t)) << t;
     EXPECT_EQ(seq_range[t].second, 8000u) << t;
     EXPECT_EQ(seq_range[t].first, 8001u) << t;
+  }
+  for (const char* t : {"foresight/joint_torque_command", "foresight/controller_status"}) {
+    ASSERT_TRUE(seq_range.count(t)) << t;
+    EXPECT_GE(seq_range[t].second, 7999u) << t;
+    EXPECT_EQ(seq_range[t].first, seq_range[t].second + 1) << t << ": a step is missing";
   }
   EXPECT_GT(seq_range["foresight/health"].first, 3u);
   const auto lost = r.metadata(rec::kLostMetadata);
@@ -419,5 +425,10 @@ TEST_F(RecordedRun, LockstepReplayAgainstAControllerProcessAnswersBitForBit) {
   const int rc = sh("timeout 300 bash " + (dir() / "replay.sh").string());
   const std::string out = slurp(dir() / "replay.out");
   ASSERT_EQ(rc, 0) << out << slurp(dir() / "controller.log");
-  EXPECT_NE(out.find("8001 steps answered on foresight/joint_torque_command: 8001 bit-identical"), std::string::npos) << out;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(out, m, std::regex("([0-9]+) steps answered on foresight/joint_torque_command: ([0-9]+) "
+                                                   "bit-identical to the recording, 0 differ, 0 not recorded")))
+      << out;
+  EXPECT_GE(std::stoi(m[1].str()), 8000) << out;
+  EXPECT_EQ(m[1].str(), m[2].str()) << out;
 }
