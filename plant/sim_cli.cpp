@@ -87,7 +87,8 @@ std::vector<TorqueRow> read_torques(const std::string& path) {
 int sim(int argc, char** argv) {
   CLI::App app{"Open-loop plant simulation: reads a torque CSV (t,tau1,tau2; zero-order hold, N·m), starts at "
                "rest and writes the true state t,q1,q2,qd1,qd2,x,y,fx,fy every 1 ms (fx, fy: force of the tip "
-               "on the wall, N). The torque is sampled at every plant step (integrator.step_s).",
+               "on the wall, N). The run ends at the last row's time; each row's torque holds until the next row "
+               "(none before the first), sampled at every plant step (integrator.step_s).",
                "sim"};
   std::string torques, out_path, q0_text, config_path;
   bool ideal = false;
