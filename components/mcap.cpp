@@ -898,7 +898,8 @@ uint64_t verify_indexes(const std::string& path) {
   return total;
 }
 
-RecoverResult recover(const std::string& in_path, const std::string& out_path, WriterOptions options) {
+RecoverResult recover(const std::string& in_path, const std::string& out_path, WriterOptions options,
+                      const RecoverFilter& filter) {
   if (in_path == out_path) throw Error(in_path + ": recover needs a different output file");
   RecoverResult res;
   // Messages are copied in file order; schemas and channels keep their ids (the writer assigns
@@ -931,7 +932,9 @@ RecoverResult recover(const std::string& in_path, const std::string& out_path, W
   }
   for (const Metadata& md : res.input.metadata) w.add_metadata(md.name, md.entries);
   for (const Held& h : held) {
-    if (!res.input.channels.count(h.channel)) continue;
+    auto ch = res.input.channels.find(h.channel);
+    if (ch == res.input.channels.end() || h.log > filter.until_log_time_ns) continue;
+    if (filter.keep_channel && !filter.keep_channel(ch->second)) continue;
     w.write(h.channel, h.seq, h.log, h.pub, h.data.data(), h.data.size());
     ++res.messages;
   }

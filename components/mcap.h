@@ -216,7 +216,15 @@ struct RecoverResult {
   uint64_t messages = 0;  // messages written to the new file
 };
 
-// Rewrites the readable part of in_path (every intact chunk) as a complete indexed file at out_path.
-RecoverResult recover(const std::string& in_path, const std::string& out_path, WriterOptions options = {});
+// What recover() keeps (default: everything readable).
+struct RecoverFilter {
+  std::function<bool(const Channel&)> keep_channel;  // empty: every channel
+  uint64_t until_log_time_ns = UINT64_MAX;           // messages logged after this are dropped
+};
+
+// Rewrites the readable part of in_path (every intact chunk) as a complete indexed file at out_path,
+// optionally trimmed to some channels and a time span.
+RecoverResult recover(const std::string& in_path, const std::string& out_path, WriterOptions options = {},
+                      const RecoverFilter& filter = {});
 
 }  // namespace foresight::mcap

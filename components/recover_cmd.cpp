@@ -3,18 +3,25 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <set>
 
 #include "apps/commands.h"
 #include "mcap.h"
+#include "recording.h"
 
 namespace foresight::cmd {
 
 int recover(int argc, char** argv) {
   CLI::App app{"Rewrite a truncated recording (recorder killed) as a complete, indexed MCAP file."};
-  std::string in, out, compression = "zstd";
+  std::string in, out, compression = "zstd", topics;
+  double until_s = -1.0;
+  int level = 1;
   app.add_option("in", in, "damaged MCAP recording")->required();
   app.add_option("--out", out, "output file (default: IN with .recovered.mcap)");
   app.add_option("--compression", compression, "zstd, lz4 or none")->check(CLI::IsMember({"zstd", "lz4", "none"}));
+  app.add_option("--topics", topics, "keep only these comma-separated topics (e.g. to make a small golden file)");
+  app.add_option("--until", until_s, "keep only messages logged up to this time, s");
+  app.add_option("--zstd-level", level, "zstd compression level (1 fast .. 19 small)");
   CLI11_PARSE(app, argc, argv);
   if (out.empty()) {
     const auto dot = in.rfind(".mcap");
@@ -22,8 +29,20 @@ int recover(int argc, char** argv) {
   }
   mcap::WriterOptions o;
   o.compression = mcap::parse_compression(compression);
-  const mcap::RecoverResult r = mcap::recover(in, out, o);
+  o.zstd_level = level;
+  mcap::RecoverFilter filter;
+  if (until_s >= 0) filter.until_log_time_ns = static_cast<uint64_t>(until_s * 1e9 + 0.5);
+  if (!topics.empty()) {
+    std::set<std::string> keep;
+    for (const auto& t : rec::split_list(topics)) {
+      const rec::TopicInfo* ti = rec::find_topic(t);
+      keep.insert(ti ? ti->topic : t);
+    }
+    filter.keep_channel = [keep](const mcap::Channel& c) { return keep.count(c.topic) > 0; };
+  }
+  const mcap::RecoverResult r = mcap::recover(in, out, o, filter);
   if (r.input.has_footer) {
+    // Complete input: a plain (possibly trimmed) rewrite.
     std::printf("%s was complete; rewritten to %s (%llu messages)\n", in.c_str(), out.c_str(),
                 static_cast<unsigned long long>(r.messages));
   } else {

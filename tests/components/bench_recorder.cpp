@@ -47,7 +47,7 @@ void BM_Write100B(benchmark::State& state) {
   std::filesystem::remove(path);
 }
 BENCHMARK(BM_Write100B)->Arg(static_cast<int>(Compression::kNone))->Arg(static_cast<int>(Compression::kZstd))
-    ->Arg(static_cast<int>(Compression::kLz4))->Unit(benchmark::kMillisecond);
+    ->Arg(static_cast<int>(Compression::kLz4))->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_Read100B(benchmark::State& state) {
   const auto c = static_cast<Compression>(state.range(0));
@@ -65,7 +65,7 @@ void BM_Read100B(benchmark::State& state) {
   std::filesystem::remove(path);
 }
 BENCHMARK(BM_Read100B)->Arg(static_cast<int>(Compression::kNone))->Arg(static_cast<int>(Compression::kZstd))
-    ->Arg(static_cast<int>(Compression::kLz4))->Unit(benchmark::kMillisecond);
+    ->Arg(static_cast<int>(Compression::kLz4))->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

@@ -262,8 +262,9 @@ TEST_F(RecordedRun, EveryStepOfEveryStreamIsRecordedAndNoneIsLost) {
   EXPECT_EQ(cfg.at("controller"), slurp(dir() / "controller.textproto"));
   EXPECT_FALSE(r.metadata(rec::kVersionMetadata).at("version").empty());
   // Log time is sim time: step k at k ms.
-  for (const auto& m : r.messages)
+  for (const auto& m : r.messages) {
     if (r.topic_of(m.channel_id) == "foresight/plant_truth") EXPECT_EQ(m.log_time_ns, m.sequence * 1'000'000ull);
+  }
 }
 
 TEST_F(RecordedRun, InfoReportsTopicsCountsRatesAndNoLoss) {
@@ -431,4 +432,27 @@ TEST_F(RecordedRun, LockstepReplayAgainstAControllerProcessAnswersBitForBit) {
       << out;
   EXPECT_GE(std::stoi(m[1].str()), 8000) << out;
   EXPECT_EQ(m[1].str(), m[2].str()) << out;
+}
+
+TEST(RecorderProcess, SigtermClosesTheRecordingProperly) {
+  const fs::path dir = fs::temp_directory_path() / ("foresight_recorder_term_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string domain = std::to_string(20 + getpid() % 50);
+  std::ofstream(dir / "recorder.textproto") << "dds { domain_id: " << domain << " }\n";
+  std::ofstream(dir / "meta.txt") << "a launch file\n";
+  // The recorder writes its header and configuration at once; wait for that file, then stop it.
+  std::ofstream(dir / "term.sh") << "cd '" << dir.string() << "'\n"
+                                 << FORESIGHT_BIN << " recorder --config recorder.textproto --out rec.mcap --meta launch=meta.txt"
+                                 << " > recorder.log 2>&1 &\npid=$!\n"
+                                 << "for i in $(seq 100); do [ -s rec.mcap ] && break; sleep 0.1; done\n"
+                                 << "sleep 0.5; kill -TERM $pid; wait $pid; echo $? > rc\n";
+  ASSERT_EQ(sh("timeout 60 bash " + (dir / "term.sh").string()), 0);
+  EXPECT_EQ(slurp(dir / "rc"), "130\n") << slurp(dir / "recorder.log");
+  const rec::Recording r = rec::read_recording((dir / "rec.mcap").string());
+  EXPECT_TRUE(r.scan.has_footer) << r.scan.stop_reason;
+  EXPECT_EQ(r.metadata(rec::kConfigMetadata).at("launch"), "a launch file\n");
+  EXPECT_EQ(r.metadata(rec::kLostMetadata).at("complete"), "false");
+  EXPECT_EQ(r.scan.channels.size(), 9u);
+  fs::remove_all(dir);
 }
