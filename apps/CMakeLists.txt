@@ -1,5 +1,5 @@
 # The `foresight` program: every subcommand and component process in one binary.
-add_executable(foresight main.cpp config_cmd.cpp run_cmd.cpp launch_cmd.cpp)
+add_executable(foresight main.cpp compare_cmd.cpp config_cmd.cpp run_cmd.cpp launch_cmd.cpp)
 target_include_directories(foresight PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(foresight PRIVATE FORESIGHT_VERSION_STRING="${FORESIGHT_VERSION}-${FORESIGHT_GIT}")
 target_link_libraries(foresight PRIVATE foresight_warnings foresight_core foresight_dds foresight_launcher CLI11::CLI11

@@ -16,6 +16,7 @@ int sim(int argc, char** argv);         // open-loop plant simulation from a tor
 int config(int argc, char** argv);      // print default configurations, check files (apps/config_cmd.cpp)
 int launch(int argc, char** argv);      // start the components of a launch file (apps/launch_cmd.cpp)
 int run(int argc, char** argv);         // run a scenario in lockstep and measure it (apps/run_cmd.cpp)
+int compare(int argc, char** argv);     // every controller on a scenario, tabulated (apps/compare_cmd.cpp)
 int force(int argc, char** argv);       // force estimator process (estimator/force_node.cpp)
 int rls(int argc, char** argv);         // RLS parameter estimator process (estimator/rls_node.cpp)
 int identify(int argc, char** argv);    // identification experiment, in-process (estimator/identify_cmd.cpp)

@@ -17,6 +17,7 @@ struct Command {
 // The table of subcommands; add one line per command.
 const Command kCommands[] = {
     {"run", foresight::cmd::run, "run a scenario in lockstep, every component its own process; writes measures"},
+    {"compare", foresight::cmd::compare, "run a scenario once per controller (and with the wall off); writes compare.md"},
     {"launch", foresight::cmd::launch, "start the components of a launch file as separate processes"},
 #ifdef FORESIGHT_HAVE_PLANT
     {"plant", foresight::cmd::plant, "the sim plant process (arm, friction, contact, sensors, actuators)"},

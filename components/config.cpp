@@ -192,8 +192,10 @@ config::ControllerConfig default_controller(const std::string& kind) {
     em->set_contact_preload_n(0.5);
     em->set_predictive_friction(true);
     em->set_predicted_band_rad_s(0.001);
-    em->set_disturbance_gain(0.2);
-    em->set_force_ki(2.0);
+    em->set_disturbance_gain(0.1);
+    em->set_force_ki(4.0);
+    em->set_surface_band_m_s(2e-4);
+    em->set_surface_search(true);
     em->set_gamma_f(em->gamma_x() / c.model_environment().stiffness_n_m());  // γf = γx / K
   }
   if (kind == "pi") em->set_reevaluate_mx(true);

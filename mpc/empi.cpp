@@ -93,7 +93,13 @@ EmpiController::EmpiController(const config::ControllerConfig& c, Mode mode)
       predictive_friction_(mode == Mode::kImproved && c.empi().predictive_friction()),
       force_ki_(mode == Mode::kImproved ? c.empi().force_ki() : 0.0),
       predicted_band_rad_s_(c.empi().predicted_band_rad_s() > 0 ? c.empi().predicted_band_rad_s()
-                                                                 : friction_band_rad_s_) {
+                                                                 : friction_band_rad_s_),
+      static_ratio_(c.empi().static_friction_ratio() > 0 ? c.empi().static_friction_ratio() : 1.0),
+      joint_friction_(mode == Mode::kImproved && c.empi().joint_friction()),
+      surface_search_(mode == Mode::kImproved && c.empi().surface_search()) {
+  prob_.joint_friction = joint_friction_;
+  if (c.empi().stick_band_rad_s() > 0) prob_.stick_band_rad_s = c.empi().stick_band_rad_s();
+  if (c.empi().surface_band_m_s() > 0) prob_.surface_band_m_s = c.empi().surface_band_m_s();
   prob_.step_s = c.empi().step_s();
   prob_.steps = std::clamp(static_cast<int>(std::lround(c.empi().horizon_s() / prob_.step_s)), 1, kMaxHorizonSteps);
   for (int i = 0; i < 5; ++i) prob_.q1[i] = c.empi().q1(i);
@@ -264,8 +270,52 @@ Vec2 EmpiController::search_plane(const Vec2& tau0, const Mat2& b, const Mat2& b
     u += d;
     const double step = d.norm();
     f = fn;
-    if (!gi.contact && !ni.contact) break;  // quadratic: the step was exact
+    if (!gi.contact && !ni.contact && !prob_.joint_friction) break;  // quadratic: the step was exact
     if (step < tolerance_) break;
+  }
+  if (surface_search_) {
+    // A tip that the predictor keeps (nearly) stuck on the wall over the whole horizon has almost
+    // no gradient along the wall: the local search cannot see the push that sets it sliding.
+    // Search the tangential command over its whole torque-limited range (Brent), then refine.
+    RolloutInfo si;
+    f = total(u, &si);
+    *evals += 1;
+    if (si.surface_stuck) {
+      const Vec2 dir = b * Vec2(0.0, 1.0);  // torque per unit of tangential command acceleration
+      double lo, hi;
+      torque_interval(tau0 + u, dir, limit_nm_, &lo, &hi);  // keeps |τ0 + u + s·dir| inside the limits
+      lo = std::max(lo, -50.0);
+      hi = std::min(hi, 50.0);
+      if (lo < hi) {
+        const ScalarMin m = brent_minimize([&](double t) { return total(u + t * dir, nullptr); }, lo, hi, 1e-3, 30);
+        *evals += m.evaluations;
+        if (m.f < f) {
+          u += m.x * dir;
+          f = m.f;
+        }
+      }
+    }
+  }
+  if (prob_.joint_friction) {
+    // A joint held by stiction over the whole horizon has no gradient: the search cannot see that
+    // more torque would set it moving. Search that joint's torque over its whole range (Brent).
+    RolloutInfo fi;
+    f = total(u, &fi);
+    *evals += 1;
+    for (int i = 0; i < 2; ++i) {
+      if (!fi.stuck_all[i]) continue;
+      Vec2 uu = u;
+      auto along = [&](double t) {
+        uu[i] = t;
+        return total(uu, nullptr);
+      };
+      const ScalarMin m = brent_minimize(along, ulo[i], uhi[i], 1e-3, 25);
+      *evals += m.evaluations;
+      if (m.f < f) {
+        u[i] = m.x;
+        f = m.f;
+      }
+    }
   }
   return binv * u;
 }
@@ -307,6 +357,16 @@ void EmpiController::step(const ControllerInput& in, ControllerOutput* out) {
   prob_.v0_m_s = v0;
   prob_.mx_inv = binv * j.transpose();  // M_x⁻¹ = J M⁻¹ Jᵀ, frozen at q0 (§5.2.6)
   prob_.q0_rad = q;
+  if (joint_friction_) {
+    prob_.j = j;
+    prob_.jinv = jinv;
+    prob_.m = m;
+    prob_.minv = m.inverse();
+    prob_.qd0_rad_s = qd;
+    prob_.tau_comp_nm = friction_compensation(tk_nm_[0], tk_nm_[1], qd, friction_band_rad_s_);
+    prob_.kinetic_nm = Vec2(tk_nm_[0], tk_nm_[1]);
+    prob_.static_nm = static_ratio_ * prob_.kinetic_nm;
+  }
   fill_reference(in);
 
   uint32_t evals = 0;

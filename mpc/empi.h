@@ -52,7 +52,8 @@ class EmpiController final : public Controller {
   bool predicted_errors_, cap_reference_, estimate_wall_;
   double wall_gain_, disturbance_gain_, friction_band_rad_s_, period_s_, preload_n_;
   bool predictive_friction_;
-  double force_ki_, predicted_band_rad_s_;
+  double force_ki_, predicted_band_rad_s_, static_ratio_;
+  bool joint_friction_, surface_search_;
   double force_bias_n_ = 0.0;  // integral action on the measured force error, N
   int period_steps_;
 

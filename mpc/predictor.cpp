@@ -27,6 +27,8 @@ double rollout(const PredictorProblem& p, const S& cx, const S& cy, Mat2* h, Vec
   Vec2 q = p.q0_rad;
   double cost = 0.0;
   bool contact = false;
+  bool stuck_all[2] = {p.joint_friction, p.joint_friction};
+  bool surface_stuck = true;
   const auto& w = p.q1;
   auto add = [&](double wt, const S& e) {
     const double ev = value(e);
@@ -58,22 +60,89 @@ double rollout(const PredictorProblem& p, const S& cx, const S& cy, Mat2* h, Vec
       mi = j * plant::mass_matrix(p.arm, q).inverse() * j.transpose();
       q += dt * j.inverse() * Vec2(value(vx), value(vy));
     }
-    // Reaction of the wall on the tip: −P along x, surface friction along y. The friction is the
-    // one that would stop the tangential motion within the step, saturated at μP (stiction inside
-    // the cone, kinetic friction outside it), which stays stable at any step.
+    // Reaction of the wall on the tip: −P along x, surface friction along y. Coulomb friction
+    // regularized over a tangential speed band (viscous inside it), solved implicitly for the new
+    // tangential speed: stable at any step, and a push along the wall always has a gradient (a
+    // stiction model would give the search none while the tip sticks).
     const S ay_free = cy + p.dist_m_s2[1] - mi(1, 0) * pn;
     S ft(0.0);
     if (value(pn) > 0) {
-      const S stop = -(1.0 / (dt * mi(1, 1))) * (vy + dt * ay_free);
       const S lim = p.wall.mu * pn;
-      if (value(stop) > value(lim)) ft = lim;
-      else if (value(stop) < -value(lim)) ft = -lim;
-      else ft = stop;
+      const S vfree = vy + dt * ay_free;
+      const double band = p.surface_band_m_s;
+      const S vnew = vfree / (1.0 + (dt * mi(1, 1) / band) * lim);
+      if (std::abs(value(vnew)) < band) {
+        ft = (-1.0 / band) * (lim * vnew);
+      } else {
+        ft = value(vfree) > 0 ? -lim : lim;
+        surface_stuck = false;
+      }
+    } else {
+      surface_stuck = false;
     }
-    const S ax = cx + p.dist_m_s2[0] - mi(0, 0) * pn + mi(0, 1) * ft;
-    const S ay = ay_free + mi(1, 1) * ft;
-    vx = vx + dt * ax;
-    vy = vy + dt * ay;
+    if (!p.joint_friction) {
+      const S ax = cx + p.dist_m_s2[0] - mi(0, 0) * pn + mi(0, 1) * ft;
+      const S ay = ay_free + mi(1, 1) * ft;
+      vx = vx + dt * ax;
+      vy = vy + dt * ay;
+    } else {
+      // Joint space, frozen M and J: M q̈ = w − τf with w = M J⁻¹(c + d̂) + Jᵀ f_tip + τ̂f.
+      const S ux = cx + p.dist_m_s2[0], uy = cy + p.dist_m_s2[1];
+      const S fx = -pn;
+      S tq[2];
+      for (int i = 0; i < 2; ++i) {
+        tq[i] = p.m(i, 0) * (p.jinv(0, 0) * ux + p.jinv(0, 1) * uy) + p.m(i, 1) * (p.jinv(1, 0) * ux + p.jinv(1, 1) * uy) +
+               p.j(0, i) * fx + p.j(1, i) * ft + p.tau_comp_nm[i];
+      }
+      S qd[2] = {p.jinv(0, 0) * vx + p.jinv(0, 1) * vy, p.jinv(1, 0) * vx + p.jinv(1, 1) * vy};
+      bool rest[2], stuck[2] = {false, false};
+      S tf[2];
+      for (int i = 0; i < 2; ++i) {
+        rest[i] = std::abs(value(qd[i])) < p.stick_band_rad_s;
+        const double sg = value(qd[i]) > 0 ? 1.0 : -1.0;
+        tf[i] = S(rest[i] ? 0.0 : sg * p.kinetic_nm[i]);
+      }
+      // eq 5.3: a joint at rest sticks while the torque that holds it is inside ±τs.
+      if (rest[0] && rest[1] && std::abs(value(tq[0])) <= p.static_nm[0] && std::abs(value(tq[1])) <= p.static_nm[1]) {
+        stuck[0] = stuck[1] = true;
+      } else {
+        for (int i = 0; i < 2; ++i) {
+          if (!rest[i]) continue;
+          const int o = 1 - i;
+          // Joint o moves (or breaks away in the direction of its torque).
+          S tfo = tf[o];
+          if (rest[o]) tfo = S(value(tq[o]) > 0 ? p.kinetic_nm[o] : -p.kinetic_nm[o]);
+          const S qddo = (1.0 / p.m(o, o)) * (tq[o] - tfo);
+          const S hold = tq[i] - p.m(i, o) * qddo;
+          if (std::abs(value(hold)) <= p.static_nm[i]) {
+            stuck[i] = true;
+            tf[i] = hold;
+            tf[o] = tfo;
+            break;
+          }
+          tf[i] = S(value(hold) > 0 ? p.kinetic_nm[i] : -p.kinetic_nm[i]);
+        }
+      }
+      S qdd[2];
+      if (stuck[0] && stuck[1]) {
+        qdd[0] = qdd[1] = S(0.0);
+      } else {
+        const S r0 = tq[0] - tf[0], r1 = tq[1] - tf[1];
+        qdd[0] = p.minv(0, 0) * r0 + p.minv(0, 1) * r1;
+        qdd[1] = p.minv(1, 0) * r0 + p.minv(1, 1) * r1;
+      }
+      for (int i = 0; i < 2; ++i) {
+        if (stuck[i]) {
+          qd[i] = S(0.0);
+          qdd[i] = S(0.0);
+        } else {
+          stuck_all[i] = false;
+        }
+        qd[i] = qd[i] + dt * qdd[i];
+      }
+      vx = p.j(0, 0) * qd[0] + p.j(0, 1) * qd[1];
+      vy = p.j(1, 0) * qd[0] + p.j(1, 1) * qd[1];
+    }
     x = x + dt * vx;
     y = y + dt * vy;
   }
@@ -82,6 +151,9 @@ double rollout(const PredictorProblem& p, const S& cx, const S& cy, Mat2* h, Vec
     info->x_end_m = {value(x), value(y)};
     info->v_end_m_s = {value(vx), value(vy)};
     info->f_end_n = value(pn);
+    info->stuck_all[0] = stuck_all[0];
+    info->stuck_all[1] = stuck_all[1];
+    info->surface_stuck = surface_stuck;
   }
   return cost;
 }

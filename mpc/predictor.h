@@ -49,6 +49,10 @@ inline Dual2 operator-(Dual2 a) { return {-a.v, -a.d0, -a.d1}; }
 inline Dual2 operator*(Dual2 a, Dual2 b) { return {a.v * b.v, a.d0 * b.v + a.v * b.d0, a.d1 * b.v + a.v * b.d1}; }
 inline Dual2 operator*(double s, Dual2 a) { return {s * a.v, s * a.d0, s * a.d1}; }
 inline Dual2 operator*(Dual2 a, double s) { return {s * a.v, s * a.d0, s * a.d1}; }
+inline Dual2 operator/(Dual2 a, Dual2 b) {
+  const double inv = 1.0 / b.v;
+  return {a.v * inv, (a.d0 * b.v - a.v * b.d0) * inv * inv, (a.d1 * b.v - a.v * b.d1) * inv * inv};
+}
 inline double value(double x) { return x; }
 inline double value(const Dual2& x) { return x.v; }
 
@@ -83,9 +87,19 @@ struct PredictorProblem {
   Mat2 mx_inv = Mat2::Identity(); // M_x(q0)⁻¹ = J M⁻¹ Jᵀ, 1/kg
   Vec2 dist_m_s2 = Vec2::Zero();  // estimated constant disturbance acceleration
   WallModel wall;
+  double surface_band_m_s = 0.002;  // surface friction is viscous below this tangential speed
   std::array<double, 5> q1{};     // Q1 diagonal on (x, y, ẋ, ẏ, f_n)
   // Reference at predictor step k = 1..steps (index k - 1).
   std::array<double, kMaxHorizonSteps> rx{}, ry{}, rvx{}, rvy{}, rf{};
+  // Joint friction inside the predictor (the commanded compensation τ̂f against the Coulomb/stiction
+  // law of eq 5.3, M and J frozen at q0): a joint at rest stays stuck while the torque on it stays
+  // inside ±τs, so the search sees which motions the arm can make now.
+  bool joint_friction = false;
+  Mat2 j = Mat2::Identity(), jinv = Mat2::Identity(), m = Mat2::Identity(), minv = Mat2::Identity();
+  Vec2 qd0_rad_s = Vec2::Zero();
+  Vec2 tau_comp_nm = Vec2::Zero();      // τ̂f commanded (constant over the horizon)
+  Vec2 kinetic_nm = Vec2::Zero(), static_nm = Vec2::Zero();
+  double stick_band_rad_s = 0.002;      // |q̇| below this counts as at rest
   // Predictive impedance: M_x(q) re-evaluated along the prediction (q integrated from q0).
   bool reevaluate = false;
   plant::ArmParams arm;
@@ -99,6 +113,8 @@ struct RolloutInfo {
   Vec2 v_end_m_s = Vec2::Zero();
   double f_end_n = 0.0;        // normal load at the horizon's end
   Vec2 v_first_m_s = Vec2::Zero();  // velocity after `first_steps` steps
+  bool stuck_all[2] = {false, false};  // joint stuck over the whole horizon (joint friction only)
+  bool surface_stuck = false;  // in contact with the tangential speed inside the band all along
 };
 
 // Tracking cost Σ_k (y_k − r_k)ᵀ Q1 (y_k − r_k) of eq 5.35 for the constant command acceleration c
