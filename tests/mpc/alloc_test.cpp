@@ -85,7 +85,8 @@ TEST_P(NoAllocation, StepDoesNotAllocate) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Controllers, NoAllocation,
-                         ::testing::Values("stiffness", "empi-thesis", "empi", "pi"));
+                         ::testing::Values("stiffness", "impedance", "hybrid", "reduced", "empi-thesis", "empi",
+                                           "pi", "joint-sd", "bfgs"));
 
 // The counter itself works (otherwise the test above proves nothing).
 TEST(NoAllocationCounter, CountsAnAllocation) {
