@@ -23,6 +23,7 @@ struct RunOptions {
   bool record = true;                  // record every topic to out_dir/run.mcap (when available)
   bool with_estimators = false;        // run the force estimator (and controllers read it)
   bool progress = true;                // progress bar on stderr
+  bool realtime = false;               // steady-clock real time instead of lockstep
 };
 
 // How it went.
@@ -32,10 +33,11 @@ struct RunResult {
   Measures measures{};
   RunSeries series;
   uint64_t commands = 0;               // commands seen
+  double steps_per_s = 0.0;            // lockstep steps per wall second across the processes
 };
 
 // Runs the scenario; writes out_dir/{launch.textproto, *.textproto, measures.json, commands.csv,
-// series.csv}. Never throws for a failed run: ok=false with error.
+// series.csv, run_stats.json}. Never throws for a failed run: ok=false with error.
 RunResult run_scenario(const RunOptions& o);
 
 }  // namespace foresight

@@ -54,6 +54,7 @@ RunResult run_scenario(const RunOptions& o) {
     // Plant: the scenario's environment, made "true" by the offsets under test.
     config::PlantConfig plant = default_plant();
     *plant.mutable_dds() = dds;
+    if (o.realtime) plant.mutable_runtime()->set_clock(config::REALTIME);
     plant.mutable_runtime()->set_duration_s(duration);
     *plant.mutable_environment() = sc.environment();
     plant.mutable_environment()->set_wall_x_m(sc.environment().wall_x_m() + o.wall_offset_m);
@@ -75,11 +76,13 @@ RunResult run_scenario(const RunOptions& o) {
     config::PlannerConfig planner = default_planner();
     *planner.mutable_dds() = dds;
     planner.mutable_runtime()->set_duration_s(duration);
+    if (o.realtime) planner.mutable_runtime()->set_clock(config::REALTIME);
     planner.clear_scenario();
     planner.set_scenario_file("scenario.textproto");
 
     config::ControllerConfig ctrl = default_controller(o.controller);
     *ctrl.mutable_dds() = dds;
+    if (o.realtime) ctrl.mutable_runtime()->set_clock(config::REALTIME);
     ctrl.mutable_runtime()->set_duration_s(duration);
     *ctrl.mutable_model_environment() = sc.environment();
     ctrl.set_use_filtered_force(o.with_estimators);
@@ -155,13 +158,20 @@ RunResult run_scenario(const RunOptions& o) {
     cmds << "seq,tau1_nm,tau2_nm\n";
     std::atomic<bool> group_done{false};
     std::atomic<bool> monitor_done{false};
+    duration = plant.runtime().duration_s();  // a --plant-set may shorten the run
     const uint64_t total = static_cast<uint64_t>(std::llround(duration / plant.runtime().control_period_s()));
+    int64_t first_ns = 0, last_ns = 0;  // wall time of the first and last plant step seen
+    uint64_t truth_seen = 0;
     std::thread watcher([&] {
       Progress bar("run " + o.controller, static_cast<double>(total), o.progress);
-      uint64_t truth_seen = 0;
       while (!group_done.load() && !stop_requested()) {
         ws.wait(DDS_MSECS(200));
-        tr_r.take_each([&](const foresight_msg_PlantTruth& s) { sb.on_truth(s); truth_seen = std::max(truth_seen, s.seq); });
+        tr_r.take_each([&](const foresight_msg_PlantTruth& s) {
+          sb.on_truth(s);
+          truth_seen = std::max(truth_seen, s.seq);
+          last_ns = steady_now_ns();
+          if (first_ns == 0) first_ns = last_ns;
+        });
         ref_r.take_each([&](const foresight_msg_Reference& s) { sb.on_reference(s); });
         st_r.take_each([&](const foresight_msg_ControllerStatus& s) { sb.on_status(s); });
         js_r.take_each([&](const foresight_msg_JointState& s) { sb.on_joint_state(s); });
@@ -188,6 +198,11 @@ RunResult run_scenario(const RunOptions& o) {
     cmds.close();
 
     res.series = sb.series();
+    res.series.deadline_misses = mon.deadline_misses_seen();
+    if (last_ns > first_ns && truth_seen > 0)
+      res.steps_per_s = static_cast<double>(truth_seen) / (static_cast<double>(last_ns - first_ns) * 1e-9);
+    write_file(dir / "run_stats.json", "{\n  \"steps\": " + std::to_string(res.series.size()) +
+                                         ",\n  \"lockstep_steps_per_s\": " + std::to_string(res.steps_per_s) + "\n}\n");
     res.measures = compute_measures(res.series);
     write_file(dir / "measures.json", measures_json(res.measures));
     {
@@ -199,7 +214,8 @@ RunResult run_scenario(const RunOptions& o) {
           << s.yd_m[i] << ',' << s.fd_n[i] << ',' << (i < s.step_us.size() ? s.step_us[i] : 0.0) << '\n';
       }
     }
-    res.ok = ok && res.series.size() >= total;
+    // Real time may drop steps that no controller answered in time; lockstep must have them all.
+    res.ok = ok && (o.realtime ? res.series.size() > 0 : res.series.size() >= total);
     if (!ok) res.error = "a component failed or the run was stopped (see the log above)";
     else if (!res.ok) res.error = "the run ended with " + std::to_string(res.series.size()) + " of " + std::to_string(total) + " steps";
   } catch (const std::exception& e) {
@@ -223,6 +239,7 @@ int run(int argc, char** argv) {
   app.add_option("--stiffness-scale", o.stiffness_scale, "true contact stiffness as a multiple of the scenario's");
   app.add_option("--plant-set", o.plant_overrides, "PlantConfig text merged over the generated plant config");
   app.add_option("--controller-set", o.controller_overrides, "ControllerConfig text merged over the generated one");
+  app.add_flag("--realtime", o.realtime, "real-time clock instead of lockstep (deadline misses are counted)");
   app.add_flag("--estimators", o.with_estimators, "run the force estimator; the controller reads the filtered force");
   bool no_record = false, quiet = false;
   app.add_flag("--no-record", no_record, "do not record the topics to DIR/run.mcap");

@@ -102,7 +102,7 @@ void Node::publish_health(LifeState s, const std::string& message, uint64_t last
 void Node::drain_health() {
   health_r_.take_each([this](const foresight_msg_Health& h) {
     if (h.robot_id != rt_.robot_id()) return;
-    seen_[h.component] = {static_cast<LifeState>(h.state), h.last_seq};
+    seen_[h.component] = {static_cast<LifeState>(h.state), h.last_seq, h.deadline_misses};
   });
 }
 
@@ -116,6 +116,13 @@ uint64_t Node::last_seq_of(const std::string& c) {
   drain_health();
   auto it = seen_.find(c);
   return it == seen_.end() ? 0 : it->second.last_seq;
+}
+
+uint64_t Node::deadline_misses_seen() {
+  drain_health();
+  uint64_t n = 0;
+  for (const auto& [c, s] : seen_) n += s.deadline_misses;
+  return n;
 }
 
 bool Node::wait_ready(const std::vector<std::string>& components, double timeout_s) {

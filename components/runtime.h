@@ -68,6 +68,8 @@ class Node {
   LifeState state_of(const std::string& component);
   // last_seq the component published with its latest Health.
   uint64_t last_seq_of(const std::string& component);
+  // Sum of deadline_misses over every component's latest Health.
+  uint64_t deadline_misses_seen();
   // Reader of every component's Health, to attach to a waitset.
   const dds::Reader<foresight_msg_Health>& health_reader() const { return health_r_; }
   // Processes newly arrived Health samples (call when the health reader triggers).
@@ -85,6 +87,7 @@ class Node {
   struct Seen {
     LifeState state;
     uint64_t last_seq;
+    uint64_t deadline_misses;
   };
   std::map<std::string, Seen> seen_;
 };
