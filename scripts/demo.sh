@@ -4,7 +4,7 @@
 # in runs/thesis/ (or OUT). Usage: scripts/demo.sh [--controller KIND] [--out DIR]
 set -euo pipefail
 cd "$(dirname "$0")/.."
-CONTROLLER=stiffness
+CONTROLLER=empi
 OUT=runs/thesis
 while (($#)); do
   case "$1" in
@@ -15,7 +15,7 @@ while (($#)); do
   esac
 done
 bash scripts/setup.sh
-./build/bin/foresight run --scenario thesis --controller "$CONTROLLER" --out "$OUT"
+./build/bin/foresight run --scenario thesis --controller "$CONTROLLER" --estimators --out "$OUT"
 if ./build/bin/foresight --help | grep -q '^  plot '; then
   ./build/bin/foresight plot "$OUT/run.mcap" --out "$OUT/plots"
 fi
