@@ -8,13 +8,16 @@ PACKAGES=(
   build-essential cmake pkg-config ccache git
   cyclonedds-dev cyclonedds-tools libeigen3-dev coinor-libipopt-dev libprotobuf-dev protobuf-compiler
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev libzstd-dev liblz4-dev zlib1g-dev
-  gnuplot-nox nodejs npm chromium
+  gnuplot-nox chromium
 )
 
 missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+# Node.js and npm (the independent MCAP reader test): any installation will do; Debian's if none.
+command -v node >/dev/null 2>&1 || missing+=(nodejs)
+command -v npm >/dev/null 2>&1 || missing+=(npm)
 if ((${#missing[@]})); then
   echo "setup: installing ${missing[*]}"
   SUDO=""
