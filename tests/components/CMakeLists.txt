@@ -1,16 +1,21 @@
 # Tests of components/: the MCAP library, the recorder and the recording tools (issue 5).
 add_executable(components_tests mcap_test.cpp)
 target_link_libraries(components_tests PRIVATE foresight_mcap GTest::gtest_main foresight_warnings)
-if(TARGET foresight_recorder)
-  target_sources(components_tests PRIVATE recording_test.cpp)
-  find_package(ZLIB REQUIRED)
-  target_link_libraries(components_tests PRIVATE foresight_recorder ZLIB::ZLIB)
-  target_compile_definitions(components_tests PRIVATE
-    FORESIGHT_BIN="$<TARGET_FILE:foresight>"
-    FORESIGHT_MCAP_JS_DIR="${CMAKE_SOURCE_DIR}/tests/mcap_js")
-endif()
+target_sources(components_tests PRIVATE recording_test.cpp)
+target_link_libraries(components_tests PRIVATE foresight_recorder)
 include(GoogleTest)
 gtest_discover_tests(components_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300)
+
+# The recorder and the tools on one real recorded run (made once: a single ctest entry).
+find_package(ZLIB REQUIRED)
+add_executable(recorded_run_tests recorded_run_test.cpp)
+target_link_libraries(recorded_run_tests PRIVATE foresight_recorder ZLIB::ZLIB GTest::gtest_main foresight_warnings)
+target_compile_definitions(recorded_run_tests PRIVATE
+  FORESIGHT_BIN="$<TARGET_FILE:foresight>"
+  FORESIGHT_MCAP_JS_DIR="${CMAKE_SOURCE_DIR}/tests/mcap_js")
+add_dependencies(recorded_run_tests foresight)
+add_test(NAME recorded_run_tests COMMAND recorded_run_tests)
+set_tests_properties(recorded_run_tests PROPERTIES TIMEOUT 400)
 
 if(TARGET benchmark::benchmark)
   add_executable(bench_recorder bench_recorder.cpp)

@@ -115,7 +115,10 @@ TEST_P(RoundTrip, EveryMessageSchemaChannelAndMetadataComesBack) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Compressions, RoundTrip,
-                         ::testing::Values(Compression::kNone, Compression::kZstd, Compression::kLz4));
+                         ::testing::Values(Compression::kNone, Compression::kZstd, Compression::kLz4),
+                         [](const ::testing::TestParamInfo<Compression>& i) {
+                           return std::string(compression_name(i.param)[0] ? compression_name(i.param) : "none");
+                         });
 
 TEST(Chunking, ChunksCloseEvery250MsOfDataTime) {
   const std::string path = tmp_path("period.mcap");
