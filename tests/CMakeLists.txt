@@ -1,6 +1,7 @@
 include(GoogleTest)
 add_subdirectory(core)
 add_subdirectory(e2e)
+add_subdirectory(bench)
 
 add_subdirectory(components)
 add_subdirectory(fixtures)
