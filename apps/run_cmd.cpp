@@ -162,6 +162,13 @@ RunResult run_scenario(const RunOptions& o) {
     const uint64_t total = static_cast<uint64_t>(std::llround(duration / plant.runtime().control_period_s()));
     int64_t first_ns = 0, last_ns = 0;  // wall time of the first and last plant step seen
     uint64_t truth_seen = 0;
+    auto on_command = [&](const foresight_msg_JointTorqueCommand& s) {
+      sb.on_command(s);
+      char line[128];
+      std::snprintf(line, sizeof line, "%llu,%a,%a\n", static_cast<unsigned long long>(s.seq), s.tau_nm[0], s.tau_nm[1]);
+      cmds << line;  // hex floats: the exact bits, for bit-identical comparisons
+      ++res.commands;
+    };
     std::thread watcher([&] {
       Progress bar("run " + o.controller, static_cast<double>(total), o.progress);
       while (!group_done.load() && !stop_requested()) {
@@ -175,18 +182,24 @@ RunResult run_scenario(const RunOptions& o) {
         ref_r.take_each([&](const foresight_msg_Reference& s) { sb.on_reference(s); });
         st_r.take_each([&](const foresight_msg_ControllerStatus& s) { sb.on_status(s); });
         js_r.take_each([&](const foresight_msg_JointState& s) { sb.on_joint_state(s); });
-        cmd_r.take_each([&](const foresight_msg_JointTorqueCommand& s) {
-          sb.on_command(s);
-          char line[128];
-          std::snprintf(line, sizeof line, "%llu,%a,%a\n", static_cast<unsigned long long>(s.seq), s.tau_nm[0], s.tau_nm[1]);
-          cmds << line;
-          ++res.commands;
-        });
+        cmd_r.take_each(on_command);
         mon.drain_health();
         bar.update(static_cast<double>(truth_seen));
         const LifeState ps = mon.state_of("plant");
         if (ps == LifeState::kFailed) break;
-        if (ps == LifeState::kFinished && truth_seen >= mon.last_seq_of("plant")) break;
+        // Done when the plant's last step is in and the controller has published its last status.
+        if (ps == LifeState::kFinished && truth_seen >= mon.last_seq_of("plant") &&
+            mon.state_of("controller") >= LifeState::kFinished)
+          break;
+      }
+      // Samples written just before a FINISHED may still be in flight on other writers.
+      for (int i = 0; i < 3; ++i) {
+        ws.wait(DDS_MSECS(50));
+        st_r.take_each([&](const foresight_msg_ControllerStatus& s) { sb.on_status(s); });
+        tr_r.take_each([&](const foresight_msg_PlantTruth& s) { sb.on_truth(s); });
+        ref_r.take_each([&](const foresight_msg_Reference& s) { sb.on_reference(s); });
+        js_r.take_each([&](const foresight_msg_JointState& s) { sb.on_joint_state(s); });
+        cmd_r.take_each(on_command);
       }
       bar.finish();
       mon.publish_health(LifeState::kFinished);
