@@ -164,6 +164,8 @@ RunResult run_scenario(const RunOptions& o) {
     uint64_t truth_seen = 0;
     auto on_command = [&](const foresight_msg_JointTorqueCommand& s) {
       sb.on_command(s);
+      // An answer to the plant's final state moves nothing; whether it is sent at all is a race.
+      if (s.seq >= total) return;
       char line[128];
       std::snprintf(line, sizeof line, "%llu,%a,%a\n", static_cast<unsigned long long>(s.seq), s.tau_nm[0], s.tau_nm[1]);
       cmds << line;  // hex floats: the exact bits, for bit-identical comparisons

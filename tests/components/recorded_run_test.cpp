@@ -213,16 +213,12 @@ TEST_F(RecordedRun, MeasuresFromTheRecordingEqualTheLiveRun) {
   std::string out;
   ASSERT_EQ(sh(std::string(FORESIGHT_BIN) + " measure " + mcap(), &out), 0);
   const auto from_file = nlohmann::json::parse(out);
+  // The live monitor waits for the controller's last status, so every key matches exactly.
   for (const char* k : {"free_rms_mm", "impact_peak_n", "impact_slip_mm", "bounces", "hold_force_rms_n",
-                        "slide_force_rms_n", "slide_track_rms_mm", "deadline_misses", "lost_samples"}) {
+                        "slide_force_rms_n", "slide_track_rms_mm", "step_us_p50", "step_us_p99",
+                        "deadline_misses", "lost_samples"}) {
     ASSERT_TRUE(from_file.contains(k)) << k;
     EXPECT_EQ(from_file[k], live[k]) << k;
-  }
-  // The live monitor stops at the plant's last step and may miss the controller's last status or
-  // two, which the recorder waits for; the compute-time percentiles may therefore move by a rank.
-  for (const char* k : {"step_us_p50", "step_us_p99"}) {
-    ASSERT_TRUE(from_file[k].is_number()) << k;
-    EXPECT_NEAR(from_file[k].get<double>(), live[k].get<double>(), 0.05 * live[k].get<double>()) << k;
   }
   EXPECT_EQ(from_file["lost_samples"], 0);
 }
