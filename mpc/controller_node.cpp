@@ -3,6 +3,7 @@
 // its status. Thin: the control laws are in mpc/.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -85,6 +86,9 @@ int controller(int argc, char** argv) {
   // Reference samples are large: one slot per ring entry, copied in place.
   std::vector<std::vector<mpc::RefSample>> ref_ring(kRing, std::vector<mpc::RefSample>(1024));
   RefSlot rs[kRing] = {};
+  std::vector<mpc::RefSample> last_ref(1024);
+  int last_ref_n = 0;
+  double last_ref_period_s = 0.0;
   uint64_t next = 0;
   mpc::ControllerOutput out;
   foresight_msg_JointTorqueCommand cmd{};
@@ -176,6 +180,16 @@ int controller(int argc, char** argv) {
         in.ref = ref_ring[static_cast<size_t>(i)].data();
         in.ref_count = rs[i].n;
         in.ref_period_s = rs[i].period_s;
+        // Kept for real time, where a step's reference may come after its state.
+        std::copy_n(ref_ring[static_cast<size_t>(i)].begin(), rs[i].n, last_ref.begin());
+        last_ref_n = rs[i].n;
+        last_ref_period_s = rs[i].period_s;
+      } else if (last_ref_n > 0) {
+        in.ref = last_ref.data();
+        in.ref_count = last_ref_n;
+        in.ref_period_s = last_ref_period_s;
+      } else {
+        break;  // no reference yet: nothing sensible to command
       }
       // Compute time is measured for the run's measures only; it never feeds the command.
       const int64_t t0 = steady_now_ns();
