@@ -18,6 +18,9 @@ struct RunOptions {
   uint32_t domain_id = 0;              // DDS domain (tests running in parallel use distinct ones)
   std::string plant_overrides;         // PlantConfig text merged over the generated one
   std::string controller_overrides;    // ControllerConfig text merged over the generated one
+  std::string planner_overrides;       // PlannerConfig text merged over the generated one
+  bool with_rls = false;               // run the RLS estimator process too
+  std::string rls_overrides;           // RlsConfig text merged over the default
   double wall_offset_m = 0.0;          // true wall this far beyond where the controller believes it
   double stiffness_scale = 1.0;        // true contact stiffness = scale × the scenario's
   bool record = true;                  // record every topic to out_dir/run.mcap (when available)
@@ -34,6 +37,9 @@ struct RunResult {
   RunSeries series;
   uint64_t commands = 0;               // commands seen
   double steps_per_s = 0.0;            // lockstep steps per wall second across the processes
+  bool has_estimate = false;           // a ParameterEstimate arrived (with_rls)
+  double theta[5] = {0, 0, 0, 0, 0};   // the latest one
+  uint64_t estimate_updates = 0;
 };
 
 // Runs the scenario; writes out_dir/{launch.textproto, *.textproto, measures.json, commands.csv,

@@ -1,5 +1,6 @@
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -70,6 +71,7 @@ RunResult run_scenario(const RunOptions& o) {
     const bool record = o.record && has_command("recorder");
     if (record) plant.add_wait_for("recorder");
     if (o.with_estimators) plant.add_wait_for("force");
+    if (o.with_rls) plant.add_wait_for("rls");
     if (!o.plant_overrides.empty()) merge_text("--plant-set", o.plant_overrides, &plant);
     validate(plant, nullptr);
 
@@ -79,6 +81,8 @@ RunResult run_scenario(const RunOptions& o) {
     if (o.realtime) planner.mutable_runtime()->set_clock(config::REALTIME);
     planner.clear_scenario();
     planner.set_scenario_file("scenario.textproto");
+    if (!o.planner_overrides.empty()) merge_text("--planner-set", o.planner_overrides, &planner);
+    validate(planner, nullptr);
 
     config::ControllerConfig ctrl = default_controller(o.controller);
     *ctrl.mutable_dds() = dds;
@@ -121,6 +125,13 @@ RunResult run_scenario(const RunOptions& o) {
       write_file(dir / "force.textproto", to_text(fe));
       add("force", "force.textproto");
     }
+    if (o.with_rls) {
+      config::RlsConfig rls = default_rls();
+      if (!o.rls_overrides.empty()) merge_text("rls settings", o.rls_overrides, &rls);
+      *rls.mutable_dds() = dds;
+      write_file(dir / "rls.textproto", to_text(rls));
+      add("rls", "rls.textproto");
+    }
     write_file(dir / "scenario.textproto", to_text(sc));
     write_file(dir / "plant.textproto", to_text(plant));
     write_file(dir / "planner.textproto", to_text(planner));
@@ -140,6 +151,8 @@ RunResult run_scenario(const RunOptions& o) {
     dds::Reader<foresight_msg_ControllerStatus> st_r(p, st_t);
     dds::Reader<foresight_msg_JointTorqueCommand> cmd_r(p, cmd_t);
     dds::Reader<foresight_msg_JointState> js_r(p, js_t);
+    dds::Topic<foresight_msg_ParameterEstimate> est_t(p);
+    dds::Reader<foresight_msg_ParameterEstimate> est_r(p, est_t);
     dds::WaitSet ws(p);
     ws.attach(tr_r);
     ws.attach(ref_r);
@@ -171,6 +184,12 @@ RunResult run_scenario(const RunOptions& o) {
       cmds << line;  // hex floats: the exact bits, for bit-identical comparisons
       ++res.commands;
     };
+    auto on_estimate = [&](const foresight_msg_ParameterEstimate& e) {
+      if (e.robot_id != plant.runtime().robot_id()) return;
+      res.has_estimate = true;
+      std::copy_n(e.theta, 5, res.theta);
+      res.estimate_updates = e.updates;
+    };
     std::thread watcher([&] {
       Progress bar("run " + o.controller, static_cast<double>(total), o.progress);
       while (!group_done.load() && !stop_requested()) {
@@ -185,6 +204,7 @@ RunResult run_scenario(const RunOptions& o) {
         st_r.take_each([&](const foresight_msg_ControllerStatus& s) { sb.on_status(s); });
         js_r.take_each([&](const foresight_msg_JointState& s) { sb.on_joint_state(s); });
         cmd_r.take_each(on_command);
+        est_r.take_each(on_estimate);
         mon.drain_health();
         bar.update(static_cast<double>(truth_seen));
         const LifeState ps = mon.state_of("plant");
@@ -202,6 +222,7 @@ RunResult run_scenario(const RunOptions& o) {
         ref_r.take_each([&](const foresight_msg_Reference& s) { sb.on_reference(s); });
         js_r.take_each([&](const foresight_msg_JointState& s) { sb.on_joint_state(s); });
         cmd_r.take_each(on_command);
+        est_r.take_each(on_estimate);
       }
       bar.finish();
       mon.publish_health(LifeState::kFinished);

@@ -302,11 +302,49 @@ std::unique_ptr<pb::Message> default_for(const std::string& kind) {
   throw ConfigError("unknown configuration kind '" + kind + "' (known:" + all + ")");
 }
 
+namespace {
+// Every field, set or not: proto3 text leaves out zeros and false, and a file merged over a default
+// must restore those too (a generated configuration says everything).
+void print_all(const pb::Message& m, int indent, std::string* out) {
+  const pb::Descriptor* d = m.GetDescriptor();
+  const pb::Reflection* r = m.GetReflection();
+  const std::string pad(static_cast<size_t>(indent), ' ');
+  for (int i = 0; i < d->field_count(); ++i) {
+    const pb::FieldDescriptor* f = d->field(i);
+    const bool msg = f->cpp_type() == pb::FieldDescriptor::CPPTYPE_MESSAGE;
+    if (f->is_repeated()) {
+      const int n = r->FieldSize(m, f);
+      if (msg) {
+        for (int k = 0; k < n; ++k) {
+          *out += pad + f->name() + " {\n";
+          print_all(r->GetRepeatedMessage(m, f, k), indent + 2, out);
+          *out += pad + "}\n";
+        }
+      } else if (n > 0) {
+        *out += pad + f->name() + ": [";
+        for (int k = 0; k < n; ++k) {
+          std::string v;
+          pb::TextFormat::PrintFieldValueToString(m, f, k, &v);
+          *out += (k ? ", " : "") + v;
+        }
+        *out += "]\n";
+      }
+    } else if (msg) {
+      *out += pad + f->name() + " {\n";
+      print_all(r->GetMessage(m, f), indent + 2, out);
+      *out += pad + "}\n";
+    } else {
+      std::string v;
+      pb::TextFormat::PrintFieldValueToString(m, f, -1, &v);
+      *out += pad + f->name() + ": " + v + "\n";
+    }
+  }
+}
+}  // namespace
+
 std::string to_text(const pb::Message& m) {
-  pb::TextFormat::Printer p;
-  p.SetUseShortRepeatedPrimitives(true);
   std::string out;
-  p.PrintToString(m, &out);
+  print_all(m, 0, &out);
   return out;
 }
 

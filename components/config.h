@@ -40,7 +40,8 @@ std::vector<std::string> config_kinds();
 // The default message of a component kind ("plant", "planner", "controller", ...); throws on unknown.
 std::unique_ptr<google::protobuf::Message> default_for(const std::string& kind);
 
-// Text of a message in the file format.
+// Text of a message in the file format, every field included (zeros and false too), so that the
+// text merged over any default gives back exactly this message.
 std::string to_text(const google::protobuf::Message& m);
 
 // Where fields of a parsed file stand; used to point at the field at fault.

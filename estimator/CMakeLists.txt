@@ -12,5 +12,6 @@ target_link_libraries(foresight_identify PUBLIC foresight_estimator foresight_pl
 
 # The processes and `foresight identify` (linked into the foresight program).
 add_library(foresight_estimator_node STATIC force_node.cpp rls_node.cpp identify_cmd.cpp)
+target_include_directories(foresight_estimator_node PRIVATE ${CMAKE_SOURCE_DIR}/apps)
 target_link_libraries(foresight_estimator_node PUBLIC foresight_identify foresight_estimator foresight_dds CLI11::CLI11
   PRIVATE foresight_warnings)

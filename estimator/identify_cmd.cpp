@@ -4,6 +4,7 @@
 // convergence history θ(t) as CSV, and a gnuplot PNG of it.
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -13,6 +14,8 @@
 #include "apps/commands.h"
 #include "config.h"
 #include "estimator/identify.h"
+#include "plant/arm.h"
+#include "run.h"
 
 namespace foresight::cmd {
 
@@ -77,6 +80,12 @@ int identify(int argc, char** argv) {
   app.add_option("--csv", csv_path, "θ(t) history (default: OUT.csv)");
   app.add_option("--png", png_path, "gnuplot figure of θ(t) (default: OUT.png; needs gnuplot)");
   app.add_flag("--no-sensor-effects", no_effects, "exact encoders, no amplifier, no force sensor");
+  bool in_process = false;
+  std::string run_dir;
+  uint32_t domain = 0;
+  app.add_flag("--in-process", in_process, "run plant, controller, excitation and RLS in this process (fast)");
+  app.add_option("--run-dir", run_dir, "with processes: folder of the run's configs and logs (default: OUT.run)");
+  app.add_option("--domain", domain, "with processes: DDS domain id");
   CLI11_PARSE(app, argc, argv);
 
   config::IdentifyConfig cfg = estimator::default_identify();
@@ -91,7 +100,53 @@ int identify(int argc, char** argv) {
   if (csv_path.empty()) csv_path = out + ".csv";
   if (png_path.empty()) png_path = out + ".png";
 
-  const estimator::IdentifyResult r = estimator::run_identify(cfg);
+  estimator::IdentifyResult r;
+  if (in_process) {
+    r = estimator::run_identify(cfg);
+  } else {
+    // The experiment end to end: sim plant, planner (excitation), stiffness controller and the RLS
+    // estimator, each its own process, in lockstep over DDS.
+    RunOptions o;
+    o.controller = "stiffness";
+    o.out_dir = run_dir.empty() ? out + ".run" : run_dir;
+    o.domain_id = domain;
+    o.record = false;
+    o.with_rls = true;
+    config::PlantConfig pc = cfg.plant();
+    pc.mutable_runtime()->set_duration_s(cfg.duration_s());
+    pc.clear_wait_for();
+    pc.mutable_dds()->set_domain_id(domain);
+    o.plant_overrides = to_text(pc);
+    config::ControllerConfig cc = cfg.controller();
+    cc.mutable_dds()->set_domain_id(domain);
+    o.controller_overrides = to_text(cc);
+    config::ExcitationConfig ex = cfg.excitation();
+    ex.set_enabled(true);
+    o.planner_overrides = "horizon_samples: 1\nexcitation {\n" + to_text(ex) + "}\n";
+    config::RlsConfig rc = cfg.rls();
+    rc.set_skip_in_contact(false);  // no force estimator in this experiment (and no wall)
+    o.rls_overrides = to_text(rc);
+    const RunResult rr = run_scenario(o);
+    if (!rr.ok) throw std::runtime_error("identification run failed: " + rr.error);
+    if (!rr.has_estimate) throw std::runtime_error("identification run ended without a ParameterEstimate");
+    for (int i = 0; i < 5; ++i) r.theta[i] = rr.theta[i];
+    const plant::ArmParams truth = plant::arm_params(cfg.plant().arm());
+    r.truth << truth.theta1_kgm2, truth.theta2_kgm2, truth.theta3_kgm2, cfg.plant().friction().kinetic_nm(0),
+        cfg.plant().friction().kinetic_nm(1);
+    r.updates = rr.estimate_updates;
+    r.steps = rr.series.size();
+    r.tip_min_m = {1e9, 1e9};
+    r.tip_max_m = {-1e9, -1e9};
+    double acc = 0;
+    for (size_t i = 0; i < rr.series.size(); ++i) {
+      const Eigen::Vector2d tip(rr.series.x_m[i], rr.series.y_m[i]);
+      r.tip_min_m = r.tip_min_m.cwiseMin(tip);
+      r.tip_max_m = r.tip_max_m.cwiseMax(tip);
+      acc += (tip - Eigen::Vector2d(rr.series.xd_m[i], rr.series.yd_m[i])).squaredNorm();
+      r.contact = r.contact || rr.series.fn_n[i] > 0;
+    }
+    r.tracking_rms_m = rr.series.size() ? std::sqrt(acc / static_cast<double>(rr.series.size())) : 0.0;
+  }
   char how[256];
   std::snprintf(how, sizeof how, "foresight identify: %.1f s of excitation, seed %llu, sensor and actuator effects %s.",
                 cfg.duration_s(), static_cast<unsigned long long>(cfg.excitation().seed()), no_effects ? "off" : "on");

@@ -9,6 +9,7 @@
 #include "apps/commands.h"
 #include "cli.h"
 #include "config.h"
+#include "estimator/excitation.h"
 #include "runtime.h"
 #include "trajectory.h"
 
@@ -28,6 +29,14 @@ int planner(int argc, char** argv) {
   }
   const planner::Trajectory traj(scenario);
   const int n = static_cast<int>(cfg.horizon_samples());
+  // Identification (thesis §6.2.2): a seeded random reference instead of the scenario, one sample per
+  // step in step order, so a lockstep run is repeatable.
+  const bool excite = cfg.excitation().enabled();
+  const estimator::ExcitationModel exm =
+      estimator::make_excitation_model(excite ? cfg.excitation() : estimator::default_excitation(),
+                                       cfg.runtime().control_period_s());
+  estimator::ExcitationData exd;
+  estimator::reset(exm, &exd);
 
   Node node(name, cfg.runtime(), cfg.dds());
   dds::Topic<foresight_msg_JointState> js_t(node.participant());
@@ -58,7 +67,18 @@ int planner(int argc, char** argv) {
     js_r.take_each([&](const foresight_msg_JointState& js) {
       if (js.robot_id != node.robot_id()) return;
       const double t_s = static_cast<double>(js.stamp_ns) * 1e-9;
-      traj.sample(t_s, cfg.sample_period_s(), n, samples.data());
+      if (excite) {
+        // The future of a random reference is unknown: it is extrapolated at constant velocity.
+        const estimator::ExcitationSample e = estimator::excitation_step(exm, &exd);
+        for (int i = 0; i < n; ++i) {
+          auto& r = samples[static_cast<size_t>(i)];
+          r.pos_m = e.pos_m + e.vel_m_s * (i * cfg.sample_period_s());
+          r.vel_m_s = e.vel_m_s;
+          r.force_n = 0.0;
+        }
+      } else {
+        traj.sample(t_s, cfg.sample_period_s(), n, samples.data());
+      }
       for (int i = 0; i < n; ++i) {
         auto& w = wire[static_cast<size_t>(i)];
         const auto& s = samples[static_cast<size_t>(i)];
@@ -70,7 +90,7 @@ int planner(int argc, char** argv) {
       }
       ref.seq = js.seq;
       ref.stamp_ns = js.stamp_ns;
-      ref.contact_expected = traj.contact_expected(t_s);
+      ref.contact_expected = !excite && traj.contact_expected(t_s);
       ref_w.write(ref);
       last_seq = js.seq;
       any = true;
