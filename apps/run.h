@@ -39,6 +39,7 @@ struct RunResult {
   double steps_per_s = 0.0;            // lockstep steps per wall second across the processes
   bool has_estimate = false;           // a ParameterEstimate arrived (with_rls)
   double theta[5] = {0, 0, 0, 0, 0};   // the latest one
+  double covariance[25] = {};          // its covariance, row-major
   uint64_t estimate_updates = 0;
 };
 

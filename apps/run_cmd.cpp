@@ -188,6 +188,7 @@ RunResult run_scenario(const RunOptions& o) {
       if (e.robot_id != plant.runtime().robot_id()) return;
       res.has_estimate = true;
       std::copy_n(e.theta, 5, res.theta);
+      std::copy_n(e.covariance, 25, res.covariance);
       res.estimate_updates = e.updates;
     };
     std::thread watcher([&] {

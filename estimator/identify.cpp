@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 #include "config.h"
@@ -114,9 +115,11 @@ std::string model_params_text(const IdentifyResult& r, const std::string& how) {
     s << "# theta" << i + 1 << " = " << r.theta[i] << " (sd " << std::sqrt(std::max(0.0, r.covariance(i, i)))
       << "; plant truth " << r.truth[i] << ", error " << r.error_pct(i) << " %)\n";
   }
-  config::ModelParams mp;
-  for (int i = 0; i < 5; ++i) mp.add_theta(r.theta[i]);
-  s << to_text(mp);
+  // Only θ: the file is merged over a controller's model, whose arm lengths must stay.
+  char line[256];
+  std::snprintf(line, sizeof line, "theta: [%.17g, %.17g, %.17g, %.17g, %.17g]\n", r.theta[0], r.theta[1], r.theta[2],
+                r.theta[3], r.theta[4]);
+  s << line;
   return s.str();
 }
 

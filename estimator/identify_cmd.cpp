@@ -129,7 +129,10 @@ int identify(int argc, char** argv) {
     const RunResult rr = run_scenario(o);
     if (!rr.ok) throw std::runtime_error("identification run failed: " + rr.error);
     if (!rr.has_estimate) throw std::runtime_error("identification run ended without a ParameterEstimate");
-    for (int i = 0; i < 5; ++i) r.theta[i] = rr.theta[i];
+    for (int i = 0; i < 5; ++i) {
+      r.theta[i] = rr.theta[i];
+      for (int j = 0; j < 5; ++j) r.covariance(i, j) = rr.covariance[5 * i + j];
+    }
     const plant::ArmParams truth = plant::arm_params(cfg.plant().arm());
     r.truth << truth.theta1_kgm2, truth.theta2_kgm2, truth.theta3_kgm2, cfg.plant().friction().kinetic_nm(0),
         cfg.plant().friction().kinetic_nm(1);

@@ -90,6 +90,26 @@ TEST(EndToEnd, LaunchFailsWhenARequiredComponentFails) {
   EXPECT_NE(log.find("no-such-controller"), std::string::npos) << log;
 }
 
+TEST(EndToEnd, IdentifyOverProcessesMatchesTheInProcessExperimentExactly) {
+  // The identification experiment through real processes (plant, excitation planner, stiffness
+  // controller, RLS) is the same computation as the in-process one: same θ to the last digit.
+  const fs::path d = tmpdir("identify");
+  std::string log;
+  ASSERT_EQ(sh(kBin + " identify --duration 5 --domain 44 --out " + (d / "proc.textproto").string(), &log), 0) << log;
+  ASSERT_EQ(sh(kBin + " identify --duration 5 --in-process --out " + (d / "inproc.textproto").string(), &log), 0) << log;
+  auto theta_lines = [](const std::string& text) {
+    std::string out;
+    std::istringstream in(text);
+    std::string line;
+    while (std::getline(in, line))
+      if (line.find("theta") != std::string::npos && line[0] != '#') out += line + "\n";
+    return out;
+  };
+  const std::string a = theta_lines(slurp(d / "proc.textproto")), b = theta_lines(slurp(d / "inproc.textproto"));
+  EXPECT_FALSE(a.empty());
+  EXPECT_EQ(a, b);
+}
+
 TEST(EndToEnd, EveryCommandHasHelp) {
   std::string out;
   ASSERT_EQ(sh(kBin + " --help", &out), 0);
