@@ -24,7 +24,7 @@ struct RunOptions {
   double wall_offset_m = 0.0;          // true wall this far beyond where the controller believes it
   double stiffness_scale = 1.0;        // true contact stiffness = scale × the scenario's
   bool record = true;                  // record every topic to out_dir/run.mcap (when available)
-  bool with_estimators = false;        // run the force estimator (and controllers read it)
+  bool with_estimators = false;        // run the force and RLS estimators (controllers read the force)
   bool progress = true;                // progress bar on stderr
   bool realtime = false;               // steady-clock real time instead of lockstep
 };

@@ -71,7 +71,8 @@ RunResult run_scenario(const RunOptions& o) {
     const bool record = o.record && has_command("recorder");
     if (record) plant.add_wait_for("recorder");
     if (o.with_estimators) plant.add_wait_for("force");
-    if (o.with_rls) plant.add_wait_for("rls");
+    const bool with_rls = o.with_rls || o.with_estimators;  // both estimators run beside the loop
+    if (with_rls) plant.add_wait_for("rls");
     if (!o.plant_overrides.empty()) merge_text("--plant-set", o.plant_overrides, &plant);
     validate(plant, nullptr);
 
@@ -125,7 +126,7 @@ RunResult run_scenario(const RunOptions& o) {
       write_file(dir / "force.textproto", to_text(fe));
       add("force", "force.textproto");
     }
-    if (o.with_rls) {
+    if (with_rls) {
       config::RlsConfig rls = default_rls();
       if (!o.rls_overrides.empty()) merge_text("rls settings", o.rls_overrides, &rls);
       *rls.mutable_dds() = dds;
@@ -277,7 +278,8 @@ int run(int argc, char** argv) {
   app.add_option("--plant-set", o.plant_overrides, "PlantConfig text merged over the generated plant config");
   app.add_option("--controller-set", o.controller_overrides, "ControllerConfig text merged over the generated one");
   app.add_flag("--realtime", o.realtime, "real-time clock instead of lockstep (deadline misses are counted)");
-  app.add_flag("--estimators", o.with_estimators, "run the force estimator; the controller reads the filtered force");
+  app.add_flag("--estimators", o.with_estimators,
+               "run the force and RLS estimators; the controller reads the filtered force");
   bool no_record = false, quiet = false;
   app.add_flag("--no-record", no_record, "do not record the topics to DIR/run.mcap");
   app.add_flag("--quiet", quiet, "no progress bar");
