@@ -104,14 +104,14 @@ int identify(int argc, char** argv) {
   if (in_process) {
     r = estimator::run_identify(cfg);
   } else {
-    // The experiment end to end: sim plant, planner (excitation), stiffness controller and the RLS
-    // estimator, each its own process, in lockstep over DDS.
+    // The experiment end to end: sim plant, planner (excitation), stiffness controller, the force
+    // estimator and the RLS estimator, each its own process, in lockstep over DDS.
     RunOptions o;
     o.controller = "stiffness";
     o.out_dir = run_dir.empty() ? out + ".run" : run_dir;
     o.domain_id = domain;
     o.record = false;
-    o.with_rls = true;
+    o.with_estimators = true;  // force (contact trigger) and RLS processes, as in the thesis's set-up
     config::PlantConfig pc = cfg.plant();
     pc.mutable_runtime()->set_duration_s(cfg.duration_s());
     pc.clear_wait_for();
@@ -123,9 +123,7 @@ int identify(int argc, char** argv) {
     config::ExcitationConfig ex = cfg.excitation();
     ex.set_enabled(true);
     o.planner_overrides = "horizon_samples: 1\nexcitation {\n" + to_text(ex) + "}\n";
-    config::RlsConfig rc = cfg.rls();
-    rc.set_skip_in_contact(false);  // no force estimator in this experiment (and no wall)
-    o.rls_overrides = to_text(rc);
+    o.rls_overrides = to_text(cfg.rls());
     const RunResult rr = run_scenario(o);
     if (!rr.ok) throw std::runtime_error("identification run failed: " + rr.error);
     if (!rr.has_estimate) throw std::runtime_error("identification run ended without a ParameterEstimate");
