@@ -67,7 +67,10 @@ RunResult run_scenario(const RunOptions& o) {
     plant.add_start_tip_m(sc.start_m(1));
     plant.clear_q0_rad();
     plant.clear_wait_for();
-    for (const char* c : {"planner", "controller", "monitor"}) plant.add_wait_for(c);
+    // The run's own monitor is not in the list (its readers exist before any child starts, and
+    // transient-local history covers late matching), so `foresight launch DIR/launch.textproto`
+    // replays the run without it.
+    for (const char* c : {"planner", "controller"}) plant.add_wait_for(c);
     const bool record = o.record && has_command("recorder");
     if (record) plant.add_wait_for("recorder");
     if (o.with_estimators) plant.add_wait_for("force");
@@ -163,9 +166,9 @@ RunResult run_scenario(const RunOptions& o) {
     ws.attach(mon.health_reader());
     StopWake wake(&ws);
 
+    mon.publish_health(LifeState::kReady);
     ProcessGroup group(launch_env(dds));
     for (const auto& c : launch.component()) group.start(child_for(c, dir.string()));
-    mon.publish_health(LifeState::kReady);
 
     SeriesBuilder sb;
     std::ofstream cmds(dir / "commands.csv");
