@@ -215,8 +215,10 @@ RunResult run_scenario(const RunOptions& o) {
         const LifeState ps = mon.state_of("plant");
         if (ps == LifeState::kFailed) break;
         // Done when the plant's last step is in and the controller has published its last status.
+        // With the RLS running, its final estimate (written before its FINISHED) is part of the run.
         if (ps == LifeState::kFinished && truth_seen >= mon.last_seq_of("plant") &&
-            mon.state_of("controller") >= LifeState::kFinished)
+            mon.state_of("controller") >= LifeState::kFinished &&
+            (!with_rls || mon.state_of("rls") >= LifeState::kFinished))
           break;
       }
       // Samples written just before a FINISHED may still be in flight on other writers.
