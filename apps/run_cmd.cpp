@@ -67,9 +67,8 @@ RunResult run_scenario(const RunOptions& o) {
     plant.add_start_tip_m(sc.start_m(1));
     plant.clear_q0_rad();
     plant.clear_wait_for();
-    // The run's own monitor is not in the list (its readers exist before any child starts, and
-    // transient-local history covers late matching), so `foresight launch DIR/launch.textproto`
-    // replays the run without it.
+    // The run's own monitor is awaited through a command-line argument only (below), so that
+    // `foresight launch DIR/launch.textproto` replays the run without it.
     for (const char* c : {"planner", "controller"}) plant.add_wait_for(c);
     const bool record = o.record && has_command("recorder");
     if (record) plant.add_wait_for("recorder");
@@ -168,7 +167,11 @@ RunResult run_scenario(const RunOptions& o) {
 
     mon.publish_health(LifeState::kReady);
     ProcessGroup group(launch_env(dds));
-    for (const auto& c : launch.component()) group.start(child_for(c, dir.string()));
+    for (const auto& c : launch.component()) {
+      ChildSpec spec = child_for(c, dir.string());
+      if (c.kind() == "plant") spec.argv.insert(spec.argv.end(), {"--wait-for", "monitor"});  // discovery of the monitor
+      group.start(spec);
+    }
 
     SeriesBuilder sb;
     std::ofstream cmds(dir / "commands.csv");

@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <cstring>
 #include <ctime>
+#include <string>
+#include <vector>
 
 #include "apps/commands.h"
 #include "config.h"
@@ -85,9 +87,12 @@ int plant(int argc, char** argv) {
   std::string config_path, name = "plant";
   app.add_option("--config", config_path, "PlantConfig textproto (default: the thesis set-up)");
   app.add_option("--name", name, "component name (Health key, log prefix)");
+  std::vector<std::string> extra_wait;
+  app.add_option("--wait-for", extra_wait, "also wait for these components to be ready before step 0");
   CLI11_PARSE(app, argc, argv);
 
-  const auto cfg = load_config(config_path, default_plant());
+  auto cfg = load_config(config_path, default_plant());
+  for (const auto& w : extra_wait) cfg.add_wait_for(w);
   const plant::PlantModel model = plant::make_plant_model(cfg);
   plant::PlantData data;
   plant::reset(model, &data);
