@@ -40,7 +40,8 @@ struct ControllerOutput {
   double cost = 0.0;
   uint32_t iterations = 0;
   double lambda = 0.0;      // scalar decision where the controller has one (EMPI λ, m/s²)
-  double wall_x_m = 0.0;    // current wall estimate
+  double wall_x_m = 0.0;    // current wall estimate, m
+  double stiffness_n_m = 0.0;  // current contact stiffness estimate (0: the controller has none), N/m
   uint64_t clamped = 0;     // steps whose torque hit a limit, cumulative
 };
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "brent.h"
 #include "stiffness.h"
@@ -52,6 +53,18 @@ Vec2 box_qp(const Mat2& h, const Vec2& g, const Vec2& lo, const Vec2& hi) {
   return best;
 }
 
+WallEstimatorParams wall_estimator_params(const config::ControllerConfig& c, const WallModel& w) {
+  WallEstimatorParams p;
+  p.prior_stiffness_n_m = w.stiffness_n_m;
+  p.radius_m = w.radius_m;
+  if (c.empi().stiffness_delay_s() > 0) p.delay_s = c.empi().stiffness_delay_s();
+  if (c.runtime().control_period_s() > 0) p.period_s = c.runtime().control_period_s();
+  if (c.empi().stiffness_forgetting() > 0) p.forgetting = c.empi().stiffness_forgetting();
+  if (c.empi().wall_sigma_m() > 0) p.wall_sigma_m = c.empi().wall_sigma_m();
+  if (c.empi().stiffness_sigma() > 0) p.stiffness_sigma = c.empi().stiffness_sigma();
+  return p;
+}
+
 }  // namespace
 
 RefSample capped_reference(const WallModel& w, RefSample r, double preload_n, double force_bias_n) {
@@ -96,7 +109,10 @@ EmpiController::EmpiController(const config::ControllerConfig& c, Mode mode)
                                                                  : friction_band_rad_s_),
       static_ratio_(c.empi().static_friction_ratio() > 0 ? c.empi().static_friction_ratio() : 1.0),
       joint_friction_(mode == Mode::kImproved && c.empi().joint_friction()),
-      surface_search_(mode == Mode::kImproved && c.empi().surface_search()) {
+      surface_search_(mode == Mode::kImproved && c.empi().surface_search()),
+      estimate_stiffness_(mode == Mode::kImproved && c.empi().estimate_stiffness()),
+      gap_cost_n_(mode == Mode::kImproved ? c.empi().gap_cost_n() : 0.0),
+      wall_est_(wall_estimator_params(c, wall0_)) {
   prob_.joint_friction = joint_friction_;
   if (c.empi().stick_band_rad_s() > 0) prob_.stick_band_rad_s = c.empi().stick_band_rad_s();
   if (c.empi().surface_band_m_s() > 0) prob_.surface_band_m_s = c.empi().surface_band_m_s();
@@ -119,8 +135,10 @@ const char* EmpiController::name() const {
 
 void EmpiController::reset() {
   prob_.wall = wall0_;
+  wall_est_.reset(wall0_.x_wall_m);
   prob_.dist_m_s2.setZero();
   force_bias_n_ = 0.0;
+  engaged_ = false;
   p_prev_ = Vec2(1.0, 0.0);
   c_prev_.setZero();
   v_pred_.setZero();
@@ -156,13 +174,25 @@ void EmpiController::fill_reference(const ControllerInput& in) {
   }
 }
 
-void EmpiController::update_wall(const ControllerInput& in, const Vec2& x0) {
+void EmpiController::update_wall(const ControllerInput& in, const Vec2& x0, const Vec2& v0) {
   WallModel& w = prob_.wall;
   if (!in.force_valid) return;
   const double fn = in.force_n[0];
   if (in.contact_event && in.in_contact) {
     // §6.4: the force trigger's onset position is where the ball touched the wall.
     w.x_wall_m = in.onset_tip_m[0] + w.radius_m;
+    if (estimate_stiffness_) wall_est_.restart(w.x_wall_m);
+  }
+  if (estimate_stiffness_) {
+    // Stiffness and wall together from (tip x, measured force) while in contact.
+    if (wall_est_.update(x0[0], v0[0], fn, in.in_contact)) {
+      w.stiffness_n_m = wall_est_.stiffness_n_m();
+      w.x_wall_m = wall_est_.wall_x_m();
+    } else if (!in.in_contact && fn < 0.5 && x0[0] + w.radius_m > w.x_wall_m) {
+      w.x_wall_m = x0[0] + w.radius_m;  // no force measured: the wall is at least where the ball is
+      wall_est_.restart(w.x_wall_m);
+    }
+    return;
   }
   if (in.in_contact) {
     // The measured force says how deep the ball is: x_wall = x + R − f/K, low-passed.
@@ -240,6 +270,9 @@ Vec2 EmpiController::search_plane(const Vec2& tau0, const Mat2& b, const Mat2& b
   };
   double f = total(u, nullptr);
   *evals += 1;
+  bool restarted = false;
+  Vec2 warm_u = u;
+  double warm_f = std::numeric_limits<double>::infinity();
   for (uint32_t it = 0; it < max_iterations_; ++it) {
     Mat2 hc;
     Vec2 gc;
@@ -266,12 +299,32 @@ Vec2 EmpiController::search_plane(const Vec2& tau0, const Mat2& b, const Mat2& b
       }
       d *= 0.5;
     }
-    if (!accepted) break;
+    if (!accepted) {
+      // No descent from the warm start: it may be a stale local minimum (the plant stuck where the
+      // last command left it). Start once more from zero command beyond τ0, keep the better.
+      if (it == 0 && !restarted && u.squaredNorm() > 0) {
+        restarted = true;
+        const Vec2 u0 = Vec2::Zero().cwiseMax(ulo).cwiseMin(uhi);
+        const double f0 = total(u0, nullptr);
+        *evals += 1;
+        warm_u = u;
+        warm_f = f;
+        u = u0;
+        f = f0;
+        it = static_cast<uint32_t>(-1);  // the loop's ++ makes it 0 again
+        continue;
+      }
+      break;
+    }
     u += d;
     const double step = d.norm();
     f = fn;
     if (!gi.contact && !ni.contact && !prob_.joint_friction) break;  // quadratic: the step was exact
     if (step < tolerance_) break;
+  }
+  if (warm_f < f) {  // the restart from zero ended worse than the warm start
+    u = warm_u;
+    f = warm_f;
   }
   if (surface_search_) {
     // A tip that the predictor keeps (nearly) stuck on the wall over the whole horizon has almost
@@ -334,7 +387,7 @@ void EmpiController::step(const ControllerInput& in, ControllerOutput* out) {
   const Vec2 tau0 = friction_compensation(tk_nm_[0], tk_nm_[1], qd, friction_band_rad_s_) +
                     plant::coriolis(arm_, q, qd) - b * plant::jacobian_dot_qd(arm_, q, qd);
 
-  if (estimate_wall_) update_wall(in, x0);
+  if (estimate_wall_) update_wall(in, x0, v0);
   if (force_ki_ > 0) {
     // Integral action on the force: what joint stiction and model error leave of the force error
     // moves the force target the predictor is asked to reach (held while no force is asked for
@@ -355,6 +408,14 @@ void EmpiController::step(const ControllerInput& in, ControllerOutput* out) {
   }
   prob_.x0_m = x0;
   prob_.v0_m_s = v0;
+  {
+    // Engaged from the first contact onset until the reference leaves the wall: while engaged a
+    // predicted separation costs (the gap cost), whatever the force trigger says of a light touch.
+    if (in.force_valid && in.in_contact) engaged_ = true;
+    const RefSample r0 = reference_at(in, 0.0);
+    if (r0.force_n <= 0 && r0.pos_m[0] < prob_.wall.x_wall_m - prob_.wall.radius_m - 1e-3) engaged_ = false;
+    prob_.gap_cost_n = engaged_ ? gap_cost_n_ : 0.0;
+  }
   prob_.mx_inv = binv * j.transpose();  // M_x⁻¹ = J M⁻¹ Jᵀ, frozen at q0 (§5.2.6)
   prob_.q0_rad = q;
   if (joint_friction_) {
@@ -412,6 +473,7 @@ void EmpiController::step(const ControllerInput& in, ControllerOutput* out) {
   out->iterations = evals;
   out->lambda = lambda;
   out->wall_x_m = prob_.wall.x_wall_m;
+  out->stiffness_n_m = prob_.wall.stiffness_n_m;
   out->clamped = clamped_;
 }
 

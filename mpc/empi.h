@@ -6,6 +6,7 @@
 
 #include "controller.h"
 #include "predictor.h"
+#include "wall_estimator.h"
 
 namespace foresight::mpc {
 
@@ -28,11 +29,13 @@ class EmpiController final : public Controller {
 
   // Current wall estimate (x of the wall plane), m.
   double wall_x_m() const { return prob_.wall.x_wall_m; }
+  // Current contact stiffness estimate, N/m.
+  double stiffness_n_m() const { return prob_.wall.stiffness_n_m; }
 
  private:
   double q2_cost(const Vec2& tau) const;
   void fill_reference(const ControllerInput& in);
-  void update_wall(const ControllerInput& in, const Vec2& x0);
+  void update_wall(const ControllerInput& in, const Vec2& x0, const Vec2& v0);
   Vec2 search_direction(const ControllerInput& in, const Vec2& x0, const Vec2& v0);
   // Scalar search along p (Brent over the torque-limited interval); returns λ.
   double search_scalar(const Vec2& p, const Vec2& tau0, const Mat2& b, bool closed_form_first, uint32_t* evals);
@@ -54,6 +57,10 @@ class EmpiController final : public Controller {
   bool predictive_friction_;
   double force_ki_, predicted_band_rad_s_, static_ratio_;
   bool joint_friction_, surface_search_;
+  bool estimate_stiffness_;
+  double gap_cost_n_;
+  bool engaged_ = false;  // in contact since the last onset and the reference still on the wall
+  WallEstimator wall_est_;
   double force_bias_n_ = 0.0;  // integral action on the measured force error, N
   int period_steps_;
 

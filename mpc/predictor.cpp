@@ -51,7 +51,15 @@ double rollout(const PredictorProblem& p, const S& cx, const S& cy, Mat2* h, Vec
       add(w[1], y - p.ry[i]);
       add(w[2], vx - p.rvx[i]);
       add(w[3], vy - p.rvy[i]);
-      add(w[4], pn - p.rf[i]);
+      if (p.gap_cost_n > 0 && value(pn) <= 0 && p.rf[i] > 0) {
+        // In contact and asked to stay: a predicted separation costs the force it would take to
+        // close the gap (K·d, bounded), not just the missing reference force.
+        S fv = p.wall.stiffness_n_m * (x + (p.wall.radius_m - p.wall.x_wall_m));
+        if (value(fv) < -p.gap_cost_n) fv = S(-p.gap_cost_n);
+        add(w[4], fv - p.rf[i]);
+      } else {
+        add(w[4], pn - p.rf[i]);
+      }
     }
     if (k == first_steps && info) info->v_first_m_s = {value(vx), value(vy)};
     if (k == p.steps) break;

@@ -100,6 +100,9 @@ struct PredictorProblem {
   Vec2 tau_comp_nm = Vec2::Zero();      // τ̂f commanded (constant over the horizon)
   Vec2 kinetic_nm = Vec2::Zero(), static_nm = Vec2::Zero();
   double stick_band_rad_s = 0.002;      // |q̇| below this counts as at rest
+  // While the tip is in contact: a predicted gap where the reference asks for force costs as the
+  // force −K·gap (bounded at this many newtons) would, so that leaving the wall is not cheap (0: off).
+  double gap_cost_n = 0.0;
   // Predictive impedance: M_x(q) re-evaluated along the prediction (q integrated from q0).
   bool reevaluate = false;
   plant::ArmParams arm;
