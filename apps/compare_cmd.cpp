@@ -1,7 +1,9 @@
 // `foresight compare`: the thesis scenario in lockstep once per controller (every component its own
 // process, apps/run.h), then with the wall off and the contact stiffness changed; writes
-// DIR/compare.md (every measure of DESIGN.md §6 per controller and variant) and
-// DIR/<controller>[-variant]/measures.json.
+// DIR/compare.md (every measure of DESIGN.md §6 per controller and variant),
+// DIR/<controller>[-variant]/measures.json, and for the nominal runs their recordings
+// (DIR/<controller>/run.mcap), each run's plots (DIR/<controller>/plots/) and figures comparing the
+// controllers like thesis figs 6.9-6.10 (DIR/plots/).
 #include <CLI/CLI.hpp>
 
 #include <cmath>
@@ -13,6 +15,8 @@
 #include <vector>
 
 #include "commands.h"
+#include "recording.h"
+#include "recording_tools.h"
 #include "measures.h"
 #include "run.h"
 
@@ -54,13 +58,16 @@ int compare(int argc, char** argv) {
   std::string scenario = "thesis", out;
   uint32_t domain = 40;
   std::vector<std::string> kinds = {"empi", "empi-thesis", "pi", "joint-sd", "bfgs", "stiffness", "impedance", "hybrid", "reduced"};
-  bool no_variants = false, quiet = false;
+  bool no_variants = false, quiet = false, no_plots = false;
+  std::string gnuplot = "gnuplot";
   app.add_option("--scenario", scenario, "built-in scenario name (thesis) or a Scenario textproto")->capture_default_str();
   app.add_option("--out", out, "output folder")->required();
   app.add_option("--controllers", kinds, "controller kinds to compare")->capture_default_str();
   app.add_option("--domain", domain, "first DDS domain id (one per run, counting up)")->capture_default_str();
   app.add_flag("--no-variants", no_variants, "only the nominal scenario (no wall offsets, no stiffness changes)");
   app.add_flag("--quiet", quiet, "no progress bars");
+  app.add_flag("--no-plots", no_plots, "no recordings and no figures (the tables only)");
+  app.add_option("--gnuplot", gnuplot, "gnuplot executable")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   struct Variant {
@@ -95,13 +102,34 @@ int compare(int argc, char** argv) {
       o.wall_offset_m = v.wall_offset_m;
       o.stiffness_scale = v.stiffness_scale;
       o.with_estimators = true;
-      o.record = false;
+      o.record = !no_plots && v.wall_offset_m == 0.0 && v.stiffness_scale == 1.0;  // nominal runs
       o.progress = !quiet;
       std::fprintf(stderr, "foresight compare: %s (%s)\n", k.c_str(), v.title);
       const RunResult r = run_scenario(o);
       if (!r.ok) ++failures;
       std::ofstream(std::filesystem::path(o.out_dir) / "measures.json") << measures_json(r.measures);
       md << row(k, r);
+    }
+  }
+  if (!no_plots) {
+    // Figures: every nominal run's own plots, and the controllers against each other.
+    std::vector<std::pair<std::string, rec::Recording>> runs;
+    md << "\n## Figures\n\nNominal runs, plant truth against the reference (thesis figs 6.9-6.10):\n\n";
+    try {
+      for (const auto& k : kinds) {
+        const auto dir = std::filesystem::path(out) / k;
+        if (!std::filesystem::exists(dir / "run.mcap")) continue;
+        runs.emplace_back(k, rec::read_recording((dir / "run.mcap").string()));
+        rec::plot(runs.back().second, (dir / "plots").string(), gnuplot);
+      }
+      for (const auto& f : rec::plot_compare(runs, (std::filesystem::path(out) / "plots").string(), gnuplot)) {
+        const std::string name = std::filesystem::path(f).filename().string();
+        md << "![" << name << "](plots/" << name << ")\n";
+      }
+      md << "\nEach controller's own figures: `<controller>/plots/`; its recording: `<controller>/run.mcap`.\n";
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "foresight compare: figures: %s\n", e.what());
+      ++failures;
     }
   }
   std::ofstream(std::filesystem::path(out) / "compare.md") << md.str();

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "measures.h"
@@ -32,6 +33,13 @@ std::vector<StepRow> step_rows(const Recording& r);
 // tracking_y.png, force.png, torques.png, compute_time.png. Returns the PNG files written; throws
 // if gnuplot is missing or fails.
 std::vector<std::string> plot(const Recording& r, const std::string& dir, const std::string& gnuplot = "gnuplot");
+
+// Figures comparing runs (thesis figs 6.9-6.10, one line per run): writes DIR/<name>.dat per run
+// and DIR/compare.gp, runs gnuplot, giving tracking_x.png, tracking_y.png, force.png,
+// impact_force.png (the impact and the force step, 2.8-3.6 s), tracking_y_error.png, torques.png
+// and compute_time.png. Returns the PNG files written; throws if gnuplot is missing or fails.
+std::vector<std::string> plot_compare(const std::vector<std::pair<std::string, Recording>>& runs,
+                                      const std::string& dir, const std::string& gnuplot = "gnuplot");
 
 // Writes DIR/index.html: the arm, the wall, the reference path and the contact-force arrow,
 // animated with a time slider (link lengths and wall from the recorded configuration, or the

@@ -110,6 +110,41 @@ TEST(EndToEnd, IdentifyOverProcessesMatchesTheInProcessExperimentExactly) {
   EXPECT_EQ(a, b);
 }
 
+// `foresight compare` runs each controller over real processes and writes the table, each run's
+// measures and recording, and the figures; the table agrees with the runs' own measures.
+TEST(EndToEnd, CompareWritesTheTableTheMeasuresAndTheFigures) {
+  const fs::path d = tmpdir("compare");
+  std::string log;
+  ASSERT_EQ(sh(kBin + " compare --scenario thesis --controllers empi stiffness --no-variants --quiet --domain 46 --out " +
+                   d.string(),
+               &log),
+            0)
+      << log;
+  const std::string md = slurp(d / "compare.md");
+  EXPECT_NE(md.find("| empi |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| stiffness |"), std::string::npos) << md;
+  for (const char* f : {"force.png", "impact_force.png", "tracking_x.png", "tracking_y.png", "torques.png",
+                        "compute_time.png"}) {
+    ASSERT_TRUE(fs::exists(d / "plots" / f)) << f;
+    EXPECT_GT(fs::file_size(d / "plots" / f), 1000u) << f;
+  }
+  EXPECT_TRUE(fs::exists(d / "empi" / "plots" / "force.png"));
+  EXPECT_TRUE(fs::exists(d / "stiffness" / "run.mcap"));
+  // The table's impact peak of each controller is the one in its measures.json (2 decimals).
+  auto impact = [&](const std::string& k) {
+    const std::string j = slurp(d / k / "measures.json");
+    const size_t at = j.find("\"impact_peak_n\":");
+    return at == std::string::npos ? -1.0 : std::atof(j.c_str() + at + 16);
+  };
+  const double e = impact("empi"), s = impact("stiffness");
+  char row[64];
+  std::snprintf(row, sizeof row, "| %.2f |", e);
+  EXPECT_NE(md.find(row), std::string::npos) << row << "\n" << md;
+  EXPECT_GT(e, 0.0);
+  EXPECT_LT(e, s);  // the predictive law meets the wall more gently than the stiffness controller
+  fs::remove_all(d);
+}
+
 TEST(EndToEnd, EveryCommandHasHelp) {
   std::string out;
   ASSERT_EQ(sh(kBin + " --help", &out), 0);
