@@ -193,7 +193,7 @@ config::ControllerConfig default_controller(const std::string& kind) {
     em->set_predictive_friction(true);
     em->set_predicted_band_rad_s(0.001);
     em->set_disturbance_gain(0.1);
-    em->set_force_ki(4.0);
+    em->set_force_ki(8.0);
     em->set_surface_band_m_s(2e-4);
     em->set_surface_search(true);
     // Wall stiffness and position estimated in contact (mpc/wall_estimator.h); a predicted gap
@@ -204,6 +204,7 @@ config::ControllerConfig default_controller(const std::string& kind) {
     em->set_wall_sigma_m(2e-5);            // the onset position is good to ~20-30 µm at touch speed
     em->set_stiffness_sigma(4.0);
     em->set_gap_cost_n(5.0);
+    em->set_contact_preload_depth_m(2e-5);  // 1 N at the believed K, 4 N at K ×4
     em->set_gamma_f(em->gamma_x() / c.model_environment().stiffness_n_m());  // γf = γx / K
   }
   if (kind == "pi") em->set_reevaluate_mx(true);

@@ -103,6 +103,7 @@ EmpiController::EmpiController(const config::ControllerConfig& c, Mode mode)
       friction_band_rad_s_(c.empi().friction_band_rad_s() > 0 ? c.empi().friction_band_rad_s() : 0.01),
       period_s_(c.runtime().control_period_s() > 0 ? c.runtime().control_period_s() : 0.001),
       preload_n_(mode == Mode::kImproved ? c.empi().contact_preload_n() : 0.0),
+      preload_depth_m_(mode == Mode::kImproved ? c.empi().contact_preload_depth_m() : 0.0),
       predictive_friction_(mode == Mode::kImproved && c.empi().predictive_friction()),
       force_ki_(mode == Mode::kImproved ? c.empi().force_ki() : 0.0),
       predicted_band_rad_s_(c.empi().predicted_band_rad_s() > 0 ? c.empi().predicted_band_rad_s()
@@ -164,7 +165,10 @@ void EmpiController::fill_reference(const ControllerInput& in) {
   const WallModel& w = prob_.wall;
   for (int k = 1; k <= prob_.steps; ++k) {
     RefSample r = reference_at(in, k * prob_.step_s);
-    if (cap_reference_) r = capped_reference(w, r, preload_n_, force_bias_n_);
+    // The touch must be deeper than a few encoder counts whatever the wall's stiffness: the
+    // preload is at least K̂ times `preload_depth_m_`.
+    if (cap_reference_)
+      r = capped_reference(w, r, std::max(preload_n_, w.stiffness_n_m * preload_depth_m_), force_bias_n_);
     const int i = k - 1;
     prob_.rx[i] = r.pos_m[0];
     prob_.ry[i] = r.pos_m[1];
@@ -268,63 +272,56 @@ Vec2 EmpiController::search_plane(const Vec2& tau0, const Mat2& b, const Mat2& b
   auto total = [&](const Vec2& uu, RolloutInfo* info) {
     return rollout_cost(prob_, binv * uu, info) + q2_cost(tau0 + uu);
   };
+  // Projected Gauss-Newton from *uu (cost *ff) for at most `iters` iterations; returns false if the
+  // first step found no descent.
+  auto descend = [&](Vec2* uu, double* ff, uint32_t iters) {
+    for (uint32_t it = 0; it < iters; ++it) {
+      Mat2 hc;
+      Vec2 gc;
+      RolloutInfo gi;
+      rollout_gauss_newton(prob_, binv * *uu, &hc, &gc, &gi);
+      *evals += 1;
+      Mat2 h = binv.transpose() * hc * binv;
+      Vec2 g = binv.transpose() * gc;
+      for (int i = 0; i < 2; ++i) {
+        h(i, i) += prob_.steps * q2_[i] + 1e-12 * (1.0 + h(i, i));
+        g[i] += prob_.steps * q2_[i] * (tau0[i] + (*uu)[i]);
+      }
+      Vec2 d = box_qp(h, g, ulo - *uu, uhi - *uu);
+      // Backtrack while the true cost does not fall (mode switches make the model local).
+      double fn = *ff;
+      bool accepted = false;
+      RolloutInfo ni;
+      for (int bt = 0; bt < 4; ++bt) {
+        fn = total(*uu + d, &ni);
+        *evals += 1;
+        if (fn <= *ff) {
+          accepted = true;
+          break;
+        }
+        d *= 0.5;
+      }
+      if (!accepted) return it > 0;
+      *uu += d;
+      *ff = fn;
+      if (!gi.contact && !ni.contact && !prob_.joint_friction) break;  // quadratic: the step was exact
+      if (d.norm() < tolerance_) break;
+    }
+    return true;
+  };
   double f = total(u, nullptr);
   *evals += 1;
-  bool restarted = false;
-  Vec2 warm_u = u;
-  double warm_f = std::numeric_limits<double>::infinity();
-  for (uint32_t it = 0; it < max_iterations_; ++it) {
-    Mat2 hc;
-    Vec2 gc;
-    RolloutInfo gi;
-    rollout_gauss_newton(prob_, binv * u, &hc, &gc, &gi);
+  if (!descend(&u, &f, max_iterations_) && u.squaredNorm() > 0) {
+    // No descent from the warm start: it may be a stale local minimum (the plant stuck where the
+    // last command left it). Start once more from zero command beyond τ0, keep the better.
+    Vec2 u0 = Vec2::Zero().cwiseMax(ulo).cwiseMin(uhi);
+    double f0 = total(u0, nullptr);
     *evals += 1;
-    Mat2 h = binv.transpose() * hc * binv;
-    Vec2 g = binv.transpose() * gc;
-    for (int i = 0; i < 2; ++i) {
-      h(i, i) += prob_.steps * q2_[i] + 1e-12 * (1.0 + h(i, i));
-      g[i] += prob_.steps * q2_[i] * (tau0[i] + u[i]);
+    descend(&u0, &f0, max_iterations_);
+    if (f0 < f) {
+      u = u0;
+      f = f0;
     }
-    Vec2 d = box_qp(h, g, ulo - u, uhi - u);
-    // Backtrack while the true cost does not fall (mode switches make the model local).
-    double fn = f;
-    bool accepted = false;
-    RolloutInfo ni;
-    for (int bt = 0; bt < 4; ++bt) {
-      fn = total(u + d, &ni);
-      *evals += 1;
-      if (fn <= f) {
-        accepted = true;
-        break;
-      }
-      d *= 0.5;
-    }
-    if (!accepted) {
-      // No descent from the warm start: it may be a stale local minimum (the plant stuck where the
-      // last command left it). Start once more from zero command beyond τ0, keep the better.
-      if (it == 0 && !restarted && u.squaredNorm() > 0) {
-        restarted = true;
-        const Vec2 u0 = Vec2::Zero().cwiseMax(ulo).cwiseMin(uhi);
-        const double f0 = total(u0, nullptr);
-        *evals += 1;
-        warm_u = u;
-        warm_f = f;
-        u = u0;
-        f = f0;
-        it = static_cast<uint32_t>(-1);  // the loop's ++ makes it 0 again
-        continue;
-      }
-      break;
-    }
-    u += d;
-    const double step = d.norm();
-    f = fn;
-    if (!gi.contact && !ni.contact && !prob_.joint_friction) break;  // quadratic: the step was exact
-    if (step < tolerance_) break;
-  }
-  if (warm_f < f) {  // the restart from zero ended worse than the warm start
-    u = warm_u;
-    f = warm_f;
   }
   if (surface_search_) {
     // A tip that the predictor keeps (nearly) stuck on the wall over the whole horizon has almost
@@ -342,9 +339,14 @@ Vec2 EmpiController::search_plane(const Vec2& tau0, const Mat2& b, const Mat2& b
       if (lo < hi) {
         const ScalarMin m = brent_minimize([&](double t) { return total(u + t * dir, nullptr); }, lo, hi, 1e-3, 30);
         *evals += m.evaluations;
-        if (m.f < f) {
-          u += m.x * dir;
-          f = m.f;
+        // Refine from the best tangential push (the normal command re-balanced for it), keep the
+        // better of that and where the search stood.
+        Vec2 us = u + m.x * dir;
+        double fs = m.f;
+        descend(&us, &fs, 2);
+        if (fs < f) {
+          u = us;
+          f = fs;
         }
       }
     }

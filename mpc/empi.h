@@ -53,7 +53,7 @@ class EmpiController final : public Controller {
   double tolerance_;
   uint32_t directions_;
   bool predicted_errors_, cap_reference_, estimate_wall_;
-  double wall_gain_, disturbance_gain_, friction_band_rad_s_, period_s_, preload_n_;
+  double wall_gain_, disturbance_gain_, friction_band_rad_s_, period_s_, preload_n_, preload_depth_m_;
   bool predictive_friction_;
   double force_ki_, predicted_band_rad_s_, static_ratio_;
   bool joint_friction_, surface_search_;

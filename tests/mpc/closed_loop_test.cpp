@@ -67,7 +67,7 @@ TEST(EmpiClosedLoop, MeetsTheImpactAndFreeMotionGoalsOnEverySeed) {
   }
 }
 
-// The sliding goals, met on the mean over seeds (single seeds reach 0.22 N and 1.8 mm when the tip
+// The sliding goals, met on the mean over seeds (single seeds reach 0.21 N and 0.65 mm when the tip
 // sticks a moment at the slide's start).
 TEST(EmpiClosedLoop, MeetsTheSlideGoalsOnTheMeanOverSeeds) {
   const auto& ms = seeds(0.0, 1.0);
@@ -75,11 +75,10 @@ TEST(EmpiClosedLoop, MeetsTheSlideGoalsOnTheMeanOverSeeds) {
   EXPECT_LT(mean(ms, &Measures::slide_track_rms_mm), 0.5);
 }
 
-// Issue 4 asks hold_force_rms_n < 0.3 N; the law reaches 0.34 N on the mean over seeds (0.12-0.72 N:
-// joint stiction and the 8-bit amplifier of joint 1, 0.7 N·m a step, move the force by stick-slip).
-// This bounds what it reaches.
-TEST(EmpiClosedLoop, HoldsTheForceWithinItsCurrentBoundOnTheMeanOverSeeds) {
-  EXPECT_LT(mean(seeds(0.0, 1.0), &Measures::hold_force_rms_n), 0.4);
+// The hold goal (< 0.3 N), met on the mean over seeds (single seeds reach 0.35 N: joint stiction
+// and the 8-bit amplifier of joint 1, 3 N of wall force a step, move the force by stick-slip).
+TEST(EmpiClosedLoop, MeetsTheHoldGoalOnTheMeanOverSeeds) {
+  EXPECT_LT(mean(seeds(0.0, 1.0), &Measures::hold_force_rms_n), 0.3);
 }
 
 // No switching law beats the predictive one at the impact.
@@ -105,22 +104,20 @@ TEST(EmpiClosedLoop, KeepsContactWithTheWallOffOnEverySeed) {
 }
 
 // Stiffness ÷5 (unknown to the controller, estimated in contact): no bounce on any seed, the hold
-// error below 1.5 N on the mean (single seeds reach 1.56 N).
+// error below 1.5 N on the mean (one seed in 20 reaches 1.59 N).
 TEST(EmpiClosedLoop, MeetsTheSoftWallGoalsOnTheMeanOverSeeds) {
   const auto& ms = seeds(0.0, 0.2);
   for (const Measures& m : ms) EXPECT_EQ(m.bounces, 0) << fixtures::measures_line(m);
   EXPECT_LT(mean(ms, &Measures::hold_force_rms_n), 1.5);
 }
 
-// Stiffness ×4: issue 4 asks 0 bounces; the law separates once on half the seeds (a light touch
-// just after the impact, before the stiffness estimate has settled). This bounds what it reaches;
-// the hold goal (< 1.5 N) is met on the mean.
-TEST(EmpiClosedLoop, StaysInContactOnAStifferWallWithinItsCurrentBound) {
+// Stiffness ×4 (unknown to the controller, estimated in contact; the touch asks at least K̂ × 20 µm
+// of depth): no bounce on any seed, the hold error below 1.5 N on the mean.
+TEST(EmpiClosedLoop, MeetsTheStiffWallGoalsOnEverySeed) {
   const auto& ms = seeds(0.0, 4.0);
   for (const Measures& m : ms) {
     SCOPED_TRACE(fixtures::measures_line(m));
-    EXPECT_LE(m.bounces, 1);
-    EXPECT_LE(m.impact_peak_n, 8.0);
+    EXPECT_EQ(m.bounces, 0);
   }
   EXPECT_LT(mean(ms, &Measures::hold_force_rms_n), 1.5);
 }
