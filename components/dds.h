@@ -4,7 +4,9 @@
 
 #include <dds/dds.h>
 
+#include <algorithm>
 #include <cstdint>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -99,6 +101,7 @@ FORESIGHT_TOPIC(ControllerStatus, "foresight/controller_status", Profile::kStrea
 FORESIGHT_TOPIC(PlantTruth, "foresight/plant_truth", Profile::kStream)
 FORESIGHT_TOPIC(ParameterEstimate, "foresight/parameter_estimate", Profile::kLatest)
 FORESIGHT_TOPIC(Health, "foresight/health", Profile::kLatest)
+FORESIGHT_TOPIC(NlpSolution, "foresight/nlp_solution", Profile::kLatest)
 #undef FORESIGHT_TOPIC
 
 // A domain participant on a domain configured by Cyclone XML (see cyclone.h).
@@ -160,25 +163,24 @@ class Reader {
     cond_ = Entity(check(dds_create_readcondition(r_.get(), DDS_ANY_STATE), "dds_create_readcondition"));
   }
 
-  // Takes up to kBatch samples at a time until none is left; f(const T&) for each valid one.
-  // Returns the number of valid samples seen.
+  // Takes up to kBatch samples at a time until none is left (or `max_samples` were taken);
+  // f(const T&) for each valid one. Returns the number of samples taken (valid or not).
   template <typename F>
-  int take_each(F&& f) const {
+  int take_each(F&& f, int max_samples = std::numeric_limits<int>::max()) const {
     constexpr int kBatch = 32;
     int total = 0;
     for (;;) {
       void* ptrs[kBatch] = {nullptr};
       dds_sample_info_t infos[kBatch];
-      const int n = check(dds_take(r_.get(), ptrs, infos, kBatch, kBatch), "dds_take");
+      const int want = std::min(kBatch, max_samples - total);
+      if (want <= 0) return total;
+      const int n = check(dds_take(r_.get(), ptrs, infos, static_cast<size_t>(want), static_cast<uint32_t>(want)), "dds_take");
       if (n == 0) return total;
-      for (int i = 0; i < n; ++i) {
-        if (infos[i].valid_data) {
-          f(*static_cast<const T*>(ptrs[i]));
-          ++total;
-        }
-      }
+      for (int i = 0; i < n; ++i)
+        if (infos[i].valid_data) f(*static_cast<const T*>(ptrs[i]));
+      total += n;
       check(dds_return_loan(r_.get(), ptrs, n), "dds_return_loan");
-      if (n < kBatch) return total;
+      if (n < want) return total;
     }
   }
   uint32_t matched() const {
