@@ -12,6 +12,7 @@ bool has(const std::string& name);
 int plant(int argc, char** argv);       // sim plant process (plant/plant_node.cpp)
 int planner(int argc, char** argv);     // reference trajectory process (planner/planner_node.cpp)
 int controller(int argc, char** argv);  // controller process (mpc/controller_node.cpp)
+int nlp(int argc, char** argv);         // full-horizon NLP process, out of the loop (mpc/nlp_node.cpp)
 int sim(int argc, char** argv);         // open-loop plant simulation from a torque CSV (plant/sim_cli.cpp)
 int config(int argc, char** argv);      // print default configurations, check files (apps/config_cmd.cpp)
 int launch(int argc, char** argv);      // start the components of a launch file (apps/launch_cmd.cpp)

@@ -24,6 +24,7 @@ const Command kCommands[] = {
 #endif
     {"planner", foresight::cmd::planner, "the reference trajectory process (scenario segments)"},
     {"controller", foresight::cmd::controller, "the controller process (stiffness, EMPI, ...)"},
+    {"nlp", foresight::cmd::nlp, "the full-horizon NLP process (eq 5.34-5.36, Ipopt), out of the loop: NlpSolution"},
 #ifdef FORESIGHT_HAVE_SIM
     {"sim", foresight::cmd::sim, "open-loop plant simulation: torques CSV in, state CSV out"},
 #endif

@@ -27,6 +27,7 @@ struct RunOptions {
   bool with_estimators = false;        // run the force and RLS estimators (controllers read the force)
   bool progress = true;                // progress bar on stderr
   bool realtime = false;               // steady-clock real time instead of lockstep
+  bool with_nlp = false;               // run the full-horizon NLP beside the loop (foresight nlp)
 };
 
 // How it went.

@@ -75,6 +75,7 @@ RunResult run_scenario(const RunOptions& o) {
     if (o.with_estimators) plant.add_wait_for("force");
     const bool with_rls = o.with_rls || o.with_estimators;  // both estimators run beside the loop
     if (with_rls) plant.add_wait_for("rls");
+    if (o.with_nlp) plant.add_wait_for("nlp");
     if (!o.plant_overrides.empty()) merge_text("--plant-set", o.plant_overrides, &plant);
     validate(plant, nullptr);
 
@@ -134,6 +135,13 @@ RunResult run_scenario(const RunOptions& o) {
       *rls.mutable_dds() = dds;
       write_file(dir / "rls.textproto", to_text(rls));
       add("rls", "rls.textproto");
+    }
+    if (o.with_nlp) {
+      // The NLP reads the controller's model and wall (its own nlp block), out of the loop.
+      config::ControllerConfig nlp = ctrl;
+      nlp.set_use_filtered_force(true);
+      write_file(dir / "nlp.textproto", to_text(nlp));
+      add("nlp", "nlp.textproto");
     }
     write_file(dir / "scenario.textproto", to_text(sc));
     write_file(dir / "plant.textproto", to_text(plant));
@@ -288,6 +296,7 @@ int run(int argc, char** argv) {
   app.add_flag("--realtime", o.realtime, "real-time clock instead of lockstep (deadline misses are counted)");
   app.add_flag("--estimators", o.with_estimators,
                "run the force and RLS estimators; the controller reads the filtered force");
+  app.add_flag("--nlp", o.with_nlp, "run the full-horizon NLP (foresight nlp) beside the loop; it publishes NlpSolution");
   bool no_record = false, quiet = false;
   app.add_flag("--no-record", no_record, "do not record the topics to DIR/run.mcap");
   app.add_flag("--quiet", quiet, "no progress bar");

@@ -223,6 +223,7 @@ config::ControllerConfig default_controller(const std::string& kind) {
   nl->set_step_s(0.002);
   nl->set_max_iterations(100);
   nl->set_solve_period_s(0.05);
+  nl->set_hessian("gauss-newton");
   return c;
 }
 
@@ -641,6 +642,11 @@ void validate(const config::ControllerConfig& k, const ConfigSource* src) {
   c.count("empi.q1", 5, 5).non_negative("empi.q1").count("empi.q2", 2, 2).non_negative("empi.q2")
       .positive("empi.horizon_s").positive("empi.step_s").in_range("empi.max_iterations", 1, 10000);
   c.count("bfgs.q1", 5, 5).non_negative("bfgs.q1").positive("bfgs.horizon_s").positive("bfgs.step_s");
+  c.count("nlp.q1", 5, 5).non_negative("nlp.q1").count("nlp.q2", 2, 2).non_negative("nlp.q2").positive("nlp.horizon_s")
+      .positive("nlp.step_s").positive("nlp.solve_period_s").in_range("nlp.max_iterations", 1, 100000)
+      .one_of("nlp.hessian", {"", "gauss-newton", "limited-memory"});
+  if (k.nlp().step_s() > 0 && k.nlp().horizon_s() / k.nlp().step_s() > 400.5)
+    c.fail("nlp.horizon_s", "is more than 400 steps of nlp.step_s (NlpSolution's bound)");
   c.throw_if_any();
 }
 

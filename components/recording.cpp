@@ -97,6 +97,22 @@ void fields_estimate(const void* p, FieldSink& s) {
   arr(s, "covariance", m.covariance, 25);
   s.unsigned_integer("updates", m.updates);
 }
+void fields_nlp(const void* p, FieldSink& s) {
+  const auto& m = *static_cast<const foresight_msg_NlpSolution*>(p);
+  head(s, m);
+  s.unsigned_integer("state_seq", m.state_seq);
+  s.number("step_s", m.step_s);
+  s.unsigned_integer("steps", m.tau1_nm._length);
+  // The first torque of the sequence (the one a receding horizon would apply); the rest stays in
+  // the recording.
+  s.number("tau1_nm", m.tau1_nm._length > 0 ? m.tau1_nm._buffer[0] : 0.0);
+  s.number("tau2_nm", m.tau2_nm._length > 0 ? m.tau2_nm._buffer[0] : 0.0);
+  s.number("cost", m.cost);
+  s.unsigned_integer("iterations", m.iterations);
+  s.unsigned_integer("status", m.status);
+  s.integer("ipopt_code", m.ipopt_code);
+  s.number("solve_us", m.solve_us);
+}
 void fields_health(const void* p, FieldSink& s) {
   const auto& m = *static_cast<const foresight_msg_Health*>(p);
   s.unsigned_integer("robot_id", m.robot_id);
@@ -162,6 +178,7 @@ auto with_type(const dds_topic_descriptor_t* desc, F&& f) {
   FORESIGHT_TRY(PlantTruth)
   FORESIGHT_TRY(ParameterEstimate)
   FORESIGHT_TRY(Health)
+  FORESIGHT_TRY(NlpSolution)
 #undef FORESIGHT_TRY
   throw std::runtime_error(std::string("no Foresight topic type for descriptor ") + desc->m_typename);
 }
@@ -192,6 +209,7 @@ const std::vector<TopicInfo>& topics() {
       info<foresight_msg_PlantTruth>("plant_truth", true, fields_truth),
       info<foresight_msg_ParameterEstimate>("parameter_estimate", false, fields_estimate),
       info<foresight_msg_Health>("health", false, fields_health),
+      info<foresight_msg_NlpSolution>("nlp_solution", false, fields_nlp),
   };
   return all;
 }

@@ -1,12 +1,16 @@
 # The controllers (pure library) and the controller process.
 add_library(foresight_mpc STATIC controller.cpp stiffness.cpp predictor.cpp empi.cpp joint_predictor.cpp
-  joint_mpc.cpp baselines.cpp)
+  joint_mpc.cpp baselines.cpp nlp.cpp)
 target_include_directories(foresight_mpc PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(foresight_mpc PUBLIC foresight_arm foresight_planner Eigen3::Eigen foresight_config_proto PRIVATE foresight_warnings)
+target_link_libraries(foresight_mpc PRIVATE PkgConfig::IPOPT)  # nlp.cpp: the full-horizon NLP (eq 5.34-5.36)
 
-add_library(foresight_mpc_node STATIC controller_node.cpp)
+add_library(foresight_mpc_node STATIC controller_node.cpp nlp_node.cpp)
 target_link_libraries(foresight_mpc_node PUBLIC foresight_mpc foresight_dds CLI11::CLI11 PRIVATE foresight_warnings)
 
 # Per-step compute of the controllers (Google Benchmark).
 add_executable(bench_mpc bench_mpc.cpp)
 target_link_libraries(bench_mpc PRIVATE foresight_mpc foresight_core benchmark::benchmark foresight_warnings)
+# One full-horizon NLP solve (Ipopt) against the horizon, free motion and contact.
+add_executable(bench_nlp bench_nlp.cpp)
+target_link_libraries(bench_nlp PRIVATE foresight_mpc foresight_core benchmark::benchmark foresight_warnings)

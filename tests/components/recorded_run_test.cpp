@@ -373,6 +373,6 @@ TEST(RecorderProcess, SigtermClosesTheRecordingProperly) {
   EXPECT_TRUE(r.scan.has_footer) << r.scan.stop_reason;
   EXPECT_EQ(r.metadata(rec::kConfigMetadata).at("launch"), "a launch file\n");
   EXPECT_EQ(r.metadata(rec::kLostMetadata).at("complete"), "false");
-  EXPECT_EQ(r.scan.channels.size(), 9u);
+  EXPECT_EQ(r.scan.channels.size(), 10u);
   fs::remove_all(dir);
 }

@@ -40,7 +40,7 @@ std::vector<uint8_t> cyclone_cdr(const rec::TopicInfo& t, const void* sample) {
 }  // namespace
 
 TEST(Topics, EveryTopicHasItsTypeAndItsIdlSchema) {
-  ASSERT_EQ(rec::topics().size(), 9u);
+  ASSERT_EQ(rec::topics().size(), 10u);
   for (const auto& t : rec::topics()) {
     EXPECT_NE(t.desc, nullptr);
     const mcap::Schema s = rec::schema_for(t);

@@ -3,6 +3,7 @@
 
 #include <sys/wait.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -142,6 +143,55 @@ TEST(EndToEnd, CompareWritesTheTableTheMeasuresAndTheFigures) {
   EXPECT_NE(md.find(row), std::string::npos) << row << "\n" << md;
   EXPECT_GT(e, 0.0);
   EXPECT_LT(e, s);  // the predictive law meets the wall more gently than the stiffness controller
+  fs::remove_all(d);
+}
+
+// The full-horizon NLP beside an EMPI loop (out of the loop): the run finishes, its recording holds
+// the NLP's solutions and every one has a finite cost.
+TEST(EndToEnd, RunWithTheNlpRecordsItsSolutions) {
+  const fs::path d = tmpdir("nlp");
+  std::string log;
+  ASSERT_EQ(sh(kBin + " run --scenario thesis --controller empi --nlp --quiet --domain 47 --out " + d.string(), &log), 0) << log;
+  ASSERT_TRUE(fs::exists(d / "nlp.textproto"));
+  std::string info;
+  ASSERT_EQ(sh(kBin + " info " + (d / "run.mcap").string(), &info), 0) << info;
+  std::istringstream lines(info);
+  std::string line;
+  long msgs = -1;
+  while (std::getline(lines, line)) {
+    std::istringstream w(line);
+    std::string topic, type;
+    if (w >> topic >> type >> msgs && topic == "foresight/nlp_solution") break;
+    msgs = -1;
+  }
+  // A solve every 50 ms of the 8 s run when the NLP keeps up; fewer when it does not.
+  EXPECT_GE(msgs, 10) << info;
+  EXPECT_LE(msgs, 161) << info;
+  ASSERT_EQ(sh(kBin + " export " + (d / "run.mcap").string() + " --topics nlp_solution --csv " + (d / "csv").string(), &log), 0)
+      << log;
+  std::istringstream csv(slurp(d / "csv" / "nlp_solution.csv"));
+  ASSERT_TRUE(std::getline(csv, line));
+  // Column of the cost in the header.
+  int cost_col = -1, col = 0;
+  {
+    std::istringstream h(line);
+    std::string name;
+    while (std::getline(h, name, ',')) {
+      if (name == "cost") cost_col = col;
+      ++col;
+    }
+  }
+  ASSERT_GE(cost_col, 0) << line;
+  long rows = 0;
+  while (std::getline(csv, line)) {
+    std::istringstream r(line);
+    std::string v;
+    for (int i = 0; i <= cost_col; ++i) std::getline(r, v, ',');
+    const double c = std::strtod(v.c_str(), nullptr);
+    EXPECT_TRUE(std::isfinite(c) && c >= 0) << line;
+    ++rows;
+  }
+  EXPECT_EQ(rows, msgs);
   fs::remove_all(d);
 }
 

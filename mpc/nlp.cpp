@@ -1,0 +1,563 @@
+#include "nlp.h"
+
+#include <coin/IpIpoptApplication.hpp>
+#include <coin/IpSolveStatistics.hpp>
+#include <coin/IpTNLP.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "stiffness.h"
+
+namespace foresight::mpc {
+
+namespace {
+
+// Scalar with N forward-mode derivatives (fixed size, no allocation): the local Jacobians of one
+// predictor step with respect to (q, q̇, τ) and of one output with respect to (q, q̇).
+template <int N>
+struct Dn {
+  double v = 0.0;
+  std::array<double, N> d{};
+  Dn() = default;
+  Dn(double x) : v(x) {}  // NOLINT: implicit from a constant on purpose
+  static Dn var(double x, int i) {
+    Dn r(x);
+    r.d[static_cast<size_t>(i)] = 1.0;
+    return r;
+  }
+};
+template <int N>
+Dn<N> chain(double v, double dv, const Dn<N>& a) {  // f(a) with f(a.v) = v, f'(a.v) = dv
+  Dn<N> r(v);
+  for (int i = 0; i < N; ++i) r.d[i] = dv * a.d[i];
+  return r;
+}
+template <int N>
+Dn<N> operator+(const Dn<N>& a, const Dn<N>& b) {
+  Dn<N> r(a.v + b.v);
+  for (int i = 0; i < N; ++i) r.d[i] = a.d[i] + b.d[i];
+  return r;
+}
+template <int N>
+Dn<N> operator-(const Dn<N>& a, const Dn<N>& b) {
+  Dn<N> r(a.v - b.v);
+  for (int i = 0; i < N; ++i) r.d[i] = a.d[i] - b.d[i];
+  return r;
+}
+template <int N>
+Dn<N> operator-(const Dn<N>& a) {
+  return chain(-a.v, -1.0, a);
+}
+template <int N>
+Dn<N> operator*(const Dn<N>& a, const Dn<N>& b) {
+  Dn<N> r(a.v * b.v);
+  for (int i = 0; i < N; ++i) r.d[i] = a.d[i] * b.v + a.v * b.d[i];
+  return r;
+}
+template <int N>
+Dn<N> operator/(const Dn<N>& a, const Dn<N>& b) {
+  const double inv = 1.0 / b.v;
+  Dn<N> r(a.v * inv);
+  for (int i = 0; i < N; ++i) r.d[i] = (a.d[i] - r.v * b.d[i]) * inv;
+  return r;
+}
+template <int N> Dn<N> operator+(const Dn<N>& a, double b) { return chain(a.v + b, 1.0, a); }
+template <int N> Dn<N> operator+(double b, const Dn<N>& a) { return chain(a.v + b, 1.0, a); }
+template <int N> Dn<N> operator-(const Dn<N>& a, double b) { return chain(a.v - b, 1.0, a); }
+template <int N> Dn<N> operator-(double b, const Dn<N>& a) { return chain(b - a.v, -1.0, a); }
+template <int N> Dn<N> operator*(const Dn<N>& a, double b) { return chain(a.v * b, b, a); }
+template <int N> Dn<N> operator*(double b, const Dn<N>& a) { return chain(a.v * b, b, a); }
+template <int N> Dn<N> operator/(const Dn<N>& a, double b) { return chain(a.v / b, 1.0 / b, a); }
+template <int N> Dn<N> sin(const Dn<N>& a) { return chain(std::sin(a.v), std::cos(a.v), a); }
+template <int N> Dn<N> cos(const Dn<N>& a) { return chain(std::cos(a.v), -std::sin(a.v), a); }
+template <int N> Dn<N> exp(const Dn<N>& a) {
+  const double e = std::exp(a.v);
+  return chain(e, e, a);
+}
+template <int N> Dn<N> tanh(const Dn<N>& a) {
+  const double t = std::tanh(a.v);
+  return chain(t, 1.0 - t * t, a);
+}
+template <int N> Dn<N> pow(const Dn<N>& a, double p) {  // a.v > 0
+  const double y = std::pow(a.v, p);
+  return chain(y, p * y / a.v, a);
+}
+template <int N> double val(const Dn<N>& a) { return a.v; }
+double val(double a) { return a; }
+
+using std::cos;
+using std::exp;
+using std::pow;
+using std::sin;
+using std::tanh;
+
+// Normal load P ≥ 0 of the tip on the wall for tip x and normal speed vx (N). Penetration
+// d = x + R − x_wall (eq 6.7); eq 2.26 in this sign convention, P = K·(1 − exp(−(d/ε)^δ))·d for
+// d > 0 (C^δ at d = 0: the smoothed onset the NLP needs), times the loading/unloading factor of
+// eq 2.31 regularized over the ḋ band exactly as plant::unload_factor (C1 smoothstep).
+template <typename S>
+S smooth_load(const NlpModel& m, const S& x, const S& vx) {
+  const S d = x + (m.wall.radius_m - m.wall.x_wall_m);
+  if (!(val(d) > 0.0)) return S(0.0);
+  S k = S(m.wall.stiffness_n_m);
+  if (m.smooth_width_m > 0) k = m.wall.stiffness_n_m * (1.0 - exp(-pow(d / m.smooth_width_m, m.smooth_exponent)));
+  const double vd = val(vx);
+  S fac(1.0);
+  if (vd < 0.0) {
+    const double band = m.wall.unload_band_m_s;
+    if (!(band > 0.0) || vd <= -band) {
+      fac = S(m.wall.restitution);
+    } else {
+      const S u = vx * (-1.0 / band);
+      fac = 1.0 - (1.0 - m.wall.restitution) * (u * u * (3.0 - 2.0 * u));
+    }
+  }
+  return k * d * fac;
+}
+
+// Tip position and velocity (DESIGN.md §3) of the joint state w = (q1, q2, q̇1, q̇2); j = J(q).
+template <typename S>
+void tip(const NlpModel& m, const S* w, S* x, S* v, S* j) {
+  const S c1 = cos(w[0]), s1 = sin(w[0]), c12 = cos(w[0] + w[1]), s12 = sin(w[0] + w[1]);
+  const double l1 = m.arm.l1_m, l2 = m.arm.l2_m;
+  x[0] = l1 * c1 + l2 * c12;
+  x[1] = l1 * s1 + l2 * s12;
+  j[0] = -(l1 * s1) - l2 * s12;  // row-major J
+  j[1] = -(l2 * s12);
+  j[2] = l1 * c1 + l2 * c12;
+  j[3] = l2 * c12;
+  v[0] = j[0] * w[2] + j[1] * w[3];
+  v[1] = j[2] * w[2] + j[3] * w[3];
+}
+
+// Outputs y = (x, y, ẋ, ẏ, f_n) of eq 5.25 for the joint state w.
+template <typename S>
+void outputs(const NlpModel& m, const S* w, S* y) {
+  S x[2], v[2], j[4];
+  tip(m, w, x, v, j);
+  y[0] = x[0];
+  y[1] = x[1];
+  y[2] = v[0];
+  y[3] = v[1];
+  y[4] = smooth_load(m, x[0], v[0]);
+}
+
+// One predictor step (eq 5.31, semi-implicit: q̇ first, then q with the new q̇):
+// M(q) q̈ = τ − τ̂f − N(q, q̇) + Jᵀ f_tip, f_tip = (−P, −μ·P·tanh(ẏ / band)) the wall's reaction on
+// the tip (normal load and a smooth Coulomb surface friction against the sliding speed).
+template <typename S>
+void step(const NlpModel& m, const Vec2& tau_f, const S* w, const S* u, S* out) {
+  S x[2], v[2], j[4];
+  tip(m, w, x, v, j);
+  const S pn = smooth_load(m, x[0], v[0]);
+  const S fx = -pn;
+  const S fy = -(m.wall.mu * pn) * tanh(v[1] / m.surface_band_m_s);
+  const S c2 = cos(w[1]), s2 = sin(w[1]);
+  const double t1 = m.arm.theta1_kgm2, t2 = m.arm.theta2_kgm2, t3 = m.arm.theta3_kgm2;
+  const S m11 = t1 + 2.0 * t3 * c2, m12 = t2 + t3 * c2;
+  const S n1 = -(t3 * s2) * (2.0 * w[2] * w[3] + w[3] * w[3]);
+  const S n2 = (t3 * s2) * (w[2] * w[2]);
+  const S r1 = u[0] - tau_f[0] - n1 + (j[0] * fx + j[2] * fy);
+  const S r2 = u[1] - tau_f[1] - n2 + (j[1] * fx + j[3] * fy);
+  const S det = m11 * t2 - m12 * m12;
+  const S a1 = (t2 * r1 - m12 * r2) / det;
+  const S a2 = (m11 * r2 - m12 * r1) / det;
+  const double dt = m.step_s;
+  out[2] = w[2] + dt * a1;
+  out[3] = w[3] + dt * a2;
+  out[0] = w[0] + dt * out[2];
+  out[1] = w[1] + dt * out[3];
+}
+
+// ℓ_k = (y_k − r_k)ᵀ Q1 (y_k − r_k), reference index i = k − 1.
+template <typename S>
+S stage_cost(const NlpModel& m, const NlpProblem& p, int i, const S* w) {
+  S y[5];
+  outputs(m, w, y);
+  const double r[5] = {p.rx[i], p.ry[i], p.rvx[i], p.rvy[i], p.rf[i]};
+  S c(0.0);
+  for (int a = 0; a < 5; ++a) {
+    if (m.q1[a] == 0.0) continue;
+    const S e = y[a] - r[a];
+    c = c + m.q1[a] * (e * e);
+  }
+  return c;
+}
+
+}  // namespace
+
+NlpModel nlp_model(const config::ControllerConfig& c) {
+  NlpModel m;
+  const auto& n = c.nlp();
+  if (!(n.horizon_s() > 0) || !(n.step_s() > 0))
+    throw std::invalid_argument("nlp.horizon_s and nlp.step_s must be > 0 (got " + std::to_string(n.horizon_s()) +
+                                ", " + std::to_string(n.step_s()) + ")");
+  if (c.model().theta_size() != 5) throw std::invalid_argument("model.theta needs 5 values");
+  if (c.torque_limit_nm_size() != 2) throw std::invalid_argument("torque_limit_nm needs 2 values");
+  m.arm = model_params(c);
+  m.kinetic_nm = Vec2(c.model().theta(3), c.model().theta(4));
+  m.friction_band_rad_s = c.empi().friction_band_rad_s() > 0 ? c.empi().friction_band_rad_s() : 0.01;
+  m.wall = wall_model(c.model_environment());
+  const auto& e = c.model_environment();
+  m.smooth_width_m = e.smooth_width_m() > 0 ? e.smooth_width_m() : 2.0e-4;
+  m.smooth_exponent = e.smooth_exponent() > 0 ? e.smooth_exponent() : 2.0;
+  m.limit_nm = Vec2(c.torque_limit_nm(0), c.torque_limit_nm(1));
+  for (int i = 0; i < 5 && i < n.q1_size(); ++i) m.q1[static_cast<size_t>(i)] = n.q1(i);
+  if (n.q2_size() == 2) m.q2 = Vec2(n.q2(0), n.q2(1));
+  m.step_s = n.step_s();
+  m.steps = std::max(1, static_cast<int>(std::lround(n.horizon_s() / n.step_s())));
+  m.max_iterations = n.max_iterations() > 0 ? n.max_iterations() : 100;
+  if (n.hessian().empty() || n.hessian() == "gauss-newton") m.hessian = NlpHessian::kGaussNewton;
+  else if (n.hessian() == "limited-memory") m.hessian = NlpHessian::kLimitedMemory;
+  else throw std::invalid_argument("nlp.hessian must be gauss-newton or limited-memory (got '" + n.hessian() + "')");
+  return m;
+}
+
+NlpProblem nlp_problem(const NlpModel& m, const ControllerInput& in, double ref_offset_s) {
+  NlpProblem p;
+  p.q0_rad = in.q_rad;
+  p.qd0_rad_s = in.qd_rad_s;
+  // Joint friction compensated as in the other controllers (eq 6.2, at the measured speed).
+  p.tau_friction_nm = friction_compensation(m.kinetic_nm[0], m.kinetic_nm[1], in.qd_rad_s, m.friction_band_rad_s);
+  const size_t n = static_cast<size_t>(m.steps);
+  for (auto* v : {&p.rx, &p.ry, &p.rvx, &p.rvy, &p.rf}) v->assign(n, 0.0);
+  for (size_t i = 0; i < n; ++i) {
+    const RefSample r = reference_at(in, ref_offset_s + static_cast<double>(i + 1) * m.step_s);
+    p.rx[i] = r.pos_m[0];
+    p.ry[i] = r.pos_m[1];
+    p.rvx[i] = r.vel_m_s[0];
+    p.rvy[i] = r.vel_m_s[1];
+    p.rf[i] = r.force_n;
+  }
+  return p;
+}
+
+double nlp_objective(const NlpModel& m, const NlpProblem& p, const double* tau, double* grad, NlpTrajectory* traj) {
+  const int n = m.steps;
+  if (traj) {
+    traj->tip_m.assign(static_cast<size_t>(n), Vec2::Zero());
+    traj->tip_vel_m_s.assign(static_cast<size_t>(n), Vec2::Zero());
+    traj->force_n.assign(static_cast<size_t>(n), 0.0);
+  }
+  double cost = 0.0;
+  for (int k = 0; k < n; ++k) cost += m.q2[0] * tau[2 * k] * tau[2 * k] + m.q2[1] * tau[2 * k + 1] * tau[2 * k + 1];
+  double w[4] = {p.q0_rad[0], p.q0_rad[1], p.qd0_rad_s[0], p.qd0_rad_s[1]};
+  if (!grad) {
+    for (int k = 0; k < n; ++k) {
+      double nw[4];
+      step(m, p.tau_friction_nm, w, tau + 2 * k, nw);
+      std::copy_n(nw, 4, w);
+      cost += stage_cost(m, p, k, w);
+      if (traj) {
+        double y[5];
+        outputs(m, w, y);
+        traj->tip_m[static_cast<size_t>(k)] = Vec2(y[0], y[1]);
+        traj->tip_vel_m_s[static_cast<size_t>(k)] = Vec2(y[2], y[3]);
+        traj->force_n[static_cast<size_t>(k)] = y[4];
+      }
+    }
+    return cost;
+  }
+  // Forward pass with the step Jacobians A_k = ∂w_{k+1}/∂w_k, B_k = ∂w_{k+1}/∂τ_k and the stage
+  // gradients ∇ℓ_{k+1}; then the adjoint λ_k = ∇ℓ_k + A_kᵀ λ_{k+1}, ∂Φ/∂τ_k = B_kᵀ λ_{k+1} + 2 Q2 τ_k.
+  std::vector<std::array<double, 24>> ab(static_cast<size_t>(n));  // [A | B] rows, 4 × 6
+  std::vector<std::array<double, 4>> gl(static_cast<size_t>(n));   // ∇ℓ_{k+1}
+  for (int k = 0; k < n; ++k) {
+    Dn<6> wd[4], ud[2], nw[4];
+    for (int a = 0; a < 4; ++a) wd[a] = Dn<6>::var(w[a], a);
+    for (int a = 0; a < 2; ++a) ud[a] = Dn<6>::var(tau[2 * k + a], 4 + a);
+    step(m, p.tau_friction_nm, wd, ud, nw);
+    auto& abk = ab[static_cast<size_t>(k)];
+    for (int r = 0; r < 4; ++r) {
+      w[r] = nw[r].v;
+      for (int c = 0; c < 6; ++c) abk[static_cast<size_t>(6 * r + c)] = nw[r].d[static_cast<size_t>(c)];
+    }
+    Dn<4> w4[4];
+    for (int a = 0; a < 4; ++a) w4[a] = Dn<4>::var(w[a], a);
+    const Dn<4> l = stage_cost(m, p, k, w4);
+    cost += l.v;
+    gl[static_cast<size_t>(k)] = l.d;
+    if (traj) {
+      double y[5];
+      outputs(m, w, y);
+      traj->tip_m[static_cast<size_t>(k)] = Vec2(y[0], y[1]);
+      traj->tip_vel_m_s[static_cast<size_t>(k)] = Vec2(y[2], y[3]);
+      traj->force_n[static_cast<size_t>(k)] = y[4];
+    }
+  }
+  std::array<double, 4> lam{};  // λ_{k+1}
+  for (int k = n - 1; k >= 0; --k) {
+    const auto& g = gl[static_cast<size_t>(k)];
+    for (int a = 0; a < 4; ++a) lam[static_cast<size_t>(a)] += g[static_cast<size_t>(a)];  // λ_{k+1} complete
+    const auto& abk = ab[static_cast<size_t>(k)];
+    for (int c = 0; c < 2; ++c) {
+      double s = 0.0;
+      for (int r = 0; r < 4; ++r) s += abk[static_cast<size_t>(6 * r + 4 + c)] * lam[static_cast<size_t>(r)];
+      grad[2 * k + c] = s + 2.0 * m.q2[c] * tau[2 * k + c];
+    }
+    std::array<double, 4> prev{};  // A_kᵀ λ_{k+1}
+    for (int c = 0; c < 4; ++c) {
+      double s = 0.0;
+      for (int r = 0; r < 4; ++r) s += abk[static_cast<size_t>(6 * r + c)] * lam[static_cast<size_t>(r)];
+      prev[static_cast<size_t>(c)] = s;
+    }
+    lam = prev;
+  }
+  return cost;
+}
+
+void nlp_gauss_newton(const NlpModel& m, const NlpProblem& p, const double* tau, Eigen::MatrixXd* h) {
+  const int n = m.steps, nv = 2 * n;
+  h->setZero(nv, nv);
+  // Forward sensitivities S_k = ∂w_k/∂T (S_0 = 0): S_{k+1} = A_k S_k + B_k e_k; output Jacobian
+  // ∂y_{k+1}/∂T = C_{k+1} S_{k+1}, C = ∂y/∂w. H = 2 Σ (∂y)ᵀ Q1 (∂y) + 2 Q2 (eq 5.35's residuals).
+  Eigen::MatrixXd s = Eigen::MatrixXd::Zero(4, nv), jy(5, nv);
+  double w[4] = {p.q0_rad[0], p.q0_rad[1], p.qd0_rad_s[0], p.qd0_rad_s[1]};
+  for (int k = 0; k < n; ++k) {
+    Dn<6> wd[4], ud[2], nw[4];
+    for (int a = 0; a < 4; ++a) wd[a] = Dn<6>::var(w[a], a);
+    for (int a = 0; a < 2; ++a) ud[a] = Dn<6>::var(tau[2 * k + a], 4 + a);
+    step(m, p.tau_friction_nm, wd, ud, nw);
+    Eigen::Matrix4d a;
+    Eigen::Matrix<double, 4, 2> b;
+    for (int r = 0; r < 4; ++r) {
+      w[r] = nw[r].v;
+      for (int c = 0; c < 4; ++c) a(r, c) = nw[r].d[static_cast<size_t>(c)];
+      for (int c = 0; c < 2; ++c) b(r, c) = nw[r].d[static_cast<size_t>(4 + c)];
+    }
+    const int used = 2 * k + 2;  // T's later torques do not reach w_{k+1} yet
+    s.leftCols(used) = (a * s.leftCols(used)).eval();
+    s.middleCols(2 * k, 2) += b;
+    Dn<4> w4[4], y[5];
+    for (int c = 0; c < 4; ++c) w4[c] = Dn<4>::var(w[c], c);
+    outputs(m, w4, y);
+    Eigen::Matrix<double, 5, 4> cy;
+    for (int r = 0; r < 5; ++r)
+      for (int c = 0; c < 4; ++c) cy(r, c) = y[r].d[static_cast<size_t>(c)];
+    jy.leftCols(used) = cy * s.leftCols(used);
+    for (int r = 0; r < 5; ++r) {
+      if (m.q1[static_cast<size_t>(r)] == 0.0) continue;
+      const auto row = jy.row(r).head(used);
+      h->topLeftCorner(used, used).noalias() += (2.0 * m.q1[static_cast<size_t>(r)]) * row.transpose() * row;
+    }
+  }
+  for (int k = 0; k < n; ++k) {
+    (*h)(2 * k, 2 * k) += 2.0 * m.q2[0];
+    (*h)(2 * k + 1, 2 * k + 1) += 2.0 * m.q2[1];
+  }
+}
+
+const char* nlp_status_name(NlpStatus s) {
+  switch (s) {
+    case NlpStatus::kSuccess: return "success";
+    case NlpStatus::kMaxIterations: return "max_iterations";
+    case NlpStatus::kFailure: return "failure";
+  }
+  return "failure";
+}
+
+namespace {
+
+const char* ipopt_status_name(Ipopt::ApplicationReturnStatus s) {
+  switch (s) {
+    case Ipopt::Solve_Succeeded: return "Solve_Succeeded";
+    case Ipopt::Solved_To_Acceptable_Level: return "Solved_To_Acceptable_Level";
+    case Ipopt::Infeasible_Problem_Detected: return "Infeasible_Problem_Detected";
+    case Ipopt::Search_Direction_Becomes_Too_Small: return "Search_Direction_Becomes_Too_Small";
+    case Ipopt::Diverging_Iterates: return "Diverging_Iterates";
+    case Ipopt::User_Requested_Stop: return "User_Requested_Stop";
+    case Ipopt::Feasible_Point_Found: return "Feasible_Point_Found";
+    case Ipopt::Maximum_Iterations_Exceeded: return "Maximum_Iterations_Exceeded";
+    case Ipopt::Restoration_Failed: return "Restoration_Failed";
+    case Ipopt::Error_In_Step_Computation: return "Error_In_Step_Computation";
+    case Ipopt::Maximum_CpuTime_Exceeded: return "Maximum_CpuTime_Exceeded";
+    case Ipopt::Not_Enough_Degrees_Of_Freedom: return "Not_Enough_Degrees_Of_Freedom";
+    case Ipopt::Invalid_Problem_Definition: return "Invalid_Problem_Definition";
+    case Ipopt::Invalid_Option: return "Invalid_Option";
+    case Ipopt::Invalid_Number_Detected: return "Invalid_Number_Detected";
+    case Ipopt::Unrecoverable_Exception: return "Unrecoverable_Exception";
+    case Ipopt::NonIpopt_Exception_Thrown: return "NonIpopt_Exception_Thrown";
+    case Ipopt::Insufficient_Memory: return "Insufficient_Memory";
+    case Ipopt::Internal_Error: return "Internal_Error";
+  }
+  return "unknown";
+}
+
+// The NLP as Ipopt sees it: n = 2N bounded variables, no constraints, exact gradient, Hessian by
+// limited-memory quasi-Newton.
+class TorqueNlp final : public Ipopt::TNLP {
+ public:
+  TorqueNlp(const NlpModel& m, const NlpProblem& p, const std::vector<double>& x0) : m_(m), p_(p), x0_(x0) {}
+
+  bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,
+                    IndexStyleEnum& index_style) override {
+    n = 2 * m_.steps;
+    m = 0;
+    nnz_jac_g = 0;
+    nnz_h_lag = m_.hessian == NlpHessian::kGaussNewton ? n * (n + 1) / 2 : 0;
+    index_style = C_STYLE;
+    return true;
+  }
+  bool get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipopt::Number* x_u, Ipopt::Index, Ipopt::Number*,
+                       Ipopt::Number*) override {
+    for (Ipopt::Index i = 0; i < n; ++i) {  // eq 5.34 subject to |τ_i| ≤ limit_i
+      x_l[i] = -m_.limit_nm[i % 2];
+      x_u[i] = m_.limit_nm[i % 2];
+    }
+    return true;
+  }
+  bool get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool init_z, Ipopt::Number*, Ipopt::Number*,
+                          Ipopt::Index, bool init_lambda, Ipopt::Number*) override {
+    if (!init_x || init_z || init_lambda) return false;
+    std::copy_n(x0_.begin(), n, x);
+    return true;
+  }
+  bool get_scaling_parameters(Ipopt::Number& obj_scaling, bool& use_x_scaling, Ipopt::Index n,
+                              Ipopt::Number* x_scaling, bool& use_g_scaling, Ipopt::Index,
+                              Ipopt::Number*) override {
+    // Each torque in units of its joint's limit: the two joints' variables span the same range.
+    obj_scaling = 1.0;
+    use_x_scaling = true;
+    for (Ipopt::Index i = 0; i < n; ++i) x_scaling[i] = 1.0 / m_.limit_nm[i % 2];
+    use_g_scaling = false;
+    return true;
+  }
+  bool eval_f(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number& obj_value) override {
+    obj_value = nlp_objective(m_, p_, x, nullptr);
+    return std::isfinite(obj_value);
+  }
+  bool eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number* grad_f) override {
+    const double f = nlp_objective(m_, p_, x, grad_f);
+    for (Ipopt::Index i = 0; i < n; ++i)
+      if (!std::isfinite(grad_f[i])) return false;
+    return std::isfinite(f);
+  }
+  bool eval_g(Ipopt::Index, const Ipopt::Number*, bool, Ipopt::Index, Ipopt::Number*) override { return true; }
+  bool eval_jac_g(Ipopt::Index, const Ipopt::Number*, bool, Ipopt::Index, Ipopt::Index, Ipopt::Index*, Ipopt::Index*,
+                  Ipopt::Number*) override {
+    return true;
+  }
+  bool eval_h(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number obj_factor, Ipopt::Index, const Ipopt::Number*,
+              bool, Ipopt::Index, Ipopt::Index* i_row, Ipopt::Index* j_col, Ipopt::Number* values) override {
+    if (m_.hessian != NlpHessian::kGaussNewton) return false;
+    Ipopt::Index e = 0;
+    if (values == nullptr) {  // dense lower triangle
+      for (Ipopt::Index i = 0; i < n; ++i)
+        for (Ipopt::Index j = 0; j <= i; ++j, ++e) {
+          i_row[e] = i;
+          j_col[e] = j;
+        }
+      return true;
+    }
+    nlp_gauss_newton(m_, p_, x, &h_);
+    for (Ipopt::Index i = 0; i < n; ++i)
+      for (Ipopt::Index j = 0; j <= i; ++j, ++e) values[e] = obj_factor * h_(i, j);
+    return true;
+  }
+  void finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x, const Ipopt::Number*,
+                         const Ipopt::Number*, Ipopt::Index, const Ipopt::Number*, const Ipopt::Number*,
+                         Ipopt::Number obj_value, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+    x_.assign(x, x + n);
+    obj_ = obj_value;
+  }
+
+  const std::vector<double>& x() const { return x_; }
+
+ private:
+  const NlpModel& m_;
+  const NlpProblem& p_;
+  const std::vector<double>& x0_;
+  std::vector<double> x_;
+  double obj_ = 0.0;
+  Eigen::MatrixXd h_;
+};
+
+}  // namespace
+
+struct NlpSolver::Impl {
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
+};
+
+NlpSolver::NlpSolver(const NlpModel& m) : model_(m), impl_(std::make_unique<Impl>()) {
+  if (model_.steps < 1 || !(model_.step_s > 0)) throw std::invalid_argument("NlpSolver: steps and step_s must be > 0");
+  impl_->app = IpoptApplicationFactory();
+  auto opt = impl_->app->Options();
+  opt->SetIntegerValue("print_level", model_.print_level);
+  opt->SetStringValue("sb", "yes");  // no banner
+  opt->SetStringValue("hessian_approximation",
+                      model_.hessian == NlpHessian::kGaussNewton ? "exact" : "limited-memory");
+  opt->SetIntegerValue("max_iter", static_cast<int>(model_.max_iterations));
+  opt->SetNumericValue("tol", model_.tolerance);
+  opt->SetIntegerValue("limited_memory_max_history", 20);
+  opt->SetStringValue("nlp_scaling_method", "user-scaling");
+  // The adaptive barrier update helps the quasi-Newton Hessian; with Gauss-Newton the monotone one
+  // needs fewer linear solves per iteration (MUMPS' per-solve overhead dominates this small problem).
+  opt->SetStringValue("mu_strategy", model_.hessian == NlpHessian::kGaussNewton ? "monotone" : "adaptive");
+  // Out of the loop but bounded: a solve never runs away (the bound is far above the usual time).
+  opt->SetNumericValue("max_cpu_time", 10.0);
+  if (model_.print_level > 0) opt->SetStringValue("print_timing_statistics", "yes");
+  std::istringstream none;  // no ipopt.opt file: the options above are the whole configuration
+  const Ipopt::ApplicationReturnStatus st = impl_->app->Initialize(none);
+  if (st != Ipopt::Solve_Succeeded)
+    throw std::runtime_error(std::string("Ipopt Initialize failed: ") + ipopt_status_name(st));
+}
+
+NlpSolver::~NlpSolver() = default;
+
+void NlpSolver::reset() { warm_.clear(); }
+
+NlpResult NlpSolver::solve(const NlpProblem& p, int shift_steps) {
+  const size_t n = static_cast<size_t>(2 * model_.steps);
+  std::vector<double> x0(n, 0.0);
+  if (warm_.size() == n) {
+    // Warm start: the previous sequence shifted by shift_steps, its last torque held.
+    const int s = std::clamp(shift_steps, 0, model_.steps - 1);
+    for (int k = 0; k < model_.steps; ++k) {
+      const int from = std::min(k + s, model_.steps - 1);
+      x0[static_cast<size_t>(2 * k)] = warm_[static_cast<size_t>(2 * from)];
+      x0[static_cast<size_t>(2 * k + 1)] = warm_[static_cast<size_t>(2 * from + 1)];
+    }
+  }
+  return solve_from(p, x0);
+}
+
+NlpResult NlpSolver::solve_from(const NlpProblem& p, const std::vector<double>& tau0) {
+  const int n = 2 * model_.steps;
+  if (static_cast<int>(tau0.size()) != n || static_cast<int>(p.rx.size()) != model_.steps)
+    throw std::invalid_argument("NlpSolver::solve_from: initial sequence or reference not sized for " +
+                                std::to_string(model_.steps) + " steps");
+  std::vector<double> x0(tau0);
+  for (int i = 0; i < n; ++i) {
+    const double l = model_.limit_nm[i % 2];
+    x0[static_cast<size_t>(i)] = std::clamp(x0[static_cast<size_t>(i)], -l, l);
+  }
+  Ipopt::SmartPtr<TorqueNlp> nlp = new TorqueNlp(model_, p, x0);
+  const Ipopt::ApplicationReturnStatus st = impl_->app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
+  NlpResult r;
+  r.ipopt_code = static_cast<int>(st);
+  r.ipopt_status = ipopt_status_name(st);
+  if (st == Ipopt::Solve_Succeeded || st == Ipopt::Solved_To_Acceptable_Level) r.status = NlpStatus::kSuccess;
+  else if (st == Ipopt::Maximum_Iterations_Exceeded) r.status = NlpStatus::kMaxIterations;
+  else r.status = NlpStatus::kFailure;
+  Ipopt::SmartPtr<Ipopt::SolveStatistics> stats = impl_->app->Statistics();
+  if (IsValid(stats)) r.iterations = static_cast<uint32_t>(std::max(0, static_cast<int>(stats->IterationCount())));
+  // The sequence Ipopt ended with (its best iterate on max_iter), else the start point.
+  std::vector<double> x = static_cast<int>(nlp->x().size()) == n ? nlp->x() : x0;
+  for (int i = 0; i < n; ++i) {  // Ipopt honours the bounds to its tolerance; make them exact
+    const double l = model_.limit_nm[i % 2];
+    x[static_cast<size_t>(i)] = std::clamp(x[static_cast<size_t>(i)], -l, l);
+  }
+  r.cost = nlp_objective(model_, p, x.data(), nullptr, &r.predicted);
+  if (!std::isfinite(r.cost)) r.status = NlpStatus::kFailure;
+  r.tau_nm.resize(static_cast<size_t>(model_.steps));
+  for (int k = 0; k < model_.steps; ++k)
+    r.tau_nm[static_cast<size_t>(k)] = Vec2(x[static_cast<size_t>(2 * k)], x[static_cast<size_t>(2 * k + 1)]);
+  if (r.status != NlpStatus::kFailure) warm_ = x;
+  else warm_.clear();
+  return r;
+}
+
+}  // namespace foresight::mpc

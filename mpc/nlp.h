@@ -1,0 +1,122 @@
+// The full-horizon NLP of eq 5.34-5.36, solved with Ipopt OUT of the loop: every joint torque
+// τ_0..τ_{N-1} of the horizon is free, the torque limits are Ipopt variable bounds, the objective is
+// eq 5.35 over the joint-space rigid-body prediction (semi-implicit Euler, eq 5.31 with the velocity
+// first) with the smoothed contact law of eq 2.26 and a smooth surface friction, so that the
+// objective is C1 and its gradient (exact, by the adjoint of the discrete rollout) exists everywhere.
+// Pure: no DDS, no files, no clock. Unlike the in-loop controllers, a solve ALLOCATES (Ipopt does,
+// and so do the result vectors): it is meant for the `foresight nlp` process, beside the loop.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "config.pb.h"
+#include "controller.h"
+#include "predictor.h"
+
+namespace foresight::mpc {
+
+// How Ipopt gets the objective's Hessian: its limited-memory quasi-Newton (L-BFGS) update, or the
+// Gauss-Newton matrix of eq 5.35's residuals (exact first derivatives, dense 2N × 2N).
+enum class NlpHessian : uint8_t { kLimitedMemory = 0, kGaussNewton = 1 };
+
+// Immutable parameters of the NLP: model, wall, limits, weights, horizon and solver settings.
+struct NlpModel {
+  plant::ArmParams arm;                 // identified θ1..θ3 and the link lengths (model_params)
+  Vec2 kinetic_nm = Vec2::Zero();       // θ4, θ5: joint Coulomb levels the command compensates, N·m
+  double friction_band_rad_s = 0.01;    // compensation blends linearly inside this speed (friction_compensation)
+  WallModel wall;                       // the controller's belief about the wall
+  double smooth_width_m = 2.0e-4;       // eq 2.26 ε: penetration over which the stiffness builds up, m
+  double smooth_exponent = 2.0;         // eq 2.26 δ
+  double surface_band_m_s = 0.005;      // surface friction μ·P·tanh(v_t / band): band, m/s
+  Vec2 limit_nm = Vec2(90.0, 10.0);     // |τ_i| ≤ limit_i, N·m
+  std::array<double, 5> q1{};           // Q1 diagonal on (x, y, ẋ, ẏ, f_n), eq 5.35
+  Vec2 q2 = Vec2::Zero();               // Q2 diagonal on τ, 1/(N·m)²
+  int steps = 20;                       // h_p, predictor steps of the horizon
+  double step_s = 0.002;                // T of eq 5.30-5.31, s
+  uint32_t max_iterations = 100;        // Ipopt max_iter
+  double tolerance = 1e-6;              // Ipopt tol
+  int print_level = 0;                  // Ipopt print_level (0: silent)
+  NlpHessian hessian = NlpHessian::kGaussNewton;  // L-BFGS stalls on this stiff problem (see nlp_test)
+};
+
+// The NLP model a controller configuration describes (its `nlp` block, model θ, model_environment,
+// torque_limit_nm); throws std::invalid_argument on a horizon or step that is not positive or an
+// unknown nlp.hessian.
+NlpModel nlp_model(const config::ControllerConfig& c);
+
+// One problem instance: the measured state and the reference at predictor steps k = 1..N.
+struct NlpProblem {
+  Vec2 q0_rad = Vec2::Zero();
+  Vec2 qd0_rad_s = Vec2::Zero();
+  Vec2 tau_friction_nm = Vec2::Zero();  // compensated joint friction τ̂f(q̇0), held over the horizon
+  // Reference at step k = 1..N (index k - 1): position m, velocity m/s, normal force N.
+  std::vector<double> rx, ry, rvx, rvy, rf;
+};
+
+// The problem of `in` (state, reference samples k·step_s ahead, shifted by ref_offset_s when the
+// reference is older than the state), sized for m.steps.
+NlpProblem nlp_problem(const NlpModel& m, const ControllerInput& in, double ref_offset_s = 0.0);
+
+// Predicted outputs y_k = (x, y, ẋ, ẏ, f_n), k = 1..N, of one rollout.
+struct NlpTrajectory {
+  std::vector<Vec2> tip_m, tip_vel_m_s;
+  std::vector<double> force_n;
+};
+
+// Objective of eq 5.35 for the torque sequence tau (2N values, τ_k = tau[2k..2k+1]); if grad is not
+// null, fills its exact gradient (2N values, adjoint of the discrete rollout); if traj is not null,
+// fills the predicted outputs.
+double nlp_objective(const NlpModel& m, const NlpProblem& p, const double* tau, double* grad,
+                     NlpTrajectory* traj = nullptr);
+
+// Gauss-Newton approximation of the objective's Hessian at tau: 2 Σ_k ∂y_kᵀ Q1 ∂y_k + 2 Q2 (2N × 2N).
+void nlp_gauss_newton(const NlpModel& m, const NlpProblem& p, const double* tau, Eigen::MatrixXd* h);
+
+// How a solve ended.
+enum class NlpStatus : uint8_t { kSuccess = 0, kMaxIterations = 1, kFailure = 2 };
+
+// Name of a status ("success", "max_iterations", "failure").
+const char* nlp_status_name(NlpStatus s);
+
+// What a solve found.
+struct NlpResult {
+  std::vector<Vec2> tau_nm;             // τ_k, k = 0..N-1
+  NlpTrajectory predicted;              // y_k of the optimal sequence, k = 1..N
+  double cost = 0.0;                    // eq 5.35 at the optimum
+  uint32_t iterations = 0;              // Ipopt iterations
+  NlpStatus status = NlpStatus::kFailure;
+  int ipopt_code = 0;                   // Ipopt's ApplicationReturnStatus / SolverReturn value
+  std::string ipopt_status;             // its name (e.g. "Solve_Succeeded", "Maximum_Iterations_Exceeded")
+};
+
+// Ipopt application and warm start (the mutable data beside an NlpModel). Not copyable.
+class NlpSolver {
+ public:
+  explicit NlpSolver(const NlpModel& m);
+  ~NlpSolver();
+  NlpSolver(const NlpSolver&) = delete;
+  NlpSolver& operator=(const NlpSolver&) = delete;
+
+  // Solves from the warm start (the previous solution shifted by `shift_steps` steps, the last
+  // torque repeated; zero torque on the first solve or after reset()).
+  NlpResult solve(const NlpProblem& p, int shift_steps = 1);
+  // Solves from the given initial sequence (2N values, clipped into the bounds).
+  NlpResult solve_from(const NlpProblem& p, const std::vector<double>& tau0);
+  // Forgets the warm start.
+  void reset();
+  const NlpModel& model() const { return model_; }
+
+ private:
+  struct Impl;
+  const NlpModel model_;
+  std::unique_ptr<Impl> impl_;
+  std::vector<double> warm_;
+};
+
+}  // namespace foresight::mpc

@@ -1,0 +1,249 @@
+// Facts of the full-horizon NLP (mpc/nlp.h, eq 5.34-5.36): the adjoint gradient is the objective's
+// derivative, the solve improves on the zero torque and on the best constant torque (the mean-level
+// law's feasible point), the torque bounds hold and bind, and a solve is deterministic.
+#include <gtest/gtest.h>
+
+#include <Eigen/LU>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include "config.h"
+#include "mpc/nlp.h"
+
+namespace foresight::mpc {
+namespace {
+
+NlpModel default_model() { return nlp_model(default_controller("empi")); }
+
+// The problem of a tip at `tip` moving at `vel`, the reference starting at ref0 and moving at ref_vel
+// with normal force ref_f (samples every 1 ms).
+NlpProblem problem_at(const NlpModel& m, Vec2 tip, Vec2 vel, Vec2 ref0, Vec2 ref_vel, double ref_f) {
+  Vec2 q;
+  EXPECT_TRUE(plant::inverse_kinematics(m.arm, tip, &q));
+  std::vector<RefSample> ref(200);
+  for (size_t i = 0; i < ref.size(); ++i) {
+    ref[i].pos_m = ref0 + ref_vel * (0.001 * static_cast<double>(i));
+    ref[i].vel_m_s = ref_vel;
+    ref[i].force_n = ref_f;
+  }
+  ControllerInput in;
+  in.q_rad = q;
+  in.qd_rad_s = plant::jacobian(m.arm, q).inverse() * vel;
+  in.ref = ref.data();
+  in.ref_count = static_cast<int>(ref.size());
+  in.ref_period_s = 0.001;
+  return nlp_problem(m, in);
+}
+
+// Free motion near A, moving down, the reference a few mm off.
+NlpProblem free_problem(const NlpModel& m) {
+  return problem_at(m, Vec2(0.30, 0.02), Vec2(0.0, -0.15), Vec2(0.302, 0.018), Vec2(0.0, -0.15), 0.0);
+}
+// Pressed 0.25 mm into the wall (x_wall − R = 0.39), sliding up along it, 10 N requested.
+NlpProblem contact_problem(const NlpModel& m) {
+  return problem_at(m, Vec2(0.39025, -0.02), Vec2(0.002, 0.075), Vec2(0.3903, -0.02), Vec2(0.0, 0.075), 10.0);
+}
+
+// A seeded random sequence inside the bounds (a fraction of each limit).
+std::vector<double> random_torques(const NlpModel& m, uint64_t seed, double fraction) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<double> t(static_cast<size_t>(2 * m.steps));
+  for (size_t i = 0; i < t.size(); ++i) t[i] = fraction * m.limit_nm[static_cast<int>(i % 2)] * u(rng);
+  return t;
+}
+
+// ‖g − g_fd‖ / ‖g‖ with central differences of step h.
+double gradient_error(const NlpModel& m, const NlpProblem& p, std::vector<double> tau, double h) {
+  std::vector<double> g(tau.size());
+  nlp_objective(m, p, tau.data(), g.data());
+  double num = 0.0, den = 0.0;
+  for (size_t i = 0; i < tau.size(); ++i) {
+    const double t0 = tau[i];
+    tau[i] = t0 + h;
+    const double fp = nlp_objective(m, p, tau.data(), nullptr);
+    tau[i] = t0 - h;
+    const double fm = nlp_objective(m, p, tau.data(), nullptr);
+    tau[i] = t0;
+    const double fd = (fp - fm) / (2.0 * h);
+    num += (g[i] - fd) * (g[i] - fd);
+    den += g[i] * g[i];
+  }
+  return std::sqrt(num / den);
+}
+
+TEST(Nlp, GradientMatchesFiniteDifferencesInFreeMotionAndInContact) {
+  const NlpModel m = default_model();
+  ASSERT_EQ(m.steps, 20);
+  const NlpProblem pf = free_problem(m), pc = contact_problem(m);
+  // In contact: the torque that holds about 12 N on the wall (Jᵀ f + τ̂f) plus a small random part,
+  // so that the tip stays pressed over the horizon.
+  const std::vector<double> tf = random_torques(m, 1, 0.05);
+  std::vector<double> tc = random_torques(m, 2, 0.002);
+  const Vec2 hold = plant::jacobian(m.arm, pc.q0_rad).transpose() * Vec2(12.0, 0.0) + pc.tau_friction_nm;
+  for (size_t i = 0; i < tc.size(); ++i) tc[i] += hold[static_cast<int>(i % 2)];
+  NlpTrajectory tr;
+  nlp_objective(m, pc, tc.data(), nullptr, &tr);
+  ASSERT_GT(*std::min_element(tr.force_n.begin(), tr.force_n.end()), 1.0) << "the contact case left the wall";
+  nlp_objective(m, pf, tf.data(), nullptr, &tr);
+  ASSERT_EQ(*std::max_element(tr.force_n.begin(), tr.force_n.end()), 0.0) << "the free case touched the wall";
+  EXPECT_LT(gradient_error(m, pf, tf, 1e-4), 1e-5);
+  EXPECT_LT(gradient_error(m, pc, tc, 1e-4), 1e-5);
+}
+
+TEST(Nlp, TracksAReachableReferenceBetterThanZeroTorque) {
+  NlpModel m = default_model();
+  m.limit_nm = Vec2(1e3, 1e3);
+  m.wall.x_wall_m = 10.0;  // no contact
+  const NlpProblem p = problem_at(m, Vec2(0.30, 0.05), Vec2::Zero(), Vec2(0.30, 0.05), Vec2(0.1, -0.1), 0.0);
+  const std::vector<double> zero(static_cast<size_t>(2 * m.steps), 0.0);
+  const double f0 = nlp_objective(m, p, zero.data(), nullptr);
+  NlpSolver s(m);
+  const NlpResult r = s.solve(p);
+  EXPECT_EQ(r.status, NlpStatus::kSuccess) << r.ipopt_status;
+  EXPECT_GT(r.iterations, 0u);
+  EXPECT_LT(r.cost, 0.1 * f0) << "zero torque costs " << f0;
+  // The predicted tip ends near the reference's end (0.30 + 0.004, 0.05 − 0.004).
+  EXPECT_NEAR(r.predicted.tip_m.back()[0], p.rx.back(), 5e-4);
+  EXPECT_NEAR(r.predicted.tip_m.back()[1], p.ry.back(), 5e-4);
+}
+
+// Best constant torque over the horizon (the mean-level law's decision, eq 5.37-5.38), by a grid
+// over the bounds and projected gradient descent with backtracking from its best point.
+double best_constant_cost(const NlpModel& m, const NlpProblem& p, Vec2* best) {
+  const int n = m.steps;
+  std::vector<double> seq(static_cast<size_t>(2 * n)), g(seq.size());
+  auto fill = [&](const Vec2& c) {
+    for (int k = 0; k < n; ++k) {
+      seq[static_cast<size_t>(2 * k)] = c[0];
+      seq[static_cast<size_t>(2 * k + 1)] = c[1];
+    }
+  };
+  auto cost = [&](const Vec2& c) {
+    fill(c);
+    return nlp_objective(m, p, seq.data(), nullptr);
+  };
+  Vec2 c = Vec2::Zero();
+  double fc = cost(c);
+  for (int i = -20; i <= 20; ++i)
+    for (int j = -20; j <= 20; ++j) {
+      const Vec2 t(m.limit_nm[0] * i / 20.0, m.limit_nm[1] * j / 20.0);
+      const double f = cost(t);
+      if (f < fc) { fc = f; c = t; }
+    }
+  double step = 1.0;
+  for (int it = 0; it < 2000 && step > 1e-14; ++it) {
+    fill(c);
+    nlp_objective(m, p, seq.data(), g.data());
+    Vec2 gc = Vec2::Zero();
+    for (int k = 0; k < n; ++k) gc += Vec2(g[static_cast<size_t>(2 * k)], g[static_cast<size_t>(2 * k + 1)]);
+    bool moved = false;
+    for (int ls = 0; ls < 60; ++ls) {
+      const Vec2 t = (c - step * gc).cwiseMax(-m.limit_nm).cwiseMin(m.limit_nm);
+      const double f = cost(t);
+      if (f < fc) { c = t; fc = f; step *= 2.0; moved = true; break; }
+      step *= 0.5;
+    }
+    if (!moved) break;
+  }
+  *best = c;
+  return fc;
+}
+
+TEST(Nlp, NoWorseThanTheBestConstantTorque) {
+  const NlpModel m = default_model();
+  for (const NlpProblem& p : {free_problem(m), contact_problem(m)}) {
+    Vec2 c;
+    const double fc = best_constant_cost(m, p, &c);
+    NlpSolver s(m);
+    const NlpResult r = s.solve(p);  // from zero torque
+    EXPECT_EQ(r.status, NlpStatus::kSuccess) << r.ipopt_status;
+    EXPECT_LE(r.cost, fc * (1.0 + 1e-9)) << "best constant torque (" << c.transpose() << ") costs " << fc;
+    // The full horizon has 2N freedoms the mean level lacks: strictly better here.
+    EXPECT_LT(r.cost, 0.99 * fc);
+  }
+}
+
+TEST(Nlp, TorqueBoundsHoldAndBindForAFarReference) {
+  const NlpModel m = default_model();
+  const NlpProblem p = problem_at(m, Vec2(0.30, 0.0), Vec2::Zero(), Vec2(0.20, 0.15), Vec2(-1.0, 1.0), 0.0);
+  NlpSolver s(m);
+  const NlpResult r = s.solve(p);
+  EXPECT_NE(r.status, NlpStatus::kFailure) << r.ipopt_status;
+  ASSERT_EQ(static_cast<int>(r.tau_nm.size()), m.steps);
+  double most[2] = {0.0, 0.0};
+  for (const Vec2& t : r.tau_nm)
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_LE(std::abs(t[i]), m.limit_nm[i]);
+      most[i] = std::max(most[i], std::abs(t[i]));
+    }
+  EXPECT_TRUE(most[0] >= 0.999 * m.limit_nm[0] || most[1] >= 0.999 * m.limit_nm[1])
+      << "largest |τ| " << most[0] << ", " << most[1];
+}
+
+TEST(Nlp, SolvesAreDeterministic) {
+  const NlpModel m = default_model();
+  const NlpProblem p = contact_problem(m);
+  NlpSolver a(m), b(m);
+  const NlpResult ra = a.solve(p), rb = b.solve(p);
+  a.reset();
+  const NlpResult rc = a.solve(p);
+  ASSERT_EQ(ra.tau_nm.size(), rb.tau_nm.size());
+  ASSERT_EQ(ra.tau_nm.size(), rc.tau_nm.size());
+  for (size_t k = 0; k < ra.tau_nm.size(); ++k)
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_EQ(std::memcmp(&ra.tau_nm[k][i], &rb.tau_nm[k][i], sizeof(double)), 0) << k;
+      EXPECT_EQ(std::memcmp(&ra.tau_nm[k][i], &rc.tau_nm[k][i], sizeof(double)), 0) << k;
+    }
+  EXPECT_EQ(ra.iterations, rb.iterations);
+}
+
+TEST(Nlp, WarmStartFromTheShiftedSolutionConverges) {
+  const NlpModel m = default_model();
+  const NlpProblem p = free_problem(m);
+  NlpSolver s(m);
+  const NlpResult cold = s.solve(p);
+  const NlpResult warm = s.solve(p, 0);  // unshifted: starts at the optimum
+  EXPECT_EQ(warm.status, NlpStatus::kSuccess) << warm.ipopt_status;
+  EXPECT_LE(warm.iterations, cold.iterations);
+  EXPECT_NEAR(warm.cost, cold.cost, 1e-6 * (1.0 + cold.cost));
+}
+
+TEST(Nlp, LimitedMemoryHessianReachesTheSameOptimumInFreeMotion) {
+  NlpModel m = default_model();
+  const NlpProblem p = free_problem(m);
+  NlpSolver gn(m);
+  const NlpResult a = gn.solve(p);
+  m.hessian = NlpHessian::kLimitedMemory;
+  m.max_iterations = 300;
+  NlpSolver lbfgs(m);
+  const NlpResult b = lbfgs.solve(p);
+  EXPECT_EQ(a.status, NlpStatus::kSuccess) << a.ipopt_status;
+  EXPECT_NE(b.status, NlpStatus::kFailure) << b.ipopt_status;
+  EXPECT_NEAR(b.cost, a.cost, 1e-4 * a.cost);
+}
+
+TEST(Nlp, ModelFromTheConfiguration) {
+  config::ControllerConfig c = default_controller("empi");
+  const NlpModel m = nlp_model(c);
+  EXPECT_EQ(m.steps, 20);  // 0.04 s / 0.002 s
+  EXPECT_DOUBLE_EQ(m.limit_nm[0], 90.0);
+  EXPECT_DOUBLE_EQ(m.limit_nm[1], 10.0);
+  EXPECT_DOUBLE_EQ(m.q1[1], 1e6);
+  EXPECT_EQ(m.max_iterations, 100u);
+  EXPECT_EQ(m.hessian, NlpHessian::kGaussNewton);
+  c.mutable_nlp()->set_hessian("limited-memory");
+  EXPECT_EQ(nlp_model(c).hessian, NlpHessian::kLimitedMemory);
+  c.mutable_nlp()->set_hessian("newton");
+  EXPECT_THROW(nlp_model(c), std::invalid_argument);
+  c.mutable_nlp()->set_hessian("");
+  c.mutable_nlp()->set_step_s(0.0);
+  EXPECT_THROW(nlp_model(c), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace foresight::mpc
