@@ -152,18 +152,12 @@ RunResult run_scenario(const RunOptions& o) {
     // The monitor joins the run as a component: the plant waits for it, so it misses nothing.
     Node mon("monitor", plant.runtime(), dds);
     const auto& p = mon.participant();
-    dds::Topic<foresight_msg_PlantTruth> tr_t(p);
-    dds::Topic<foresight_msg_Reference> ref_t(p);
-    dds::Topic<foresight_msg_ControllerStatus> st_t(p);
-    dds::Topic<foresight_msg_JointTorqueCommand> cmd_t(p);
-    dds::Topic<foresight_msg_JointState> js_t(p);
-    dds::Reader<foresight_msg_PlantTruth> tr_r(p, tr_t);
-    dds::Reader<foresight_msg_Reference> ref_r(p, ref_t);
-    dds::Reader<foresight_msg_ControllerStatus> st_r(p, st_t);
-    dds::Reader<foresight_msg_JointTorqueCommand> cmd_r(p, cmd_t);
-    dds::Reader<foresight_msg_JointState> js_r(p, js_t);
-    dds::Topic<foresight_msg_ParameterEstimate> est_t(p);
-    dds::Reader<foresight_msg_ParameterEstimate> est_r(p, est_t);
+    dds::Reader<foresight_msg_PlantTruth> tr_r(p);
+    dds::Reader<foresight_msg_Reference> ref_r(p);
+    dds::Reader<foresight_msg_ControllerStatus> st_r(p);
+    dds::Reader<foresight_msg_JointTorqueCommand> cmd_r(p);
+    dds::Reader<foresight_msg_JointState> js_r(p);
+    dds::Reader<foresight_msg_ParameterEstimate> est_r(p);
     dds::WaitSet ws(p);
     ws.attach(tr_r);
     ws.attach(ref_r);

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -129,15 +130,14 @@ class Topic {
   Entity topic_;
 };
 
-// Publishes samples of T.
+// Publishes samples of T (on its own topic entity of TopicTraits<T>'s name, or on a given one).
 template <typename T>
 class Writer {
  public:
-  Writer(const Participant& p, const Topic<T>& t, Profile prof = TopicTraits<T>::profile) {
-    Qos q;
-    apply_profile(prof, q.get(), true);
-    w_ = Entity(check(dds_create_writer(p.get(), t.get(), q.get(), nullptr), "dds_create_writer"));
+  explicit Writer(const Participant& p, Profile prof = TopicTraits<T>::profile) : own_(std::in_place, p) {
+    init(p, own_->get(), prof);
   }
+  Writer(const Participant& p, const Topic<T>& t, Profile prof = TopicTraits<T>::profile) { init(p, t.get(), prof); }
   void write(const T& sample) const { check(dds_write(w_.get(), &sample), "dds_write"); }
   // Number of readers currently matched.
   uint32_t matched() const {
@@ -148,20 +148,24 @@ class Writer {
   dds_entity_t get() const { return w_.get(); }
 
  private:
+  void init(const Participant& p, dds_entity_t topic, Profile prof) {
+    Qos q;
+    apply_profile(prof, q.get(), true);
+    w_ = Entity(check(dds_create_writer(p.get(), topic, q.get(), nullptr), "dds_create_writer"));
+  }
+  std::optional<Topic<T>> own_;  // the topic entity when the writer made its own (deleted last)
   Entity w_;
 };
 
-// Receives samples of T; take_each loans samples (no copy, no allocation) and hands each valid one
+// Receives samples of T (on its own topic entity, or on a given one); take_each loans samples (no copy, no allocation) and hands each valid one
 // to a callback.
 template <typename T>
 class Reader {
  public:
-  Reader(const Participant& p, const Topic<T>& t, Profile prof = TopicTraits<T>::profile) {
-    Qos q;
-    apply_profile(prof, q.get(), false);
-    r_ = Entity(check(dds_create_reader(p.get(), t.get(), q.get(), nullptr), "dds_create_reader"));
-    cond_ = Entity(check(dds_create_readcondition(r_.get(), DDS_ANY_STATE), "dds_create_readcondition"));
+  explicit Reader(const Participant& p, Profile prof = TopicTraits<T>::profile) : own_(std::in_place, p) {
+    init(p, own_->get(), prof);
   }
+  Reader(const Participant& p, const Topic<T>& t, Profile prof = TopicTraits<T>::profile) { init(p, t.get(), prof); }
 
   // Takes up to kBatch samples at a time until none is left (or `max_samples` were taken);
   // f(const T&) for each valid one. Returns the number of samples taken (valid or not).
@@ -192,6 +196,13 @@ class Reader {
   dds_entity_t condition() const { return cond_.get(); }
 
  private:
+  void init(const Participant& p, dds_entity_t topic, Profile prof) {
+    Qos q;
+    apply_profile(prof, q.get(), false);
+    r_ = Entity(check(dds_create_reader(p.get(), topic, q.get(), nullptr), "dds_create_reader"));
+    cond_ = Entity(check(dds_create_readcondition(r_.get(), DDS_ANY_STATE), "dds_create_readcondition"));
+  }
+  std::optional<Topic<T>> own_;  // the topic entity when the reader made its own (deleted last)
   Entity r_;
   Entity cond_;
 };

@@ -34,14 +34,10 @@ int force(int argc, char** argv) {
 
   Node node(name, cfg.runtime(), cfg.dds());
   const auto& p = node.participant();
-  dds::Topic<foresight_msg_RawWrench> raw_t(p);
-  dds::Topic<foresight_msg_Reference> ref_t(p);
-  dds::Topic<foresight_msg_JointState> js_t(p);
-  dds::Topic<foresight_msg_FilteredWrench> out_t(p);
-  dds::Reader<foresight_msg_RawWrench> raw_r(p, raw_t);
-  dds::Reader<foresight_msg_Reference> ref_r(p, ref_t);
-  dds::Reader<foresight_msg_JointState> js_r(p, js_t);
-  dds::Writer<foresight_msg_FilteredWrench> out_w(p, out_t);
+  dds::Reader<foresight_msg_RawWrench> raw_r(p);
+  dds::Reader<foresight_msg_Reference> ref_r(p);
+  dds::Reader<foresight_msg_JointState> js_r(p);
+  dds::Writer<foresight_msg_FilteredWrench> out_w(p);
   dds::WaitSet ws(p);
   ws.attach(raw_r);
   ws.attach(ref_r);

@@ -37,14 +37,10 @@ int rls(int argc, char** argv) {
 
   Node node(name, cfg.runtime(), cfg.dds());
   const auto& p = node.participant();
-  dds::Topic<foresight_msg_JointState> js_t(p);
-  dds::Topic<foresight_msg_JointTorqueCommand> cmd_t(p);
-  dds::Topic<foresight_msg_FilteredWrench> filt_t(p);
-  dds::Topic<foresight_msg_ParameterEstimate> est_t(p);
-  dds::Reader<foresight_msg_JointState> js_r(p, js_t);
-  dds::Reader<foresight_msg_JointTorqueCommand> cmd_r(p, cmd_t);
-  dds::Reader<foresight_msg_FilteredWrench> filt_r(p, filt_t);
-  dds::Writer<foresight_msg_ParameterEstimate> est_w(p, est_t);
+  dds::Reader<foresight_msg_JointState> js_r(p);
+  dds::Reader<foresight_msg_JointTorqueCommand> cmd_r(p);
+  dds::Reader<foresight_msg_FilteredWrench> filt_r(p);
+  dds::Writer<foresight_msg_ParameterEstimate> est_w(p);
   dds::WaitSet ws(p);
   ws.attach(js_r);
   ws.attach(cmd_r);

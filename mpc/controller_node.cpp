@@ -53,20 +53,13 @@ int controller(int argc, char** argv) {
 
   Node node(name, cfg.runtime(), cfg.dds());
   const auto& p = node.participant();
-  dds::Topic<foresight_msg_JointState> js_t(p);
-  dds::Topic<foresight_msg_Reference> ref_t(p);
-  dds::Topic<foresight_msg_RawWrench> raw_t(p);
-  dds::Topic<foresight_msg_FilteredWrench> filt_t(p);
-  dds::Topic<foresight_msg_JointTorqueCommand> cmd_t(p);
-  dds::Topic<foresight_msg_ControllerStatus> st_t(p);
-  dds::Topic<foresight_msg_ParameterEstimate> est_t(p);
-  dds::Reader<foresight_msg_JointState> js_r(p, js_t);
-  dds::Reader<foresight_msg_Reference> ref_r(p, ref_t);
-  dds::Reader<foresight_msg_RawWrench> raw_r(p, raw_t);
-  dds::Reader<foresight_msg_FilteredWrench> filt_r(p, filt_t);
-  dds::Reader<foresight_msg_ParameterEstimate> est_r(p, est_t);
-  dds::Writer<foresight_msg_JointTorqueCommand> cmd_w(p, cmd_t);
-  dds::Writer<foresight_msg_ControllerStatus> st_w(p, st_t);
+  dds::Reader<foresight_msg_JointState> js_r(p);
+  dds::Reader<foresight_msg_Reference> ref_r(p);
+  dds::Reader<foresight_msg_RawWrench> raw_r(p);
+  dds::Reader<foresight_msg_FilteredWrench> filt_r(p);
+  dds::Reader<foresight_msg_ParameterEstimate> est_r(p);
+  dds::Writer<foresight_msg_JointTorqueCommand> cmd_w(p);
+  dds::Writer<foresight_msg_ControllerStatus> st_w(p);
   dds::WaitSet ws(p);
   ws.attach(js_r);
   ws.attach(ref_r);

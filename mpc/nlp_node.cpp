@@ -61,15 +61,11 @@ int nlp(int argc, char** argv) {
 
   Node node(name, cfg.runtime(), cfg.dds());
   const auto& p = node.participant();
-  dds::Topic<foresight_msg_JointState> js_t(p);
-  dds::Topic<foresight_msg_Reference> ref_t(p);
-  dds::Topic<foresight_msg_FilteredWrench> filt_t(p);
-  dds::Topic<foresight_msg_NlpSolution> sol_t(p);
   // Latest value only, best effort: the loop's reliable writers never wait for this reader.
-  dds::Reader<foresight_msg_JointState> js_r(p, js_t, dds::Profile::kBestEffort);
-  dds::Reader<foresight_msg_Reference> ref_r(p, ref_t, dds::Profile::kBestEffort);
-  dds::Reader<foresight_msg_FilteredWrench> filt_r(p, filt_t, dds::Profile::kBestEffort);
-  dds::Writer<foresight_msg_NlpSolution> sol_w(p, sol_t);
+  dds::Reader<foresight_msg_JointState> js_r(p, dds::Profile::kBestEffort);
+  dds::Reader<foresight_msg_Reference> ref_r(p, dds::Profile::kBestEffort);
+  dds::Reader<foresight_msg_FilteredWrench> filt_r(p, dds::Profile::kBestEffort);
+  dds::Writer<foresight_msg_NlpSolution> sol_w(p);
   dds::WaitSet ws(p);
   ws.attach(js_r);
   ws.attach(node.health_reader());

@@ -39,10 +39,8 @@ int planner(int argc, char** argv) {
   estimator::reset(exm, &exd);
 
   Node node(name, cfg.runtime(), cfg.dds());
-  dds::Topic<foresight_msg_JointState> js_t(node.participant());
-  dds::Topic<foresight_msg_Reference> ref_t(node.participant());
-  dds::Reader<foresight_msg_JointState> js_r(node.participant(), js_t);
-  dds::Writer<foresight_msg_Reference> ref_w(node.participant(), ref_t);
+  dds::Reader<foresight_msg_JointState> js_r(node.participant());
+  dds::Writer<foresight_msg_Reference> ref_w(node.participant());
   dds::WaitSet ws(node.participant());
   ws.attach(js_r);
   ws.attach(node.health_reader());

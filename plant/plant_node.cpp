@@ -20,16 +20,12 @@ namespace foresight::cmd {
 namespace {
 
 struct Publishers {
-  dds::Topic<foresight_msg_JointState> js_t;
-  dds::Topic<foresight_msg_RawWrench> raw_t;
-  dds::Topic<foresight_msg_PlantTruth> truth_t;
-  dds::Topic<foresight_msg_JointTorqueCommand> cmd_t;
   dds::Writer<foresight_msg_JointState> js_w;
   dds::Writer<foresight_msg_RawWrench> raw_w;
   dds::Writer<foresight_msg_PlantTruth> truth_w;
   dds::Reader<foresight_msg_JointTorqueCommand> cmd_r;
   explicit Publishers(const dds::Participant& p)
-      : js_t(p), raw_t(p), truth_t(p), cmd_t(p), js_w(p, js_t), raw_w(p, raw_t), truth_w(p, truth_t), cmd_r(p, cmd_t) {}
+      : js_w(p), raw_w(p), truth_w(p), cmd_r(p) {}
 };
 
 void publish_step(const Publishers& pub, uint32_t robot, uint64_t k, int64_t stamp_ns, const plant::PlantOutputs& o) {
