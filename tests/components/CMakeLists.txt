@@ -10,6 +10,7 @@ gtest_discover_tests(components_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 30
 find_package(ZLIB REQUIRED)
 add_executable(recorded_run_tests recorded_run_test.cpp)
 target_link_libraries(recorded_run_tests PRIVATE foresight_recorder ZLIB::ZLIB GTest::gtest_main foresight_warnings)
+target_include_directories(recorded_run_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_compile_definitions(recorded_run_tests PRIVATE
   FORESIGHT_BIN="$<TARGET_FILE:foresight>"
   FORESIGHT_MCAP_JS_DIR="${CMAKE_SOURCE_DIR}/tests/mcap_js")

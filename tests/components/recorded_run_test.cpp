@@ -20,6 +20,7 @@
 #include <sstream>
 #include <string>
 
+#include "fixtures/shell.h"
 #include "mcap.h"
 #include "recording.h"
 #include "recording_tools.h"
@@ -29,25 +30,9 @@ using namespace foresight;
 
 namespace {
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-// Runs a shell command; returns its exit status and stdout.
-int sh(const std::string& cmd, std::string* out = nullptr) {
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return -1;
-  std::string text;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) text.append(buf, n);
-  const int rc = pclose(p);
-  if (out) *out = text;
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
+// stdout only: some callers parse it.
+int sh(const std::string& cmd, std::string* out = nullptr) { return fixtures::sh(cmd, out, false); }
+using fixtures::slurp;
 
 bool have_program(const std::string& name) { return sh("command -v " + name + " >/dev/null 2>&1") == 0; }
 

@@ -1,5 +1,6 @@
 add_executable(e2e_tests e2e_test.cpp)
 target_link_libraries(e2e_tests PRIVATE GTest::gtest_main foresight_warnings)
+target_include_directories(e2e_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_compile_definitions(e2e_tests PRIVATE FORESIGHT_BIN="$<TARGET_FILE:foresight>")
 add_dependencies(e2e_tests foresight)
 gtest_discover_tests(e2e_tests PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)

@@ -11,30 +11,14 @@
 #include <sstream>
 #include <string>
 
+#include "fixtures/shell.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-// Runs a shell command; returns its exit code and captures its output.
-int sh(const std::string& cmd, std::string* out = nullptr) {
-  std::string full = cmd + " 2>&1";
-  FILE* p = popen(full.c_str(), "r");
-  if (!p) return -1;
-  std::string text;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) text.append(buf, n);
-  const int st = pclose(p);
-  if (out) *out = text;
-  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+using foresight::fixtures::sh;
+using foresight::fixtures::slurp;
 
 fs::path tmpdir(const std::string& name) {
   fs::path d = fs::temp_directory_path() / ("foresight_e2e_" + name + "_" + std::to_string(getpid()));
