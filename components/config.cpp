@@ -200,7 +200,7 @@ config::ControllerConfig default_controller(const std::string& kind) {
     // costs while engaged. Tuned over plant seeds 1-20 with closed_loop_tune (tests/fixtures).
     em->set_estimate_stiffness(true);
     em->set_stiffness_delay_s(0.012);      // the force filter's lag (docs/estimators.md)
-    em->set_stiffness_forgetting(0.9995);
+    em->set_stiffness_forgetting(1.0);     // none within a contact: each onset restarts the wall prior
     em->set_wall_sigma_m(2e-5);            // the onset position is good to ~20-30 µm at touch speed
     em->set_stiffness_sigma(4.0);
     em->set_gap_cost_n(5.0);

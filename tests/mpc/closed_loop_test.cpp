@@ -104,7 +104,7 @@ TEST(EmpiClosedLoop, KeepsContactWithTheWallOffOnEverySeed) {
 }
 
 // Stiffness ÷5 (unknown to the controller, estimated in contact): no bounce on any seed, the hold
-// error below 1.5 N on the mean (one seed in 20 reaches 1.59 N).
+// error below 1.5 N on the mean.
 TEST(EmpiClosedLoop, MeetsTheSoftWallGoalsOnTheMeanOverSeeds) {
   const auto& ms = seeds(0.0, 0.2);
   for (const Measures& m : ms) EXPECT_EQ(m.bounces, 0) << fixtures::measures_line(m);
