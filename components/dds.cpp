@@ -12,15 +12,22 @@ void Entity::reset() {
   e_ = 0;
 }
 
-void apply_profile(Profile p, dds_qos_t* qos, bool is_writer) {
+void apply_profile(Profile p, dds_qos_t* qos, bool is_writer, bool flow_control) {
   switch (p) {
     case Profile::kStream:
-      // Lockstep streams lose nothing: reliable, and a reader keeps all. The writer keeps the last
-      // 4096 samples for readers matched late (discovery is not instantaneous); Cyclone keeps
-      // unacknowledged samples for reliable readers regardless of that depth.
+      // Streams: reliable, and a reader keeps all. The writer retains the last 4096 samples for
+      // readers matched late (discovery is not instantaneous). A KEEP_LAST writer overwrites
+      // samples a slow reader has not acknowledged yet (Cyclone applies its flow control, the
+      // WHC watermarks, to KEEP_ALL writers only): a starved recorder lost thousands of steps on a
+      // loaded machine. So with flow control the history is KEEP_ALL, and the 4096 kept for late
+      // joiners is the durability service's.
       dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(10));
       dds_qset_durability(qos, DDS_DURABILITY_TRANSIENT_LOCAL);
-      if (is_writer) {
+      if (is_writer && flow_control) {
+        dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
+        dds_qset_durability_service(qos, 0, DDS_HISTORY_KEEP_LAST, 4096, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED,
+                                    DDS_LENGTH_UNLIMITED);
+      } else if (is_writer) {
         dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 4096);
       } else {
         dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);

@@ -77,8 +77,11 @@ enum class Profile {
   kBestEffort  // best effort, keep-last 1: high-rate diagnostics that may drop
 };
 
-// Fills qos with the profile's policies for a writer (is_writer) or a reader.
-void apply_profile(Profile p, dds_qos_t* qos, bool is_writer);
+// Fills qos with the profile's policies for a writer (is_writer) or a reader. With flow_control, a
+// kStream writer keeps every unacknowledged sample and blocks while a reliable reader lags
+// (lockstep: nothing may be lost, a slow recorder slows the run); without, it keeps the last 4096
+// and a reader that lags more loses samples (real time: the loop must not wait for a recorder).
+void apply_profile(Profile p, dds_qos_t* qos, bool is_writer, bool flow_control = true);
 
 // Maps a generated C type to its descriptor and topic name.
 template <typename T>
@@ -111,8 +114,12 @@ class Participant {
   // Creates domain `domain_id` from `cyclone_xml` (empty: CYCLONEDDS_URI) and a participant on it.
   Participant(uint32_t domain_id, const std::string& cyclone_xml);
   dds_entity_t get() const { return participant_.get(); }
+  // Whether stream writers made on this participant from now on flow-control (see apply_profile).
+  void set_stream_flow_control(bool on) { flow_control_ = on; }
+  bool stream_flow_control() const { return flow_control_; }
 
  private:
+  bool flow_control_ = true;
   Entity domain_;
   Entity participant_;
 };
@@ -150,7 +157,7 @@ class Writer {
  private:
   void init(const Participant& p, dds_entity_t topic, Profile prof) {
     Qos q;
-    apply_profile(prof, q.get(), true);
+    apply_profile(prof, q.get(), true, p.stream_flow_control());
     w_ = Entity(check(dds_create_writer(p.get(), topic, q.get(), nullptr), "dds_create_writer"));
   }
   std::optional<Topic<T>> own_;  // the topic entity when the writer made its own (deleted last)

@@ -80,6 +80,7 @@ Node::Node(std::string component, const config::RuntimeConfig& rt, const config:
       health_t_(participant_),
       health_w_(participant_, health_t_),
       health_r_(participant_, health_t_) {
+  participant_.set_stream_flow_control(rt.clock() == config::LOCKSTEP);
   install_stop_handlers();
 }
 
