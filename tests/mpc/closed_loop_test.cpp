@@ -67,15 +67,14 @@ TEST(EmpiClosedLoop, MeetsTheImpactAndFreeMotionGoalsOnEverySeed) {
   }
 }
 
-// The sliding goals, met on the mean over seeds (single seeds reach 0.21 N and 0.65 mm when the tip
-// sticks a moment at the slide's start).
+// The sliding goals, met on the mean over seeds (single seeds reach 0.21 N).
 TEST(EmpiClosedLoop, MeetsTheSlideGoalsOnTheMeanOverSeeds) {
   const auto& ms = seeds(0.0, 1.0);
   EXPECT_LT(mean(ms, &Measures::slide_force_rms_n), 0.2);
   EXPECT_LT(mean(ms, &Measures::slide_track_rms_mm), 0.5);
 }
 
-// The hold goal (< 0.3 N), met on the mean over seeds (single seeds reach 0.35 N: joint stiction
+// The hold goal (< 0.3 N), met on the mean over seeds (single seeds reach 0.5 N: joint stiction
 // and the 8-bit amplifier of joint 1, 3 N of wall force a step, move the force by stick-slip).
 TEST(EmpiClosedLoop, MeetsTheHoldGoalOnTheMeanOverSeeds) {
   EXPECT_LT(mean(seeds(0.0, 1.0), &Measures::hold_force_rms_n), 0.3);
