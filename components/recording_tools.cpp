@@ -310,13 +310,13 @@ std::vector<std::string> plot_compare(const std::vector<std::pair<std::string, R
     if (with_ref)
       p << "\"" << files[0] << "\" using 1:" << ref_col << " with lines lw 2.5 dt 2 lc rgb \"#000000\" title \""
         << ref_title << "\", \\\n     ";
-    for (size_t i = 0; i < files.size(); ++i) {
+    for (size_t i = files.size(); i-- > 0;) {  // the first run drawn last, on top
       // The same colour for a run in every figure.
       static const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd",
                                        "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
       p << "\"" << files[i] << "\" using 1:" << col << " with lines lw 1.3 lc rgb \"" << kColours[i % 10]
         << "\" title \"" << runs[i].first << "\"";
-      p << (i + 1 < files.size() ? ", \\\n     " : "\n");
+      p << (i > 0 ? ", \\\n     " : "\n");
     }
     return p.str();
   };
