@@ -139,7 +139,16 @@ int rls(int argc, char** argv) {
         const bool js_ok = js[i].have && js[i].seq == next;
         const bool cmd_ok = cmd[i].have && cmd[i].seq == next;
         const bool con_ok = !use_contact || (con[i].have && con[i].seq == next);
-        if (!js_ok || !cmd_ok || (lockstep && !con_ok)) {
+        // Lockstep: the plant's final state (seq = its last_seq) is never integrated, and whether
+        // the controller answers it is a race: step k is used only once step k + 1 has arrived or
+        // the plant has finished after it, so the estimate does not depend on that race.
+        bool settled = true;
+        if (lockstep && js_ok && cmd_ok) {
+          const size_t n1 = (next + 1) % kRing;
+          settled = (js[n1].have && js[n1].seq == next + 1) ||
+                    (node.state_of("plant") == LifeState::kFinished && next < node.last_seq_of("plant"));
+        }
+        if (!js_ok || !cmd_ok || (lockstep && !con_ok) || !settled) {
           if (!lockstep) {
             // Real time: go on from the newest step with both state and command.
             uint64_t newest = next;
