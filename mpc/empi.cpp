@@ -188,8 +188,10 @@ void EmpiController::update_wall(const ControllerInput& in, const Vec2& x0, cons
     if (estimate_stiffness_) wall_est_.restart(w.x_wall_m);
   }
   if (estimate_stiffness_) {
-    // Stiffness and wall together from (tip x, measured force) while in contact.
-    if (wall_est_.update(x0[0], v0[0], fn, in.in_contact)) {
+    // Stiffness and wall together from (tip x, measured force). The estimator's own force floor
+    // (1 N) is the contact test: a light touch (1.4 N on a soft wall) never trips the force
+    // estimator's 2 N trigger, and the stiffness must be learnt at that touch, before the ramp.
+    if (wall_est_.update(x0[0], v0[0], fn, true)) {
       w.stiffness_n_m = wall_est_.stiffness_n_m();
       w.x_wall_m = wall_est_.wall_x_m();
     } else if (!in.in_contact && fn < 0.5 && x0[0] + w.radius_m > w.x_wall_m) {

@@ -102,12 +102,14 @@ TEST(EmpiClosedLoop, KeepsContactWithTheWallOffOnEverySeed) {
   }
 }
 
-// Stiffness ÷5 (unknown to the controller, estimated in contact): no bounce on any seed, the hold
-// error below 1.5 N on the mean.
-TEST(EmpiClosedLoop, MeetsTheSoftWallGoalsOnTheMeanOverSeeds) {
-  const auto& ms = seeds(0.0, 0.2);
-  for (const Measures& m : ms) EXPECT_EQ(m.bounces, 0) << fixtures::measures_line(m);
-  EXPECT_LT(mean(ms, &Measures::hold_force_rms_n), 1.5);
+// Stiffness ÷5 (unknown to the controller, estimated from the light touch already): no bounce and
+// the hold error below 1.5 N on every seed.
+TEST(EmpiClosedLoop, MeetsTheSoftWallGoalsOnEverySeed) {
+  for (const Measures& m : seeds(0.0, 0.2)) {
+    SCOPED_TRACE(fixtures::measures_line(m));
+    EXPECT_EQ(m.bounces, 0);
+    EXPECT_LT(m.hold_force_rms_n, 1.5);
+  }
 }
 
 // Stiffness ×4 (unknown to the controller, estimated in contact; the touch asks at least K̂ × 20 µm
