@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <map>
@@ -58,6 +59,17 @@ bool any_non_finite(const double* v, int n) {
   for (int i = 0; i < n; ++i)
     if (!std::isfinite(v[i])) return true;
   return false;
+}
+
+bool accept_joint_state(Node& node, const foresight_msg_JointState& s) {
+  if (s.robot_id != node.robot_id()) return false;
+  if (any_non_finite(s.q_rad, 2) || any_non_finite(s.qd_rad_s, 2)) {
+    ++node.counters().rejected;
+    std::fprintf(stderr, "%s: joint_state seq %llu has a non-finite value; refused\n", node.component().c_str(),
+                 static_cast<unsigned long long>(s.seq));
+    return false;
+  }
+  return true;
 }
 
 namespace {

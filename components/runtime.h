@@ -100,4 +100,8 @@ inline int64_t step_stamp_ns(uint64_t k, double period_s) {
 // True if any value is NaN or infinite.
 bool any_non_finite(const double* v, int n);
 
+// True if a JointState sample is for this node's robot with every value finite; one with a NaN or an
+// infinity is refused: counted in the node's `rejected` and reported on stderr with its seq.
+bool accept_joint_state(Node& node, const foresight_msg_JointState& s);
+
 }  // namespace foresight

@@ -95,13 +95,7 @@ int controller(int argc, char** argv) {
   while (!stop_requested()) {
     ws.wait(DDS_MSECS(500));
     js_r.take_each([&](const foresight_msg_JointState& s) {
-      if (s.robot_id != robot) return;
-      if (any_non_finite(s.q_rad, 2) || any_non_finite(s.qd_rad_s, 2)) {
-        ++node.counters().rejected;
-        std::fprintf(stderr, "%s: joint_state seq %llu has a non-finite value; refused\n", name.c_str(),
-                     static_cast<unsigned long long>(s.seq));
-        return;
-      }
+      if (!accept_joint_state(node, s)) return;
       js[s.seq % kRing] = {s, true};
     });
     ref_r.take_each([&](const foresight_msg_Reference& s) {

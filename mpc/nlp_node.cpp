@@ -94,11 +94,7 @@ int nlp(int argc, char** argv) {
   while (!stop_requested()) {
     ws.wait(DDS_MSECS(500));
     js_r.take_each([&](const foresight_msg_JointState& s) {
-      if (s.robot_id != robot) return;
-      if (any_non_finite(s.q_rad, 2) || any_non_finite(s.qd_rad_s, 2)) {
-        ++node.counters().rejected;
-        return;
-      }
+      if (!accept_joint_state(node, s)) return;
       if (!have_js || s.seq >= js.seq) js = s;
       have_js = true;
     });
