@@ -245,19 +245,22 @@ double nlp_objective(const NlpModel& m, const NlpProblem& p, const double* tau, 
   double cost = 0.0;
   for (int k = 0; k < n; ++k) cost += m.q2[0] * tau[2 * k] * tau[2 * k] + m.q2[1] * tau[2 * k + 1] * tau[2 * k + 1];
   double w[4] = {p.q0_rad[0], p.q0_rad[1], p.qd0_rad_s[0], p.qd0_rad_s[1]};
+  // The predicted tip, its speed and normal force after step k (state w), when asked for.
+  auto record = [&](int k, const double* wk) {
+    if (!traj) return;
+    double y[5];
+    outputs(m, wk, y);
+    traj->tip_m[static_cast<size_t>(k)] = Vec2(y[0], y[1]);
+    traj->tip_vel_m_s[static_cast<size_t>(k)] = Vec2(y[2], y[3]);
+    traj->force_n[static_cast<size_t>(k)] = y[4];
+  };
   if (!grad) {
     for (int k = 0; k < n; ++k) {
       double nw[4];
       step(m, p.tau_friction_nm, w, tau + 2 * k, nw);
       std::copy_n(nw, 4, w);
       cost += stage_cost(m, p, k, w);
-      if (traj) {
-        double y[5];
-        outputs(m, w, y);
-        traj->tip_m[static_cast<size_t>(k)] = Vec2(y[0], y[1]);
-        traj->tip_vel_m_s[static_cast<size_t>(k)] = Vec2(y[2], y[3]);
-        traj->force_n[static_cast<size_t>(k)] = y[4];
-      }
+      record(k, w);
     }
     return cost;
   }
@@ -280,13 +283,7 @@ double nlp_objective(const NlpModel& m, const NlpProblem& p, const double* tau, 
     const Dn<4> l = stage_cost(m, p, k, w4);
     cost += l.v;
     gl[static_cast<size_t>(k)] = l.d;
-    if (traj) {
-      double y[5];
-      outputs(m, w, y);
-      traj->tip_m[static_cast<size_t>(k)] = Vec2(y[0], y[1]);
-      traj->tip_vel_m_s[static_cast<size_t>(k)] = Vec2(y[2], y[3]);
-      traj->force_n[static_cast<size_t>(k)] = y[4];
-    }
+    record(k, w);
   }
   std::array<double, 4> lam{};  // λ_{k+1}
   for (int k = n - 1; k >= 0; --k) {
