@@ -167,18 +167,9 @@ class TypedWriter : public AnyWriter {
 // Calls f(T{}) with the generated type whose descriptor is desc.
 template <typename F>
 auto with_type(const dds_topic_descriptor_t* desc, F&& f) {
-#define FORESIGHT_TRY(Type) \
+#define FORESIGHT_TRY(Type, Short, Prof) \
   if (desc == &foresight_msg_##Type##_desc) return f(foresight_msg_##Type{});
-  FORESIGHT_TRY(JointState)
-  FORESIGHT_TRY(JointTorqueCommand)
-  FORESIGHT_TRY(RawWrench)
-  FORESIGHT_TRY(FilteredWrench)
-  FORESIGHT_TRY(Reference)
-  FORESIGHT_TRY(ControllerStatus)
-  FORESIGHT_TRY(PlantTruth)
-  FORESIGHT_TRY(ParameterEstimate)
-  FORESIGHT_TRY(Health)
-  FORESIGHT_TRY(NlpSolution)
+  FORESIGHT_TOPICS(FORESIGHT_TRY)
 #undef FORESIGHT_TRY
   throw std::runtime_error(std::string("no Foresight topic type for descriptor ") + desc->m_typename);
 }
