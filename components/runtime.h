@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "component.h"
 #include "config.pb.h"
 #include "dds.h"
 
@@ -41,13 +42,6 @@ class StopWake {
 
 // Steady wall clock in ns since an arbitrary origin (real-time mode only; lockstep never reads it).
 int64_t steady_now_ns();
-
-// Counters a component reports on its Health topic.
-struct Counters {
-  uint64_t rejected = 0;         // inputs refused (NaN, out of range, stale)
-  uint64_t clamped = 0;          // outputs limited
-  uint64_t deadline_misses = 0;  // real-time periods missed
-};
 
 // One process: participant, Health writer and reader, the run's settings.
 class Node {

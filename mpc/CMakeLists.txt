@@ -5,8 +5,12 @@ target_include_directories(foresight_mpc PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_CURR
 target_link_libraries(foresight_mpc PUBLIC foresight_arm foresight_planner Eigen3::Eigen foresight_config_proto PRIVATE foresight_warnings)
 target_link_libraries(foresight_mpc PRIVATE PkgConfig::IPOPT)  # nlp.cpp: the full-horizon NLP (eq 5.34-5.36)
 
-add_library(foresight_mpc_node STATIC controller_node.cpp nlp_node.cpp)
-target_link_libraries(foresight_mpc_node PUBLIC foresight_mpc foresight_dds CLI11::CLI11 PRIVATE foresight_warnings)
+# The controller as a component (pure step object over topic types: no DDS).
+add_library(foresight_mpc_component STATIC controller_component.cpp)
+target_link_libraries(foresight_mpc_component PUBLIC foresight_mpc foresight_component PRIVATE foresight_warnings)
+
+add_library(foresight_mpc_node STATIC controller_node.cpp nlp_node.cpp controller_files.cpp)
+target_link_libraries(foresight_mpc_node PUBLIC foresight_mpc_component foresight_dds CLI11::CLI11 PRIVATE foresight_warnings)
 
 # Per-step compute of the controllers (Google Benchmark).
 add_executable(bench_mpc bench_mpc.cpp)

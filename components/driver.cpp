@@ -1,0 +1,127 @@
+#include "driver.h"
+
+#include <cstdio>
+
+namespace foresight {
+
+namespace {
+
+// Refusals printed per input before they are only counted.
+constexpr uint64_t kReportedRefusals = 10;
+
+template <typename T>
+class TypedFeed final : public DdsBinder::Feed {
+ public:
+  TypedFeed(const dds::Participant& p, dds::WaitSet& ws, In<T>* in, const std::string& component)
+      : r_(p), in_(in), component_(component) {
+    ws.attach(r_);
+  }
+  int poll(int chunk) override {
+    return r_.take_each(
+        [&](const T& s) {
+          const char* why = nullptr;
+          if (!in_->offer(s, &why) && why && in_->rejected() <= kReportedRefusals) {
+            std::fprintf(stderr, "%s: %s seq %llu: field '%s' is not finite; refused%s\n", component_.c_str(),
+                         in_->topic().c_str(), static_cast<unsigned long long>(s.seq), why,
+                         in_->rejected() == kReportedRefusals ? " (further refusals are only counted)" : "");
+          }
+        },
+        chunk);
+  }
+  const InputBase& port() const override { return *in_; }
+
+ private:
+  dds::Reader<T> r_;
+  In<T>* in_;
+  std::string component_;
+};
+
+template <typename T>
+class TypedWriter final : public DdsBinder::Writer, public Sink<T> {
+ public:
+  explicit TypedWriter(const dds::Participant& p) : w_(p) {}
+  void write(const T& s) override { w_.write(s); }
+
+ private:
+  dds::Writer<T> w_;
+};
+
+}  // namespace
+
+DdsBinder::DdsBinder(const dds::Participant& p, dds::WaitSet& ws, std::string component)
+    : p_(p), ws_(ws), component_(std::move(component)) {}
+
+DdsBinder::~DdsBinder() = default;
+
+#define FORESIGHT_DDS_BIND_IMPL(Type, Short, Prof)                                                 \
+  void DdsBinder::bind(In<foresight_msg_##Type>* in) {                                             \
+    feeds_.push_back(std::make_unique<TypedFeed<foresight_msg_##Type>>(p_, ws_, in, component_));  \
+  }                                                                                                \
+  void DdsBinder::bind(Out<foresight_msg_##Type>* out) {                                           \
+    auto w = std::make_unique<TypedWriter<foresight_msg_##Type>>(p_);                              \
+    out->set_sink(w.get());                                                                        \
+    writers_.push_back(std::move(w));                                                              \
+  }
+FORESIGHT_TOPICS(FORESIGHT_DDS_BIND_IMPL)
+#undef FORESIGHT_DDS_BIND_IMPL
+
+int run_component(Component& c, const config::RuntimeConfig& rt, const config::DdsConfig& dds) {
+  Node node(c.name(), rt, dds);
+  dds::WaitSet ws(node.participant());
+  DdsBinder binder(node.participant(), ws, c.name());
+  for (OutputBase* o : c.outputs()) o->bind_to(binder);
+  for (InputBase* i : c.inputs()) i->bind_to(binder);
+  ws.attach(node.health_reader());
+  StopWake wake(&ws);
+
+  const bool lockstep = rt.clock() == config::LOCKSTEP && !c.out_of_loop();
+  StepEngine engine(c, lockstep, &steady_now_ns);
+  c.start();
+  node.publish_health(LifeState::kReady);
+
+  // In lockstep a stream runs at most half its ring ahead; takes are bounded so that a late start
+  // (thousands of historical samples at once) is processed chunk by chunk.
+  const int chunk = 32;
+  const int64_t stall_ns = static_cast<int64_t>(rt.step_timeout_s() * 1e9);
+  int64_t finished_seen_ns = 0;
+  uint64_t done_at_finish = 0;
+  std::string end_note;
+  while (!stop_requested()) {
+    ws.wait(DDS_MSECS(500));
+    int taken = 0;
+    do {
+      taken = binder.poll([&](const InputBase& in) { return engine.may_take(in); }, chunk);
+      engine.run_ready();
+    } while (taken > 0 && !stop_requested());
+    const LifeState plant = node.state_of("plant");
+    if (plant == LifeState::kFailed) {
+      end_note = "plant failed";
+      break;
+    }
+    if (plant != LifeState::kFinished) continue;
+    const uint64_t plant_last = node.last_seq_of("plant");
+    if (engine.done_through(plant_last)) break;
+    if (!lockstep && taken == 0) break;  // real time: nothing more is coming
+    // Lockstep: an input that never comes (its producer died) must not hold the run forever.
+    const int64_t now = steady_now_ns();
+    if (finished_seen_ns == 0 || engine.last_done() != done_at_finish) {
+      finished_seen_ns = now;
+      done_at_finish = engine.last_done();
+    } else if (now - finished_seen_ns > stall_ns) {
+      end_note = "inputs of step " + std::to_string(engine.next()) + " never came";
+      std::fprintf(stderr, "%s: the plant finished at step %llu, but the %s\n", c.name().c_str(),
+                   static_cast<unsigned long long>(plant_last), end_note.c_str());
+      break;
+    }
+  }
+  c.finish();
+  Counters& counters = node.counters();
+  counters = c.counters();
+  counters.rejected += engine.rejected();
+  std::string msg = c.summary();
+  if (!end_note.empty()) msg += (msg.empty() ? "" : "; ") + end_note;
+  node.publish_health(LifeState::kFinished, msg, engine.last_done());
+  return stop_requested() ? 130 : 0;
+}
+
+}  // namespace foresight

@@ -1,0 +1,58 @@
+// The one driver of every component process: binds a component's ports to DDS topics, publishes its
+// Health (READY, FINISHED with its last step and summary), joins step k's inputs through the step
+// engine, refuses bad inputs (counted, reported), and ends the run when the plant has finished and
+// every step it published is answered (docs/design.md §1-2).
+#pragma once
+
+#include "component.h"
+#include "config.pb.h"
+#include "runtime.h"
+
+namespace foresight {
+
+// Runs `c` over DDS until the run ends or a stop is requested. Returns the process exit code: 0 at
+// the end of a run, 130 after SIGINT/SIGTERM.
+int run_component(Component& c, const config::RuntimeConfig& rt, const config::DdsConfig& dds);
+
+// Connects ports to DDS readers and writers on one participant; readers are attached to `ws`.
+class DdsBinder final : public Binder {
+ public:
+  DdsBinder(const dds::Participant& p, dds::WaitSet& ws, std::string component);
+  ~DdsBinder() override;
+#define FORESIGHT_DDS_BIND(Type, Short, Prof)                   \
+  void bind(In<foresight_msg_##Type>* in) override;             \
+  void bind(Out<foresight_msg_##Type>* out) override;
+  FORESIGHT_TOPICS(FORESIGHT_DDS_BIND)
+#undef FORESIGHT_DDS_BIND
+  // Takes samples of every input into its port (at most `chunk` each, only for ports `may_take`
+  // allows); returns how many were taken.
+  template <typename MayTake>
+  int poll(MayTake&& may_take, int chunk) {
+    int n = 0;
+    for (auto& f : feeds_)
+      if (may_take(f->port())) n += f->poll(chunk);
+    return n;
+  }
+
+  // One input's reader.
+  class Feed {
+   public:
+    virtual ~Feed() = default;
+    virtual int poll(int chunk) = 0;
+    virtual const InputBase& port() const = 0;
+  };
+  // One output's writer.
+  class Writer {
+   public:
+    virtual ~Writer() = default;
+  };
+
+ private:
+  const dds::Participant& p_;
+  dds::WaitSet& ws_;
+  std::string component_;
+  std::vector<std::unique_ptr<Feed>> feeds_;
+  std::vector<std::unique_ptr<Writer>> writers_;
+};
+
+}  // namespace foresight

@@ -1,0 +1,103 @@
+#include "plant_driver.h"
+
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+
+#include "driver.h"
+#include "runtime.h"
+
+namespace foresight {
+
+int run_plant(PlantInterface& plant, const config::RuntimeConfig& rt, const config::DdsConfig& dds,
+              const PlantDriverOptions& o) {
+  Node node(o.name, rt, dds);
+  dds::WaitSet ws(node.participant());
+  PlantPorts ports(o.name, rt.robot_id(), plant.has_truth());
+  DdsBinder binder(node.participant(), ws, o.name);
+  for (OutputBase* out : ports.outputs()) out->bind_to(binder);
+  for (InputBase* in : ports.inputs()) in->bind_to(binder);
+  StopWake wake(&ws);
+  node.publish_health(LifeState::kReady);
+
+  if (!node.wait_ready(o.wait_for, rt.start_timeout_s())) {
+    std::string missing;
+    for (const auto& c : o.wait_for)
+      if (node.state_of(c) < LifeState::kReady) missing += " " + c;
+    node.publish_health(LifeState::kFailed, "components not ready:" + missing);
+    std::fprintf(stderr, "%s: components not ready after %.1f s:%s\n", o.name.c_str(), rt.start_timeout_s(),
+                 missing.c_str());
+    return 1;
+  }
+  node.publish_health(LifeState::kRunning);
+
+  const double period_s = rt.control_period_s();
+  const uint64_t steps = static_cast<uint64_t>(std::llround(rt.duration_s() / period_s));
+  const bool lockstep = rt.clock() == config::LOCKSTEP;
+  const int64_t step_timeout_ns = static_cast<int64_t>(rt.step_timeout_s() * 1e9);
+  const int64_t period_ns = static_cast<int64_t>(period_s * 1e9 + 0.5);
+  int64_t next_tick_ns = steady_now_ns();
+  double tau[2] = {0.0, 0.0};
+  PlantReading reading;
+  uint64_t k = 0;
+  std::string why;
+  auto take = [&] { return binder.poll([](const InputBase&) { return true; }, 64); };
+
+  for (; k <= steps && !stop_requested(); ++k) {
+    plant.read(&reading);
+    ports.publish(reading, k, step_stamp_ns(k, period_s));
+    if (k == steps) break;
+    if (lockstep) {
+      // Wait for the command that answers step k; nothing else moves the plant on.
+      const int64_t deadline = steady_now_ns() + step_timeout_ns;
+      bool got = false;
+      while (!stop_requested()) {
+        take();
+        if ((got = ports.command_for(k, tau))) break;
+        const int64_t left = deadline - steady_now_ns();
+        if (left <= 0) break;
+        ws.wait(left);
+      }
+      if (!got) {
+        if (!stop_requested())
+          why = "no command for step " + std::to_string(k) + " within " + std::to_string(rt.step_timeout_s()) + " s";
+        break;
+      }
+    } else {
+      // Real time: the command of step k must come before the next tick; else the last is held.
+      next_tick_ns += period_ns;
+      bool exact = false, any = false;
+      for (;;) {
+        take();
+        exact = ports.newest_command(k, tau, &any);
+        const int64_t left = next_tick_ns - steady_now_ns();
+        if (exact || left <= 0 || stop_requested()) break;
+        ws.wait(left);
+      }
+      if (!exact) ++node.counters().deadline_misses;
+      const int64_t left = next_tick_ns - steady_now_ns();
+      if (left > 0) {
+        timespec ts{static_cast<time_t>(left / 1000000000), static_cast<long>(left % 1000000000)};
+        nanosleep(&ts, nullptr);
+      }
+    }
+    plant.write(tau);
+    const PlantHealth h = plant.health();
+    if (h.failed) {
+      why = h.message.empty() ? "the plant failed" : h.message;
+      break;
+    }
+  }
+  const PlantHealth h = plant.health();
+  node.counters().clamped = h.clamped;
+  node.counters().rejected = ports.rejected();
+  if (!why.empty()) {
+    node.publish_health(LifeState::kFailed, why, k);
+    std::fprintf(stderr, "%s: %s\n", o.name.c_str(), why.c_str());
+    return 1;
+  }
+  node.publish_health(LifeState::kFinished, h.message, k);
+  return stop_requested() ? 130 : 0;
+}
+
+}  // namespace foresight
