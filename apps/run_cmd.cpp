@@ -78,6 +78,12 @@ RunResult run_scenario(const RunOptions& o) {
     if (o.with_nlp) plant.add_wait_for("nlp");
     if (!o.plant_overrides.empty()) merge_text("--plant-set", o.plant_overrides, &plant);
     validate(plant, nullptr);
+    duration = plant.runtime().duration_s();  // a --plant-set may change the run's length
+    // Every component knows the run's length: the RLS leaves the plant's final state out.
+    auto same_run = [&](config::RuntimeConfig* rt) {
+      rt->set_duration_s(duration);
+      if (o.realtime) rt->set_clock(config::REALTIME);
+    };
 
     config::PlannerConfig planner = default_planner();
     *planner.mutable_dds() = dds;
@@ -126,6 +132,7 @@ RunResult run_scenario(const RunOptions& o) {
     if (o.with_estimators) {
       config::ForceEstimatorConfig fe = default_force_estimator();
       *fe.mutable_dds() = dds;
+      same_run(fe.mutable_runtime());
       write_file(dir / "force.textproto", to_text(fe));
       add("force", "force.textproto");
     }
@@ -133,6 +140,7 @@ RunResult run_scenario(const RunOptions& o) {
       config::RlsConfig rls = default_rls();
       if (!o.rls_overrides.empty()) merge_text("rls settings", o.rls_overrides, &rls);
       *rls.mutable_dds() = dds;
+      same_run(rls.mutable_runtime());
       write_file(dir / "rls.textproto", to_text(rls));
       add("rls", "rls.textproto");
     }
@@ -180,7 +188,6 @@ RunResult run_scenario(const RunOptions& o) {
     cmds << "seq,tau1_nm,tau2_nm\n";
     std::atomic<bool> group_done{false};
     std::atomic<bool> monitor_done{false};
-    duration = plant.runtime().duration_s();  // a --plant-set may shorten the run
     const uint64_t total = static_cast<uint64_t>(std::llround(duration / plant.runtime().control_period_s()));
     int64_t first_ns = 0, last_ns = 0;  // wall time of the first and last plant step seen
     uint64_t truth_seen = 0;

@@ -18,6 +18,10 @@ target_link_libraries(foresight_sim_cli PUBLIC foresight_plant PRIVATE CLI11::CL
 add_executable(bench_plant bench_plant.cpp)
 target_link_libraries(bench_plant PRIVATE foresight_plant benchmark::benchmark foresight_warnings)
 
-# The sim-plant process (lead's; binds the model to topics).
+# The sim plant behind the plant seam (pure: no DDS).
+add_library(foresight_sim_plant STATIC sim_plant.cpp)
+target_link_libraries(foresight_sim_plant PUBLIC foresight_plant foresight_component PRIVATE foresight_warnings)
+
+# The sim-plant process: the plant driver runs the sim plant over DDS.
 add_library(foresight_plant_node STATIC plant_node.cpp)
-target_link_libraries(foresight_plant_node PUBLIC foresight_plant foresight_dds CLI11::CLI11 PRIVATE foresight_warnings)
+target_link_libraries(foresight_plant_node PUBLIC foresight_sim_plant foresight_dds CLI11::CLI11 PRIVATE foresight_warnings)
