@@ -5,6 +5,10 @@
 #include <string>
 
 #include "commands.h"
+#include "estimator/commands.h"
+#include "mpc/commands.h"
+#include "planner/commands.h"
+#include "plant/commands.h"
 
 namespace {
 
@@ -19,21 +23,15 @@ const Command kCommands[] = {
     {"run", foresight::cmd::run, "run a scenario in lockstep, every component its own process; writes measures"},
     {"compare", foresight::cmd::compare, "run a scenario once per controller (and with the wall off); writes compare.md"},
     {"launch", foresight::cmd::launch, "start the components of a launch file as separate processes"},
-#ifdef FORESIGHT_HAVE_PLANT
     {"plant", foresight::cmd::plant, "the sim plant process (arm, friction, contact, sensors, actuators)"},
-#endif
     {"planner", foresight::cmd::planner, "the reference trajectory process (scenario segments)"},
     {"controller", foresight::cmd::controller, "the controller process (stiffness, EMPI, ...)"},
     {"nlp", foresight::cmd::nlp, "the full-horizon NLP process (eq 5.34-5.36, Ipopt), out of the loop: NlpSolution"},
-#ifdef FORESIGHT_HAVE_SIM
     {"sim", foresight::cmd::sim, "open-loop plant simulation: torques CSV in, state CSV out"},
-#endif
     {"config", foresight::cmd::config, "print default configurations, check configuration files"},
-#ifdef FORESIGHT_HAVE_ESTIMATOR
     {"force", foresight::cmd::force, "the force estimator process (bias, Butterworth + notches, contact detection)"},
     {"rls", foresight::cmd::rls, "the RLS parameter estimator process (θ1..θ5 of eq 6.12, transient-local)"},
     {"identify", foresight::cmd::identify, "identification experiment (stiffness + random reference + RLS); writes θ"},
-#endif
 #ifdef FORESIGHT_HAVE_RECORDER
     {"recorder", foresight::cmd::recorder, "the recorder process: every topic to an MCAP file"},
     {"info", foresight::cmd::info, "what a recording holds: topics, counts, rates, lost samples, configuration"},

@@ -7,12 +7,12 @@ target_link_libraries(foresight_core PUBLIC foresight_config_proto nlohmann_json
   PRIVATE foresight_warnings)
 
 # The component framework (pure: ports, step engine, plant seam, in-memory transport; no DDS calls).
-add_library(foresight_component STATIC component.cpp memory.cpp plant_interface.cpp)
+add_library(foresight_component STATIC component.cpp memory.cpp plant_interface.cpp series.cpp)
 target_include_directories(foresight_component PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(foresight_component PUBLIC foresight_topics PRIVATE foresight_warnings)
+target_link_libraries(foresight_component PUBLIC foresight_topics foresight_core PRIVATE foresight_warnings)
 
 # The DDS layer, the component runtime and the drivers (any component, any plant, over DDS).
-add_library(foresight_dds STATIC dds.cpp runtime.cpp series.cpp driver.cpp plant_driver.cpp)
+add_library(foresight_dds STATIC dds.cpp runtime.cpp driver.cpp plant_driver.cpp)
 target_include_directories(foresight_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(foresight_dds PUBLIC foresight_component foresight_topics CycloneDDS::ddsc foresight_core
   PRIVATE foresight_warnings)

@@ -117,6 +117,9 @@ class InputBase {
   Join join() const { return join_; }
   bool required() const { return required_; }          // lockstep waits for it (kStep only)
   int ring() const { return ring_; }                   // step slots held
+  // A reader beside the loop: best effort, keep last, so that it never holds reliable writers back.
+  void set_best_effort(bool on) { best_effort_ = on; }
+  bool best_effort() const { return best_effort_; }
   bool have_any() const { return have_any_; }
   uint64_t newest_seq() const { return newest_; }      // newest step offered (when have_any)
   uint64_t oldest_seq() const { return oldest_; }      // first step offered
@@ -140,7 +143,7 @@ class InputBase {
   Join join_;
   bool required_;
   int ring_;
-  bool have_any_ = false;
+  bool have_any_ = false, best_effort_ = false;
   uint64_t newest_ = 0, oldest_ = 0, rejected_ = 0, refused_seq_ = 0;
 };
 

@@ -13,7 +13,9 @@ template <typename T>
 class TypedFeed final : public DdsBinder::Feed {
  public:
   TypedFeed(const dds::Participant& p, dds::WaitSet& ws, In<T>* in, const std::string& component)
-      : r_(p), in_(in), component_(component) {
+      : r_(p, in->best_effort() ? dds::Profile::kBestEffort : dds::TopicTraits<T>::profile),
+        in_(in),
+        component_(component) {
     ws.attach(r_);
   }
   int poll(int chunk) override {

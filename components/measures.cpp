@@ -48,6 +48,7 @@ double percentile(std::vector<double> v, double p) {
 
 Measures compute_measures(const RunSeries& s) {
   Measures m{};
+  m.from_truth = s.from_truth;
   const size_t n = s.size();
   const double t_end = n ? s.t_s.back() + 1e-9 : 0.0;
   // Phase boundaries, from the data: first contact, first force request, slide, retreat.
@@ -135,6 +136,7 @@ std::string measures_json(const Measures& m) {
   j["step_us_p99"] = num(m.step_us_p99);
   j["deadline_misses"] = m.deadline_misses;
   j["lost_samples"] = m.lost_samples;
+  j["source"] = m.from_truth ? "truth" : "measured";
   return j.dump(2) + "\n";
 }
 

@@ -19,6 +19,9 @@ struct RunSeries {
   std::vector<double> step_us;           // controller compute time per step, µs (may be empty)
   uint64_t deadline_misses = 0;
   uint64_t lost_samples = 0;
+  // Where position and force come from: the plant's truth, or (no truth: the hardware gateway) the
+  // measured joint state through the kinematics and the filtered (else raw) force.
+  bool from_truth = true;
   // Appends one step; every series grows together.
   void push(double t, double x, double y, double fn, double xd, double yd, double vyd, double fd);
   size_t size() const { return t_s.size(); }
@@ -31,6 +34,7 @@ struct Measures {
   double hold_force_rms_n, slide_force_rms_n, slide_track_rms_mm;
   double step_us_p50, step_us_p99;
   uint64_t deadline_misses, lost_samples;
+  bool from_truth;  // the series' source (measures.json "source": "truth" or "measured")
   // Phase boundaries found from the reference and the force (s; NaN if absent), for reports.
   double t_contact_s, t_force_s, t_slide_s, t_retreat_s;
 };

@@ -1,6 +1,14 @@
 #include "series.h"
 
+#include <algorithm>
+
 namespace foresight {
+
+namespace {
+// Raw force taken as contact without a force estimator's decision, N (above the sensor's 2 N-class
+// offset and noise of the thesis set-up).
+constexpr double kRawContactN = 3.0;
+}  // namespace
 
 void SeqCounter::see(uint64_t seq) {
   ++count_;
@@ -39,15 +47,49 @@ void SeriesBuilder::on_status(const foresight_msg_ControllerStatus& s) {
 }
 
 void SeriesBuilder::on_command(const foresight_msg_JointTorqueCommand& s) { seq_["joint_torque_command"].see(s.seq); }
-void SeriesBuilder::on_joint_state(const foresight_msg_JointState& s) { seq_["joint_state"].see(s.seq); }
+void SeriesBuilder::on_joint_state(const foresight_msg_JointState& s) {
+  seq_["joint_state"].see(s.seq);
+  if (!tip_of_) return;
+  Row& r = rows_[s.seq];
+  double tip[2];
+  tip_of_(s.q_rad, tip);
+  r.has_js = true;
+  r.t_js = static_cast<double>(s.stamp_ns) * 1e-9;
+  r.x_js = tip[0];
+  r.y_js = tip[1];
+}
+
+void SeriesBuilder::on_filtered_wrench(const foresight_msg_FilteredWrench& s) {
+  seq_["filtered_wrench"].see(s.seq);
+  Row& r = rows_[s.seq];
+  r.has_filt = true;
+  r.f_filt = s.in_contact ? s.force_n[0] : 0.0;  // out of contact the rest is sensor noise
+}
+
+void SeriesBuilder::on_raw_wrench(const foresight_msg_RawWrench& s) {
+  seq_["raw_wrench"].see(s.seq);
+  Row& r = rows_[s.seq];
+  r.has_raw = true;
+  r.f_raw = s.force_n[0] > kRawContactN ? s.force_n[0] : 0.0;  // no contact decision: a threshold
+}
 void SeriesBuilder::on_health(const foresight_msg_Health& s) { deadline_misses_[s.component] = s.deadline_misses; }
 void SeriesBuilder::on_other(const std::string& topic, uint64_t seq) { seq_[topic].see(seq); }
 
 RunSeries SeriesBuilder::series() const {
   RunSeries out;
+  bool truth = false;
+  for (const auto& [seq, r] : rows_) truth = truth || r.has_truth;
+  out.from_truth = truth;
   for (const auto& [seq, r] : rows_) {
-    if (!r.has_truth || !r.has_ref) continue;
-    out.push(r.t, r.x, r.y, r.fn, r.xd, r.yd, r.vyd, r.fd);
+    if (!r.has_ref) continue;
+    if (truth) {
+      if (!r.has_truth) continue;
+      out.push(r.t, r.x, r.y, r.fn, r.xd, r.yd, r.vyd, r.fd);
+    } else {
+      if (!r.has_js || !(r.has_filt || r.has_raw)) continue;
+      const double f = r.has_filt ? r.f_filt : r.f_raw;
+      out.push(r.t_js, r.x_js, r.y_js, std::max(0.0, f), r.xd, r.yd, r.vyd, r.fd);
+    }
     if (r.has_status) out.step_us.push_back(r.step_us);
   }
   out.lost_samples = lost_samples();

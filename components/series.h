@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <string>
 
@@ -23,9 +24,17 @@ class SeqCounter {
   uint64_t last_ = 0, lost_ = 0, count_ = 0;
 };
 
-// Collects PlantTruth, Reference and ControllerStatus samples and joins them by seq.
+// Collects PlantTruth, Reference and ControllerStatus samples and joins them by seq. Without truth
+// (a plant that has none), position comes from the measured joint state through `tip_of` and the
+// normal force from the filtered wrench (else the raw one).
 class SeriesBuilder {
  public:
+  // Tip position (m) of measured joint angles (rad): the arm's forward kinematics.
+  using TipOf = std::function<void(const double q_rad[2], double tip_m[2])>;
+  SeriesBuilder() = default;
+  explicit SeriesBuilder(TipOf tip_of) : tip_of_(std::move(tip_of)) {}
+  void on_filtered_wrench(const foresight_msg_FilteredWrench& s);
+  void on_raw_wrench(const foresight_msg_RawWrench& s);
   void on_truth(const foresight_msg_PlantTruth& s);
   void on_reference(const foresight_msg_Reference& s);
   void on_status(const foresight_msg_ControllerStatus& s);
@@ -34,16 +43,19 @@ class SeriesBuilder {
   void on_health(const foresight_msg_Health& s);
   // Counts a sample of any other topic for lost-sample accounting.
   void on_other(const std::string& topic, uint64_t seq);
-  // The joined series: steps that have both truth and reference, in step order.
+  // The joined series: steps that have truth (else a measured state and force) and a reference, in
+  // step order; from_truth says which.
   RunSeries series() const;
   uint64_t lost_samples() const;
   uint64_t deadline_misses() const;
 
  private:
   struct Row {
-    bool has_truth = false, has_ref = false, has_status = false;
+    bool has_truth = false, has_ref = false, has_status = false, has_js = false, has_filt = false, has_raw = false;
     double t, x, y, fn, xd, yd, vyd, fd, step_us;
+    double t_js, x_js, y_js, f_filt, f_raw;  // measured
   };
+  TipOf tip_of_;
   std::map<uint64_t, Row> rows_;
   std::map<std::string, SeqCounter> seq_;
   std::map<std::string, uint64_t> deadline_misses_;  // by component, latest

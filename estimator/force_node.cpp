@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "apps/commands.h"
+#include "estimator/commands.h"
 #include "config.h"
 #include "driver.h"
 #include "estimator/estimator_components.h"

@@ -6,7 +6,7 @@ target_link_libraries(foresight_mpc PUBLIC foresight_arm foresight_planner Eigen
 target_link_libraries(foresight_mpc PRIVATE PkgConfig::IPOPT)  # nlp.cpp: the full-horizon NLP (eq 5.34-5.36)
 
 # The controller as a component (pure step object over topic types: no DDS).
-add_library(foresight_mpc_component STATIC controller_component.cpp)
+add_library(foresight_mpc_component STATIC controller_component.cpp nlp_component.cpp)
 target_link_libraries(foresight_mpc_component PUBLIC foresight_mpc foresight_component PRIVATE foresight_warnings)
 
 add_library(foresight_mpc_node STATIC controller_node.cpp nlp_node.cpp controller_files.cpp)

@@ -17,6 +17,8 @@ class ControllerComponent final : public Component {
   ControllerComponent(std::string name, const config::ControllerConfig& cfg);
   bool step(const StepInfo& s) override;
   Controller& law() { return *ctrl_; }
+  // What the law decided at the latest step.
+  const ControllerOutput& last_output() const { return out_; }
 
  private:
   config::ControllerConfig cfg_;

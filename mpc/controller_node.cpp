@@ -2,7 +2,7 @@
 // through the driver. Thin: the control laws are in mpc/, the loop in components/driver.h.
 #include <CLI/CLI.hpp>
 
-#include "apps/commands.h"
+#include "mpc/commands.h"
 #include "config.h"
 #include "controller_component.h"
 #include "controller_files.h"

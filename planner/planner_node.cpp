@@ -2,7 +2,7 @@
 // planner/trajectory.h, the step planner/planner_component.h, the loop components/driver.h.
 #include <CLI/CLI.hpp>
 
-#include "apps/commands.h"
+#include "planner/commands.h"
 #include "cli.h"
 #include "config.h"
 #include "driver.h"

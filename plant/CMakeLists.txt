@@ -11,7 +11,6 @@ target_link_libraries(foresight_plant PUBLIC foresight_arm Eigen3::Eigen foresig
 # `foresight sim`: open-loop run from a torque CSV.
 find_package(CLI11 REQUIRED)
 add_library(foresight_sim_cli STATIC sim_cli.cpp)
-target_include_directories(foresight_sim_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../apps)
 target_link_libraries(foresight_sim_cli PUBLIC foresight_plant PRIVATE CLI11::CLI11 foresight_warnings)
 
 # Plant step cost.

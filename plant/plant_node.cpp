@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "apps/commands.h"
+#include "plant/commands.h"
 #include "config.h"
 #include "plant_driver.h"
 #include "sim_plant.h"

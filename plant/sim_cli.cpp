@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "commands.h"
+#include "plant/commands.h"
 #include "config.h"
 #include "plant.h"
 
