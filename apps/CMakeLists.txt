@@ -1,9 +1,23 @@
-# The `foresight` program: every subcommand and component process in one binary.
-add_executable(foresight main.cpp compare_cmd.cpp config_cmd.cpp run_cmd.cpp launch_cmd.cpp)
+# The `foresight` program: every subcommand and component process in one binary. apps/ is the top
+# folder: it may include every library; none includes it (tests/layering).
+
+# The registry of every component's configuration (`foresight config --print-default KIND`).
+add_library(foresight_config_kinds STATIC config_kinds.cpp)
+target_include_directories(foresight_config_kinds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(foresight_config_kinds PUBLIC foresight_arm foresight_planner foresight_estimator foresight_mpc
+  foresight_launcher foresight_recorder_config foresight_gateway_config PRIVATE foresight_warnings)
+
+# The identification experiment in one process (plant + stiffness controller + excitation + RLS):
+# an application composing the plant, planner, mpc and estimator libraries.
+add_library(foresight_identify STATIC identify/identify.cpp)
+target_link_libraries(foresight_identify PUBLIC foresight_estimator foresight_plant foresight_planner foresight_mpc
+  foresight_core PRIVATE foresight_warnings)
+
+add_executable(foresight main.cpp compare_cmd.cpp config_cmd.cpp run_cmd.cpp launch_cmd.cpp identify/identify_cmd.cpp)
 target_include_directories(foresight PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(foresight PRIVATE FORESIGHT_VERSION_STRING="${FORESIGHT_VERSION}-${FORESIGHT_GIT}")
 target_link_libraries(foresight PRIVATE foresight_warnings foresight_core foresight_dds foresight_launcher CLI11::CLI11
-  foresight_planner_node foresight_mpc_node)
+  foresight_planner_node foresight_mpc_node foresight_config_kinds foresight_identify foresight_recorder_config)
 # Component libraries that exist (helpers add theirs here).
 if(TARGET foresight_plant_node)
   target_link_libraries(foresight PRIVATE foresight_plant_node)

@@ -5,6 +5,12 @@
 
 #include "commands.h"
 #include "config.h"
+#include "config_kinds.h"
+#include "launch_config.h"
+#include "mpc/controller_config.h"
+#include "planner/planner_config.h"
+#include "plant/plant_config.h"
+#include "recorder_config.h"
 
 namespace foresight::cmd {
 

@@ -3,7 +3,7 @@
 
 #include "cli.h"
 #include "commands.h"
-#include "config.h"
+#include "launch_config.h"
 #include "launcher.h"
 
 namespace foresight::cmd {

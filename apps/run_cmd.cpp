@@ -12,8 +12,15 @@
 #include "commands.h"
 #include "config.h"
 #include "cyclone.h"
+#include "estimator/estimator_config.h"
+#include "launch_config.h"
 #include "launcher.h"
+#include "mpc/controller.h"
+#include "mpc/controller_config.h"
+#include "planner/planner_config.h"
+#include "plant/plant_config.h"
 #include "progress.h"
+#include "recorder_config.h"
 #include "run.h"
 #include "runtime.h"
 #include "series.h"
@@ -280,7 +287,10 @@ int run(int argc, char** argv) {
   RunOptions o;
   o.out_dir = "";
   app.add_option("--scenario", o.scenario, "built-in scenario name (thesis) or a Scenario textproto")->capture_default_str();
-  app.add_option("--controller", o.controller, "controller kind")->capture_default_str();
+  std::string kinds;
+  for (const auto& k : mpc::controller_kind_names()) kinds += (kinds.empty() ? "" : ", ") + k;
+  app.add_option("--controller", o.controller, "controller kind: " + kinds)->capture_default_str();
+  app.footer("Controller kinds:\n" + mpc::controller_kinds_help());
   app.add_option("--out", o.out_dir, "output folder")->required();
   app.add_option("--domain", o.domain_id, "DDS domain id (0-230)")->capture_default_str();
   app.add_option("--wall-offset", o.wall_offset_m, "true wall this far beyond the controller's belief, m");

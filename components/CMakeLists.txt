@@ -1,6 +1,7 @@
-# What every process shares: the layer over Cyclone, configuration, runtime, measures, launcher.
+# What every process shares: the layer over Cyclone, the configuration engine, runtime, measures,
+# launcher. The bottom folder: it includes no other folder of the tree (tests/layering).
 
-# Pure pieces (no DDS): configuration, measures, progress.
+# Pure pieces (no DDS): the configuration engine (merge, check, print), measures, progress.
 add_library(foresight_core STATIC config.cpp cyclone.cpp measures.cpp progress.cpp)
 target_include_directories(foresight_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(foresight_core PUBLIC foresight_config_proto nlohmann_json::nlohmann_json
@@ -13,6 +14,14 @@ target_link_libraries(foresight_dds PUBLIC foresight_topics CycloneDDS::ddsc for
   PRIVATE foresight_warnings)
 
 # The launcher: components as separate processes.
-add_library(foresight_launcher STATIC launcher.cpp)
+add_library(foresight_launcher STATIC launcher.cpp launch_config.cpp)
 target_link_libraries(foresight_launcher PUBLIC foresight_dds PRIVATE foresight_warnings)
+# The recorder's configuration (default and checks); moves to recording/ with the recorder.
+add_library(foresight_recorder_config STATIC recorder_config.cpp)
+target_include_directories(foresight_recorder_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(foresight_recorder_config PUBLIC foresight_core PRIVATE foresight_warnings)
+
 include(${CMAKE_CURRENT_SOURCE_DIR}/recorder.cmake)  # recordings: MCAP, recorder, tools (issue 5)
+# The recording tools read a recorded PlantConfig (plant/plant_config.h): recordings sit above plant/
+# (moving to recording/, issue 5).
+target_link_libraries(foresight_recorder PUBLIC foresight_recorder_config foresight_arm)

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <google/protobuf/message.h>
+#include <google/protobuf/repeated_field.h>
 #include <google/protobuf/text_format.h>
 
 #include <memory>
@@ -21,24 +22,14 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// The full default of each component's configuration (thesis values).
+// The runtime every component shares (clock, period, duration, timeouts). Each component's own
+// default and checks live beside its library (plant/plant_config.h, planner/planner_config.h,
+// estimator/estimator_config.h, mpc/controller_config.h, launch_config.h, recorder_config.h,
+// gateway/gateway_config.h); the registry of every kind is the program's (apps/config_kinds.h).
 config::RuntimeConfig default_runtime();
-config::ArmConfig default_arm();
-config::EnvironmentConfig default_environment();
-config::PlantConfig default_plant();
-config::PlannerConfig default_planner();
-config::ControllerConfig default_controller(const std::string& kind = "stiffness");
-config::ForceEstimatorConfig default_force_estimator();
-config::RlsConfig default_rls();
-config::RecorderConfig default_recorder();
-config::GatewayConfig default_gateway();
-config::Scenario thesis_scenario();
-config::LaunchFile default_launch();
 
-// Names accepted by default_for() / `foresight config --print-default`.
-std::vector<std::string> config_kinds();
-// The default message of a component kind ("plant", "planner", "controller", ...); throws on unknown.
-std::unique_ptr<google::protobuf::Message> default_for(const std::string& kind);
+// Replaces a repeated double field by the two values (a, b): joint 1 and 2, or x and y.
+void set2(google::protobuf::RepeatedField<double>* f, double a, double b);
 
 // Text of a message in the file format, every field included (zeros and false too), so that the
 // text merged over any default gives back exactly this message.
@@ -92,15 +83,13 @@ class Checker {
   std::vector<std::string> errors_;
 };
 
-// Checks of each component's configuration; throws ConfigError with every problem found.
-void validate(const config::PlantConfig& c, const ConfigSource* src);
-void validate(const config::PlannerConfig& c, const ConfigSource* src);
-void validate(const config::ControllerConfig& c, const ConfigSource* src);
-void validate(const config::Scenario& c, const ConfigSource* src);
-void validate(const config::RecorderConfig& c, const ConfigSource* src);
-void validate(const config::ForceEstimatorConfig& c, const ConfigSource* src);
-void validate(const config::RlsConfig& c, const ConfigSource* src);
-void validate(const config::LaunchFile& c, const ConfigSource* src);
+// Checks of the shared `runtime` and `dds` sections of a component configuration whose fields sit
+// under `prefix` ("" at the root, "plant." for a nested one).
+void check_runtime(Checker& c, const std::string& prefix);
+
+// Each component's checks are overloads `void validate(const config::X&, const ConfigSource*)` in
+// namespace foresight, declared beside the component (see default_runtime above); load_config finds
+// the one for M by argument-dependent lookup on ConfigSource once its header is included.
 
 // Loads a component configuration: default, merged file (if path non-empty), validated.
 template <typename M>

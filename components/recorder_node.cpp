@@ -19,7 +19,7 @@
 
 #include "apps/commands.h"
 #include "cli.h"
-#include "config.h"
+#include "recorder_config.h"
 #include "recording.h"
 #include "recording_tools.h"
 #include "runtime.h"

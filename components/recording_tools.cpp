@@ -12,7 +12,7 @@
 #include <regex>
 #include <sstream>
 
-#include "config.h"
+#include "plant/plant_config.h"
 #include "series.h"
 
 namespace foresight::rec {

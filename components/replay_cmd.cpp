@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "apps/commands.h"
-#include "config.h"
+#include "recorder_config.h"
 #include "recording.h"
 #include "runtime.h"
 

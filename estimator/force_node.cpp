@@ -7,8 +7,8 @@
 #include <cstring>
 #include <vector>
 
-#include "apps/commands.h"
-#include "config.h"
+#include "commands.h"
+#include "estimator/estimator_config.h"
 #include "estimator/force.h"
 #include "plant/arm.h"
 #include "runtime.h"

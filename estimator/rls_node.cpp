@@ -8,8 +8,8 @@
 #include <cstring>
 #include <vector>
 
-#include "apps/commands.h"
-#include "config.h"
+#include "commands.h"
+#include "estimator/estimator_config.h"
 #include "estimator/rls.h"
 #include "runtime.h"
 

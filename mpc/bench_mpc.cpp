@@ -11,10 +11,11 @@
 #include <string>
 #include <vector>
 
-#include "config.h"
 #include "controller.h"
-#include "predictor.h"
+#include "controller_config.h"
+#include "planner/planner_config.h"
 #include "planner/trajectory.h"
+#include "predictor.h"
 
 namespace {
 

@@ -8,7 +8,7 @@
 
 #include <vector>
 
-#include "config.h"
+#include "controller_config.h"
 #include "nlp.h"
 
 namespace {

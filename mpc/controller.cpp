@@ -47,17 +47,50 @@ RefSample reference_at(const ControllerInput& in, double dt_s) {
   return r;
 }
 
+namespace {
+
+template <typename C, auto... Args>
+std::unique_ptr<Controller> make(const config::ControllerConfig& c) {
+  return std::make_unique<C>(c, Args...);
+}
+
+using Empi = EmpiController::Mode;
+using Law = SwitchingController::Law;
+
+// The table of controller kinds. The full-horizon NLP (mpc/nlp.h, kind `nlp`) is not in it yet: it
+// runs out of the loop (`foresight nlp`); it is registered here, with its factory, once it can be
+// stepped as a Controller.
+const ControllerKind kKinds[] = {
+    {"stiffness", make<StiffnessController>, "stiffness control, eq 3.17 (Cartesian PD + friction compensation)"},
+    {"impedance", make<SwitchingController, Law::kImpedance>, "impedance control switching to force control in contact, eq 3.26-3.30"},
+    {"hybrid", make<SwitchingController, Law::kHybrid>, "hybrid position/force control (Raibert-Craig selection matrix)"},
+    {"reduced", make<SwitchingController, Law::kReduced>, "reduced-order constrained control in contact, eq 3.38"},
+    {"empi", make<EmpiController, Empi::kImproved>, "extended model predictive impedance, improved law (mpc/empi.h)"},
+    {"empi-thesis", make<EmpiController, Empi::kThesis>, "extended model predictive impedance, the thesis's literal law"},
+    {"pi", make<EmpiController, Empi::kPredictiveImpedance>, "predictive impedance (M_x(q) re-evaluated along the prediction)"},
+    {"joint-sd", make<JointSearchController>, "joint-space search-direction MPC, eq 5.47-5.50"},
+    {"bfgs", make<BfgsController>, "joint-space mean-level MPC by BFGS, Algorithm 5.2"},
+};
+
+}  // namespace
+
+std::span<const ControllerKind> controller_kinds() { return kKinds; }
+
+std::vector<std::string> controller_kind_names() {
+  std::vector<std::string> names;
+  for (const auto& k : kKinds) names.emplace_back(k.name);
+  return names;
+}
+
+std::string controller_kinds_help(const std::string& indent) {
+  std::string out;
+  for (const auto& k : kKinds) out += indent + k.name + ": " + k.help + "\n";
+  return out;
+}
+
 std::unique_ptr<Controller> make_controller(const config::ControllerConfig& c) {
-  const std::string& k = c.kind();
-  if (k == "stiffness") return std::make_unique<StiffnessController>(c);
-  if (k == "empi-thesis") return std::make_unique<EmpiController>(c, EmpiController::Mode::kThesis);
-  if (k == "pi") return std::make_unique<EmpiController>(c, EmpiController::Mode::kPredictiveImpedance);
-  if (k == "empi") return std::make_unique<EmpiController>(c, EmpiController::Mode::kImproved);
-  if (k == "joint-sd") return std::make_unique<JointSearchController>(c);
-  if (k == "bfgs") return std::make_unique<BfgsController>(c);
-  if (k == "impedance") return std::make_unique<SwitchingController>(c, SwitchingController::Law::kImpedance);
-  if (k == "hybrid") return std::make_unique<SwitchingController>(c, SwitchingController::Law::kHybrid);
-  if (k == "reduced") return std::make_unique<SwitchingController>(c, SwitchingController::Law::kReduced);
+  for (const auto& k : kKinds)
+    if (c.kind() == k.name) return k.make(c);
   throw std::invalid_argument("controller kind '" + c.kind() + "' is not built in");
 }
 

@@ -6,7 +6,9 @@
 
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
+#include <vector>
 
 #include "config.pb.h"
 #include "planner/trajectory.h"
@@ -60,7 +62,24 @@ class Controller {
   virtual void set_parameters(const double theta[5]) = 0;
 };
 
-// The controller a configuration selects; throws std::invalid_argument on an unknown kind.
+// One controller kind: its name in ControllerConfig.kind, its factory and one line of help.
+struct ControllerKind {
+  const char* name;
+  std::unique_ptr<Controller> (*make)(const config::ControllerConfig& c);
+  const char* help;
+};
+
+// Every kind make_controller builds: the one table that the factory, the configuration check
+// (validate(ControllerConfig)) and the `--help` texts read.
+std::span<const ControllerKind> controller_kinds();
+
+// The names of controller_kinds(), in table order.
+std::vector<std::string> controller_kind_names();
+
+// "name: help" for each kind, one per line with the given indent (for `--help` texts).
+std::string controller_kinds_help(const std::string& indent = "  ");
+
+// The controller a configuration selects; throws std::invalid_argument on a kind not in the table.
 std::unique_ptr<Controller> make_controller(const config::ControllerConfig& c);
 
 // Model of the arm a controller uses (θ from the configuration, lengths from model.arm).

@@ -10,9 +10,9 @@
 #include <fstream>
 #include <vector>
 
-#include "apps/commands.h"
+#include "commands.h"
 #include "cli.h"
-#include "config.h"
+#include "controller_config.h"
 #include "controller.h"
 #include "runtime.h"
 

@@ -11,9 +11,9 @@
 #include <cstdio>
 #include <vector>
 
-#include "apps/commands.h"
+#include "commands.h"
 #include "cli.h"
-#include "config.h"
+#include "controller_config.h"
 #include "nlp.h"
 #include "runtime.h"
 

@@ -1,7 +1,9 @@
-# Reference trajectories (pure library) and the planner process.
-add_library(foresight_planner STATIC trajectory.cpp)
+# Reference trajectories (pure library): scenario segments, the identification excitation, and the
+# planner's configuration (planner_config.h); and the planner process.
+add_library(foresight_planner STATIC trajectory.cpp excitation.cpp planner_config.cpp)
 target_include_directories(foresight_planner PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(foresight_planner PUBLIC Eigen3::Eigen foresight_config_proto PRIVATE foresight_warnings)
+target_link_libraries(foresight_planner PUBLIC foresight_arm Eigen3::Eigen foresight_config_proto foresight_core
+  PRIVATE foresight_warnings)
 
 add_library(foresight_planner_node STATIC planner_node.cpp)
-target_link_libraries(foresight_planner_node PUBLIC foresight_planner foresight_estimator foresight_dds CLI11::CLI11 PRIVATE foresight_warnings)
+target_link_libraries(foresight_planner_node PUBLIC foresight_planner foresight_dds CLI11::CLI11 PRIVATE foresight_warnings)

@@ -6,10 +6,10 @@
 #include <cstring>
 #include <vector>
 
-#include "apps/commands.h"
 #include "cli.h"
-#include "config.h"
-#include "estimator/excitation.h"
+#include "commands.h"
+#include "excitation.h"
+#include "planner_config.h"
 #include "runtime.h"
 #include "trajectory.h"
 
@@ -32,11 +32,11 @@ int planner(int argc, char** argv) {
   // Identification (thesis §6.2.2): a seeded random reference instead of the scenario, one sample per
   // step in step order, so a lockstep run is repeatable.
   const bool excite = cfg.excitation().enabled();
-  const estimator::ExcitationModel exm =
-      estimator::make_excitation_model(excite ? cfg.excitation() : estimator::default_excitation(),
+  const planner::ExcitationModel exm =
+      planner::make_excitation_model(excite ? cfg.excitation() : planner::default_excitation(),
                                        cfg.runtime().control_period_s());
-  estimator::ExcitationData exd;
-  estimator::reset(exm, &exd);
+  planner::ExcitationData exd;
+  planner::reset(exm, &exd);
 
   Node node(name, cfg.runtime(), cfg.dds());
   dds::Reader<foresight_msg_JointState> js_r(node.participant());
@@ -67,7 +67,7 @@ int planner(int argc, char** argv) {
       const double t_s = static_cast<double>(js.stamp_ns) * 1e-9;
       if (excite) {
         // The future of a random reference is unknown: it is extrapolated at constant velocity.
-        const estimator::ExcitationSample e = estimator::excitation_step(exm, &exd);
+        const planner::ExcitationSample e = planner::excitation_step(exm, &exd);
         for (int i = 0; i < n; ++i) {
           auto& r = samples[static_cast<size_t>(i)];
           r.pos_m = e.pos_m + e.vel_m_s * (i * cfg.sample_period_s());

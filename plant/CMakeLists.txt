@@ -1,7 +1,9 @@
 # Arm model, friction, contact, integrator, sensors and actuators (pure), and the sim-plant process.
-add_library(foresight_arm STATIC arm.cpp)
+# The arm model and the plant's configuration (defaults and checks of PlantConfig, its arm and
+# environment, which every model above shares): plant_config.h.
+add_library(foresight_arm STATIC arm.cpp plant_config.cpp)
 target_include_directories(foresight_arm PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(foresight_arm PUBLIC Eigen3::Eigen foresight_config_proto PRIVATE foresight_warnings)
+target_link_libraries(foresight_arm PUBLIC Eigen3::Eigen foresight_config_proto foresight_core PRIVATE foresight_warnings)
 
 # The pure sim-plant model (no DDS, no files, no clock).
 add_library(foresight_plant STATIC contact.cpp sensors.cpp plant.cpp)
@@ -11,7 +13,6 @@ target_link_libraries(foresight_plant PUBLIC foresight_arm Eigen3::Eigen foresig
 # `foresight sim`: open-loop run from a torque CSV.
 find_package(CLI11 REQUIRED)
 add_library(foresight_sim_cli STATIC sim_cli.cpp)
-target_include_directories(foresight_sim_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../apps)
 target_link_libraries(foresight_sim_cli PUBLIC foresight_plant PRIVATE CLI11::CLI11 foresight_warnings)
 
 # Plant step cost.

@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "config.h"
+#include "plant_config.h"
 #include "plant.h"
 
 namespace {

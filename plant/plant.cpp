@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "config.h"
+#include "plant_config.h"
 
 namespace foresight::plant {
 

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "apps/commands.h"
-#include "config.h"
+#include "commands.h"
+#include "plant_config.h"
 #include "plant.h"
 #include "runtime.h"
 

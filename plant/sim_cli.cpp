@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "commands.h"
-#include "config.h"
+#include "plant_config.h"
 #include "plant.h"
 
 namespace foresight::cmd {

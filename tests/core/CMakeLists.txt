@@ -1,3 +1,3 @@
 add_executable(core_tests config_test.cpp measures_test.cpp trajectory_test.cpp)
-target_link_libraries(core_tests PRIVATE foresight_core foresight_planner GTest::gtest_main foresight_warnings)
+target_link_libraries(core_tests PRIVATE foresight_core foresight_arm foresight_planner GTest::gtest_main foresight_warnings)
 gtest_discover_tests(core_tests)

@@ -3,6 +3,7 @@
 
 #include "config.h"
 #include "cyclone.h"
+#include "plant/plant_config.h"
 
 namespace foresight {
 namespace {
@@ -46,14 +47,6 @@ TEST(Config, SyntaxErrorNamesLine) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("syn.textproto:2:"), std::string::npos) << e.what();
   }
-}
-
-TEST(Config, EveryDefaultIsValid) {
-  EXPECT_NO_THROW(validate(default_plant(), nullptr));
-  EXPECT_NO_THROW(validate(default_planner(), nullptr));
-  for (const char* k : {"stiffness", "empi", "empi-thesis", "bfgs"}) EXPECT_NO_THROW(validate(default_controller(k), nullptr));
-  EXPECT_NO_THROW(validate(thesis_scenario(), nullptr));
-  for (const auto& k : config_kinds()) EXPECT_NE(default_for(k), nullptr);
 }
 
 TEST(Config, PrintedDefaultParsesBackToTheSame) {

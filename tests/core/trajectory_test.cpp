@@ -1,7 +1,7 @@
 // The thesis scenario's reference (DESIGN.md §5).
 #include <gtest/gtest.h>
 
-#include "config.h"
+#include "planner/planner_config.h"
 #include "planner/trajectory.h"
 
 namespace foresight::planner {

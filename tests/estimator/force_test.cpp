@@ -6,7 +6,7 @@
 #include <cmath>
 #include <random>
 
-#include "config.h"
+#include "estimator/estimator_config.h"
 #include "estimator/force.h"
 
 namespace foresight::estimator {

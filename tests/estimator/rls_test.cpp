@@ -8,7 +8,7 @@
 #include <random>
 
 #include "arm_sim.h"
-#include "config.h"
+#include "estimator/estimator_config.h"
 #include "estimator/rls.h"
 
 namespace foresight::estimator {

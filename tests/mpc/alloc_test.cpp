@@ -8,9 +8,10 @@
 #include <new>
 #include <vector>
 
-#include "config.h"
 #include "fixtures/closed_loop.h"
 #include "mpc/controller.h"
+#include "mpc/controller_config.h"
+#include "planner/planner_config.h"
 #include "planner/trajectory.h"
 #include "plant/arm.h"
 

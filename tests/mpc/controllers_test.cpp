@@ -2,10 +2,12 @@
 // law's reference capping.
 #include <gtest/gtest.h>
 
+#include <iterator>
+#include <string>
 #include <vector>
 
-#include "config.h"
 #include "mpc/controller.h"
+#include "mpc/controller_config.h"
 #include "mpc/empi.h"
 #include "planner/trajectory.h"
 
@@ -23,6 +25,26 @@ TEST(Controllers, EveryKindIsBuiltAndNamed) {
     EXPECT_STREQ(ctrl->name(), k);
   }
   EXPECT_THROW(make_controller(default_controller("no-such-kind")), std::invalid_argument);
+}
+
+// One table of kinds: the configuration check accepts exactly what the factory builds (the test's
+// list above included), and refuses a kind the factory would throw on (`nlp` is not a loop
+// controller yet).
+TEST(Controllers, TheCheckAcceptsExactlyTheKindsTheFactoryBuilds) {
+  ASSERT_EQ(controller_kinds().size(), std::size(kKinds));
+  for (const auto& k : controller_kinds()) {
+    EXPECT_NE(std::string(k.help), "") << k.name;
+    config::ControllerConfig c = default_controller(k.name);
+    EXPECT_NO_THROW(validate(c, nullptr)) << k.name;
+    auto ctrl = make_controller(c);
+    ASSERT_TRUE(ctrl) << k.name;
+    EXPECT_STREQ(ctrl->name(), k.name);
+  }
+  for (const char* k : {"nlp", "no-such-kind"}) {
+    const config::ControllerConfig c = default_controller(k);
+    EXPECT_THROW(validate(c, nullptr), ConfigError) << k;
+    EXPECT_THROW(make_controller(c), std::invalid_argument) << k;
+  }
 }
 
 // A reference 10 cm away, running away at 1.4 m/s, asks for more than the amplifiers give: every

@@ -11,7 +11,7 @@
 #include <random>
 #include <vector>
 
-#include "config.h"
+#include "mpc/controller_config.h"
 #include "mpc/nlp.h"
 
 namespace foresight::mpc {

@@ -4,7 +4,7 @@
 #include <Eigen/LU>
 #include <vector>
 
-#include "config.h"
+#include "plant/plant_config.h"
 #include "plant.h"
 
 namespace foresight::plant::testing {

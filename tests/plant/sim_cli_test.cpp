@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "commands.h"
-#include "config.h"
+#include "plant/plant_config.h"
 
 namespace {
 

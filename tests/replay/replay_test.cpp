@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "config.h"
 #include "controller.h"
+#include "mpc/controller_config.h"
 #include "recording.h"
 
 namespace fs = std::filesystem;

@@ -1,4 +1,4 @@
-#include "identify.h"
+#include "apps/identify/identify.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,9 +6,12 @@
 #include <sstream>
 
 #include "config.h"
-#include "estimator/excitation.h"
+#include "estimator/estimator_config.h"
+#include "mpc/controller_config.h"
 #include "mpc/stiffness.h"
+#include "planner/excitation.h"
 #include "plant/plant.h"
+#include "plant/plant_config.h"
 
 namespace foresight::estimator {
 
@@ -23,7 +26,7 @@ config::IdentifyConfig default_identify() {
   *c.mutable_controller() = default_controller("stiffness");
   *c.mutable_rls() = default_rls();
   c.mutable_rls()->set_forgetting(1.0);  // one experiment, constant parameters: keep all the data
-  *c.mutable_excitation() = default_excitation();
+  *c.mutable_excitation() = planner::default_excitation();
   c.set_duration_s(60.0);
   c.set_log_period_s(0.1);
   return c;
@@ -60,9 +63,9 @@ IdentifyResult run_identify(const config::IdentifyConfig& cfg) {
   mpc::Controller* controller = &stiffness;
   const RlsModel rm = make_rls_model(cfg.rls());
   RlsData rd = make_rls_data(rm);
-  const ExcitationModel em = make_excitation_model(cfg.excitation(), period_s);
-  ExcitationData ed;
-  reset(em, &ed);
+  const planner::ExcitationModel em = planner::make_excitation_model(cfg.excitation(), period_s);
+  planner::ExcitationData ed;
+  planner::reset(em, &ed);
 
   IdentifyResult r;
   r.truth << pm.arm.theta1_kgm2, pm.arm.theta2_kgm2, pm.arm.theta3_kgm2, pm.kinetic_nm[0], pm.kinetic_nm[1];
@@ -79,7 +82,7 @@ IdentifyResult run_identify(const config::IdentifyConfig& cfg) {
   mpc::ControllerOutput out;
   for (uint64_t k = 0; k < n; ++k) {
     const plant::PlantOutputs& o = plant::outputs(pd);
-    const ExcitationSample ex = excitation_step(em, &ed);
+    const planner::ExcitationSample ex = planner::excitation_step(em, &ed);
     ref.pos_m = ex.pos_m;
     ref.vel_m_s = ex.vel_m_s;
     ref.force_n = 0.0;

@@ -9,7 +9,7 @@
 
 #include "config.pb.h"
 
-namespace foresight::estimator {
+namespace foresight::planner {
 
 // Immutable settings of the excitation.
 struct ExcitationModel {
@@ -48,4 +48,4 @@ ExcitationSample excitation_step(const ExcitationModel& m, ExcitationData* d);
 // Default excitation for this arm: centre (0.28, 0.05) m, 0.04 m RMS, 1.5 Hz, ζ 0.7, box ±(0.06, 0.09) m.
 config::ExcitationConfig default_excitation();
 
-}  // namespace foresight::estimator
+}  // namespace foresight::planner

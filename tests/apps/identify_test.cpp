@@ -3,8 +3,8 @@
 // on and off; the tip stays off the wall; the run is deterministic.
 #include <gtest/gtest.h>
 
+#include "apps/identify/identify.h"
 #include "config.h"
-#include "estimator/identify.h"
 
 namespace foresight::estimator {
 namespace {

@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace foresight::estimator {
+namespace foresight::planner {
 
 config::ExcitationConfig default_excitation() {
   config::ExcitationConfig e;
@@ -83,4 +83,4 @@ ExcitationSample excitation_step(const ExcitationModel& m, ExcitationData* d) {
   return s;
 }
 
-}  // namespace foresight::estimator
+}  // namespace foresight::planner

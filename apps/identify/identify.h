@@ -1,7 +1,8 @@
 // The identification experiment of thesis §6.2.2 in one process (figure 6.4): the stiffness
 // controller (eq 3.17) tracks the random Cartesian excitation, the sim plant moves, the RLS
 // estimator of estimator/rls.h identifies θ1..θ5 from the encoder positions and the torque
-// commands. Pure: no files, no clock (the command writes the files).
+// commands. Pure: no files, no clock (the command writes the files). An application: it composes
+// the plant, planner, mpc and estimator libraries, so it lives in apps/, above all of them.
 #pragma once
 
 #include <Eigen/Core>
@@ -24,7 +25,7 @@ config::IdentifyConfig default_identify();
 // sensor); joint friction stays (θ4, θ5 are identified). The RLS's amplifier model follows.
 config::IdentifyConfig without_sensor_effects(config::IdentifyConfig c);
 
-// Checks an identification configuration; throws ConfigError (via components/config.h) on error.
+// Checks an identification configuration; throws ConfigError (components/config.h) on error.
 void validate_identify(const config::IdentifyConfig& c);
 
 // One row of the convergence history.

@@ -1,5 +1,5 @@
 // `foresight identify`: the identification experiment of thesis §6.2.2 end to end, in one process
-// (plant, stiffness controller, excitation, RLS: estimator/identify.h). Writes the identified θ in
+// (plant, stiffness controller, excitation, RLS: apps/identify/identify.h). Writes the identified θ in
 // the controllers' format (ModelParams textproto: ControllerConfig.model.parameter_file), the
 // convergence history θ(t) as CSV, and a gnuplot PNG of it.
 #include <CLI/CLI.hpp>
@@ -12,10 +12,10 @@
 #include <string>
 
 #include "apps/commands.h"
+#include "apps/identify/identify.h"
+#include "apps/run.h"
 #include "config.h"
-#include "estimator/identify.h"
 #include "plant/arm.h"
-#include "run.h"
 
 namespace foresight::cmd {
 

@@ -1,0 +1,15 @@
+// The launcher's configuration beside it: default and checks of a launch file (LaunchFile).
+#pragma once
+
+#include "config.h"
+#include "config.pb.h"
+
+namespace foresight {
+
+// The default launch file: no component, 600 s timeout.
+config::LaunchFile default_launch();
+
+// Checks a launch file (domain, timeout, 1 to 64 components each with a kind); throws ConfigError.
+void validate(const config::LaunchFile& c, const ConfigSource* src);
+
+}  // namespace foresight

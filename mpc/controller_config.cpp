@@ -1,0 +1,114 @@
+#include "controller_config.h"
+
+#include "mpc/controller.h"
+#include "plant/plant_config.h"
+
+namespace foresight {
+
+config::ControllerConfig default_controller(const std::string& kind) {
+  config::ControllerConfig c;
+  *c.mutable_runtime() = default_runtime();
+  c.mutable_dds();
+  c.set_kind(kind);
+  auto* m = c.mutable_model();
+  for (double t : {0.8893, 0.1356, 0.1705, 4.386, 0.01492}) m->add_theta(t);  // Table 6.2
+  *m->mutable_arm() = default_arm();
+  *c.mutable_model_environment() = default_environment();
+  set2(c.mutable_torque_limit_nm(), 90.0, 10.0);
+  c.set_use_filtered_force(false);
+  auto* st = c.mutable_stiffness();
+  set2(st->mutable_kp_n_m(), 2000.0, 2000.0);
+  set2(st->mutable_kd_n_s_m(), 80.0, 80.0);
+  st->set_force_gain(0.0);
+  auto* im = c.mutable_impedance();
+  set2(im->mutable_kp_n_m(), 2000.0, 2000.0);
+  set2(im->mutable_kd_n_s_m(), 80.0, 80.0);
+  set2(im->mutable_mass_kg(), 2.0, 2.0);
+  im->set_force_kp(0.5);
+  im->set_force_ki(20.0);
+  auto* hy = c.mutable_hybrid();
+  set2(hy->mutable_kp_n_m(), 2000.0, 2000.0);
+  set2(hy->mutable_kd_n_s_m(), 80.0, 80.0);
+  hy->set_force_kp(0.5);
+  hy->set_force_ki(20.0);
+  auto* em = c.mutable_empi();  // eq 6.31
+  for (double q : {2e5, 2e5, 200.0, 200.0, 50.0}) em->add_q1(q);
+  set2(em->mutable_q2(), 0.0, 0.0);
+  em->set_horizon_s(0.02);
+  em->set_step_s(0.0005);
+  em->set_gamma_x(4.0);
+  em->set_gamma_v(1.0);
+  em->set_gamma_f(0.03);
+  em->set_thesis(false);
+  em->set_reevaluate_mx(false);
+  em->set_max_iterations(40);
+  em->set_tolerance(1e-6);
+  em->set_directions(1);
+  em->set_friction_band_rad_s(0.01);
+  if (kind == "empi") {  // the improved law (mpc/empi.h); tuning from the closed-loop fixture
+    em->set_directions(2);
+    em->set_predicted_errors(true);
+    em->set_cap_reference(true);
+    em->set_estimate_wall(true);
+    em->set_wall_gain(0.02);
+    em->set_max_iterations(6);
+    em->set_tolerance(1e-4);
+    em->set_contact_preload_n(1.0);
+    em->set_predictive_friction(true);
+    em->set_predicted_band_rad_s(0.001);
+    em->set_disturbance_gain(0.1);
+    em->set_force_ki(8.0);
+    em->set_surface_band_m_s(2e-4);
+    em->set_surface_search(true);
+    // Wall stiffness and position estimated in contact (mpc/wall_estimator.h); a predicted gap
+    // costs while engaged. Tuned over plant seeds 1-20 with closed_loop_tune (tests/fixtures).
+    em->set_estimate_stiffness(true);
+    em->set_stiffness_delay_s(0.012);      // the force filter's lag (docs/estimators.md)
+    em->set_stiffness_forgetting(1.0);     // none within a contact: each onset restarts the wall prior
+    em->set_wall_sigma_m(2e-5);            // the onset position is good to ~20-30 µm at touch speed
+    em->set_stiffness_sigma(4.0);
+    em->set_gap_cost_n(5.0);
+    em->set_contact_preload_depth_m(2e-5);  // 1 N at the believed K, 4 N at K ×4
+    em->set_gamma_f(em->gamma_x() / c.model_environment().stiffness_n_m());  // γf = γx / K
+  }
+  if (kind == "pi") em->set_reevaluate_mx(true);
+  if (kind == "empi-thesis") em->set_thesis(true);
+  auto* bf = c.mutable_bfgs();  // eq 6.30
+  for (double q : {1e4, 1e6, 0.1, 0.1, 10.0}) bf->add_q1(q);
+  set2(bf->mutable_q2(), 0.0, 0.0);
+  bf->set_horizon_s(0.04);
+  bf->set_step_s(0.0005);
+  bf->set_max_iterations(10);
+  bf->set_tolerance(1e-4);
+  auto* nl = c.mutable_nlp();
+  for (double q : {1e4, 1e6, 0.1, 0.1, 10.0}) nl->add_q1(q);
+  set2(nl->mutable_q2(), 1e-6, 1e-6);
+  nl->set_horizon_s(0.04);
+  nl->set_step_s(0.002);
+  nl->set_max_iterations(100);
+  nl->set_solve_period_s(0.05);
+  nl->set_hessian("gauss-newton");
+  return c;
+}
+
+void validate(const config::ControllerConfig& k, const ConfigSource* src) {
+  Checker c(k, src);
+  check_runtime(c, "");
+  c.one_of("kind", mpc::controller_kind_names());  // the kinds make_controller builds
+  c.count("model.theta", 5, 5).finite("model.theta").count("torque_limit_nm", 2, 2).positive("torque_limit_nm");
+  check_arm(c, "model.arm");
+  check_environment(c, "model_environment");
+  c.count("stiffness.kp_n_m", 2, 2).non_negative("stiffness.kp_n_m")
+      .count("stiffness.kd_n_s_m", 2, 2).non_negative("stiffness.kd_n_s_m");
+  c.count("empi.q1", 5, 5).non_negative("empi.q1").count("empi.q2", 2, 2).non_negative("empi.q2")
+      .positive("empi.horizon_s").positive("empi.step_s").in_range("empi.max_iterations", 1, 10000);
+  c.count("bfgs.q1", 5, 5).non_negative("bfgs.q1").positive("bfgs.horizon_s").positive("bfgs.step_s");
+  c.count("nlp.q1", 5, 5).non_negative("nlp.q1").count("nlp.q2", 2, 2).non_negative("nlp.q2").positive("nlp.horizon_s")
+      .positive("nlp.step_s").positive("nlp.solve_period_s").in_range("nlp.max_iterations", 1, 100000)
+      .one_of("nlp.hessian", {"", "gauss-newton", "limited-memory"});
+  if (k.nlp().step_s() > 0 && k.nlp().horizon_s() / k.nlp().step_s() > 400.5)
+    c.fail("nlp.horizon_s", "is more than 400 steps of nlp.step_s (NlpSolution's bound)");
+  c.throw_if_any();
+}
+
+}  // namespace foresight

@@ -1,0 +1,1 @@
+#include "commands.h"  // reached through an include directory: still apps/

@@ -1,0 +1,2 @@
+#pragma once
+#include "plant/model.h"

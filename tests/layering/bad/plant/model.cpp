@@ -1,0 +1,2 @@
+#include "base.h"
+#include "mpc/ctrl.h"  // plant/ must not include mpc/
