@@ -6,6 +6,7 @@
 
 #include "estimator/commands.h"
 #include "config.h"
+#include "estimator/estimator_config.h"
 #include "driver.h"
 #include "estimator/estimator_components.h"
 

@@ -2,6 +2,7 @@
 
 #include "cli.h"
 #include "config.h"
+#include "controller_config.h"
 
 namespace foresight::mpc {
 

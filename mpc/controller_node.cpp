@@ -4,6 +4,7 @@
 
 #include "mpc/commands.h"
 #include "config.h"
+#include "controller_config.h"
 #include "controller_component.h"
 #include "controller_files.h"
 #include "driver.h"

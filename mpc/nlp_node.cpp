@@ -7,6 +7,7 @@
 
 #include "mpc/commands.h"
 #include "config.h"
+#include "controller_config.h"
 #include "controller_files.h"
 #include "driver.h"
 #include "nlp_component.h"

@@ -10,11 +10,11 @@ PlannerComponent::PlannerComponent(std::string name, const config::PlannerConfig
       excite_(cfg.excitation().enabled()),
       // Identification (thesis §6.2.2): a seeded random reference instead of the scenario, one sample
       // per step in step order, so a lockstep run is repeatable.
-      exm_(estimator::make_excitation_model(excite_ ? cfg.excitation() : estimator::default_excitation(),
+      exm_(make_excitation_model(excite_ ? cfg.excitation() : default_excitation(),
                                             cfg.runtime().control_period_s())),
       samples_(static_cast<size_t>(n_)),
       wire_(static_cast<size_t>(n_)) {
-  estimator::reset(exm_, &exd_);
+  planner::reset(exm_, &exd_);
   std::memset(&ref_, 0, sizeof ref_);
   ref_.sample_period_s = cfg.sample_period_s();
   ref_.horizon._maximum = static_cast<uint32_t>(n_);
@@ -30,7 +30,7 @@ bool PlannerComponent::step(const StepInfo& s) {
   const double dt = cfg_.sample_period_s();
   if (excite_) {
     // The future of a random reference is unknown: it is extrapolated at constant velocity.
-    const estimator::ExcitationSample e = estimator::excitation_step(exm_, &exd_);
+    const ExcitationSample e = excitation_step(exm_, &exd_);
     for (int i = 0; i < n_; ++i) {
       auto& r = samples_[static_cast<size_t>(i)];
       r.pos_m = e.pos_m + e.vel_m_s * (i * dt);

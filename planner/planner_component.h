@@ -6,7 +6,7 @@
 
 #include "component.h"
 #include "config.pb.h"
-#include "estimator/excitation.h"
+#include "planner/excitation.h"
 #include "trajectory.h"
 
 namespace foresight::planner {
@@ -23,8 +23,8 @@ class PlannerComponent final : public Component {
   Trajectory traj_;
   int n_;
   bool excite_;
-  estimator::ExcitationModel exm_;
-  estimator::ExcitationData exd_;
+  ExcitationModel exm_;
+  ExcitationData exd_;
   std::vector<RefSample> samples_;
   std::vector<foresight_msg_ReferenceSample> wire_;
   foresight_msg_Reference ref_{};

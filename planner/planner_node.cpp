@@ -5,6 +5,7 @@
 #include "planner/commands.h"
 #include "cli.h"
 #include "config.h"
+#include "planner_config.h"
 #include "driver.h"
 #include "planner_component.h"
 

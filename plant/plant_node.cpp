@@ -8,6 +8,7 @@
 
 #include "plant/commands.h"
 #include "config.h"
+#include "plant_config.h"
 #include "plant_driver.h"
 #include "sim_plant.h"
 
