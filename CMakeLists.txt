@@ -40,6 +40,7 @@ enable_testing()
 
 add_subdirectory(idl)
 add_subdirectory(components)
+add_subdirectory(recording)
 add_subdirectory(plant)
 add_subdirectory(estimator)
 add_subdirectory(planner)

@@ -21,14 +21,6 @@ int compare(int argc, char** argv);     // every controller on a scenario, tabul
 int force(int argc, char** argv);       // force estimator process (estimator/force_node.cpp)
 int rls(int argc, char** argv);         // RLS parameter estimator process (estimator/rls_node.cpp)
 int identify(int argc, char** argv);    // identification experiment, in-process (estimator/identify_cmd.cpp)
-// Recordings (components/recorder_node.cpp and components/*_cmd.cpp).
-int recorder(int argc, char** argv);    // the recorder process (components/recorder_node.cpp)
-int info(int argc, char** argv);        // what a recording holds (components/info_cmd.cpp)
-int recover(int argc, char** argv);     // rewrite a truncated recording (components/recover_cmd.cpp)
-int measure(int argc, char** argv);     // measures from a recording (components/measure_cmd.cpp)
-int export_csv(int argc, char** argv);  // `export`: one CSV per topic (components/export_cmd.cpp)
-int replay(int argc, char** argv);      // publish a recording (components/replay_cmd.cpp)
-int plot(int argc, char** argv);        // gnuplot figures of a recording (components/plot_cmd.cpp)
-int view(int argc, char** argv);        // HTML animation of a recording (components/view_cmd.cpp)
+// Recordings: recording/commands.h.
 
 }  // namespace foresight::cmd

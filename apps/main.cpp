@@ -5,6 +5,7 @@
 #include <string>
 
 #include "commands.h"
+#include "recording/commands.h"
 
 namespace {
 
@@ -34,7 +35,6 @@ const Command kCommands[] = {
     {"rls", foresight::cmd::rls, "the RLS parameter estimator process (θ1..θ5 of eq 6.12, transient-local)"},
     {"identify", foresight::cmd::identify, "identification experiment (stiffness + random reference + RLS); writes θ"},
 #endif
-#ifdef FORESIGHT_HAVE_RECORDER
     {"recorder", foresight::cmd::recorder, "the recorder process: every topic to an MCAP file"},
     {"info", foresight::cmd::info, "what a recording holds: topics, counts, rates, lost samples, configuration"},
     {"recover", foresight::cmd::recover, "rewrite a truncated recording as a complete indexed MCAP file"},
@@ -43,7 +43,6 @@ const Command kCommands[] = {
     {"replay", foresight::cmd::replay, "publish a recording's samples, at a rate or in lockstep with a component"},
     {"plot", foresight::cmd::plot, "PNG figures of a recording (tracking, force, torques, compute time) via gnuplot"},
     {"view", foresight::cmd::view, "HTML page animating a recorded run (arm, wall, reference, contact force)"},
-#endif
 };
 
 void usage(FILE* out) {

@@ -1,4 +1,5 @@
 # What every process shares: the layer over Cyclone, configuration, runtime, measures, launcher.
+# Recordings (MCAP, the recorder and its tools) live in recording/.
 
 # Pure pieces (no DDS): configuration, measures, progress.
 add_library(foresight_core STATIC config.cpp cyclone.cpp measures.cpp progress.cpp)
@@ -15,4 +16,3 @@ target_link_libraries(foresight_dds PUBLIC foresight_topics CycloneDDS::ddsc for
 # The launcher: components as separate processes.
 add_library(foresight_launcher STATIC launcher.cpp)
 target_link_libraries(foresight_launcher PUBLIC foresight_dds PRIVATE foresight_warnings)
-include(${CMAKE_CURRENT_SOURCE_DIR}/recorder.cmake)  # recordings: MCAP, recorder, tools (issue 5)

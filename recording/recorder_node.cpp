@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "apps/commands.h"
+#include "recording/commands.h"
 #include "cli.h"
 #include "config.h"
 #include "recording.h"

@@ -4,7 +4,7 @@
 
 #include <cstdio>
 
-#include "apps/commands.h"
+#include "recording/commands.h"
 #include "recording_tools.h"
 
 namespace foresight::cmd {

@@ -1,10 +1,7 @@
-# Tests of components/: the MCAP library, the recorder and the recording tools (issue 5).
-add_executable(components_tests mcap_test.cpp)
-target_link_libraries(components_tests PRIVATE foresight_mcap GTest::gtest_main foresight_warnings)
-target_sources(components_tests PRIVATE recording_test.cpp)
-target_link_libraries(components_tests PRIVATE foresight_recorder)
-include(GoogleTest)
-gtest_discover_tests(components_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300)
+# Tests of recording/: the MCAP library, the recorder and the recording tools (issue 5).
+add_executable(recording_tests mcap_test.cpp recording_test.cpp)
+target_link_libraries(recording_tests PRIVATE foresight_mcap foresight_recorder GTest::gtest_main foresight_warnings)
+gtest_discover_tests(recording_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300)
 
 # The recorder and the tools on one real recorded run (made once: a single ctest entry).
 find_package(ZLIB REQUIRED)
@@ -17,6 +14,13 @@ target_compile_definitions(recorded_run_tests PRIVATE
 add_dependencies(recorded_run_tests foresight)
 add_test(NAME recorded_run_tests COMMAND recorded_run_tests)
 set_tests_properties(recorded_run_tests PROPERTIES TIMEOUT 400)
+
+# Replay tests: a golden recording's inputs fed to its controller as a library must give commands
+# bit-identical to the recorded ones. Goldens: tests/golden/*.mcap (tests/golden/README.md).
+add_executable(replay_tests replay_test.cpp)
+target_link_libraries(replay_tests PRIVATE foresight_recorder foresight_mpc GTest::gtest_main foresight_warnings)
+target_compile_definitions(replay_tests PRIVATE FORESIGHT_GOLDEN_DIR="${CMAKE_SOURCE_DIR}/tests/golden")
+gtest_discover_tests(replay_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300)
 
 if(TARGET benchmark::benchmark)
   add_executable(bench_recorder bench_recorder.cpp)

@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <map>
 
-#include "apps/commands.h"
+#include "recording/commands.h"
 #include "recording.h"
 
 namespace foresight::cmd {

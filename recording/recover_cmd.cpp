@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <set>
 
-#include "apps/commands.h"
+#include "recording/commands.h"
 #include "mcap.h"
 #include "recording.h"
 

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "apps/commands.h"
+#include "recording/commands.h"
 #include "config.h"
 #include "recording.h"
 #include "runtime.h"

@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <fstream>
 
-#include "apps/commands.h"
+#include "recording/commands.h"
 #include "recording_tools.h"
 
 namespace foresight::cmd {

@@ -1,4 +1,4 @@
-// Tests of components/mcap: round trip for every compression, chunks closed by data time, a
+// Tests of recording/mcap: round trip for every compression, chunks closed by data time, a
 // writer killed mid-chunk leaving every completed chunk readable, recovery to an indexed file,
 // and damage detection through the chunk CRC.
 #include "mcap.h"
