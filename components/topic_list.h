@@ -1,6 +1,7 @@
 // The one table of Foresight's topics: generated type, short name (topic "foresight/<name>"), QoS
 // profile (dds::Profile). Everything that lists topics (the DDS traits, the recorder, the tools)
-// expands this table, so a new topic is one line here.
+// expands this table, so a new topic is one line here and its CSV fields() in
+// recording/topic_fields.cpp.
 #pragma once
 
 // X(Type, short_name, profile)

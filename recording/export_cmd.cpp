@@ -16,7 +16,7 @@ int export_csv(int argc, char** argv) {
   app.add_option("--csv", dir, "output folder")->required();
   app.add_option("--topics", topics, "comma-separated topics (default: all)");
   CLI11_PARSE(app, argc, argv);
-  const rec::Recording r = rec::read_recording(file, rec::split_list(topics));
+  const rec::Recording r = rec::read_recording_for("foresight export", "exporting", file, rec::split_list(topics));
   for (const auto& f : rec::export_csv(r, dir)) std::printf("%s\n", f.c_str());
   return 0;
 }

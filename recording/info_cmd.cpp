@@ -1,5 +1,7 @@
 // `foresight info FILE`: what a recording holds, like `ros2 bag info`: topics, types, counts, rates,
-// duration, lost samples, whether it is complete, and the configuration it carries.
+// duration, lost samples, whether it is complete (and if not, which chunks, how many messages and
+// what log time a damaged or truncated file lost, or a recovered one lost before it was
+// rewritten), and the configuration it carries.
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
@@ -7,8 +9,9 @@
 #include <filesystem>
 #include <map>
 
-#include "recording/commands.h"
+#include "mcap.h"
 #include "recording.h"
+#include "recording/commands.h"
 
 namespace foresight::cmd {
 
@@ -49,8 +52,10 @@ int info(int argc, char** argv) {
     s.any = true;
     ++s.count;
   });
-  std::map<std::string, std::string> config, version, lost;
+  std::map<std::string, std::string> config, version, lost, recovery;
   for (const auto& md : r.metadata) {
+    if (md.name == mcap::kRecoveryMetadata)
+      for (const auto& [k, v] : md.entries) recovery[k] = v;
     auto& dst = md.name == rec::kConfigMetadata ? config : md.name == rec::kVersionMetadata ? version : lost;
     if (md.name != rec::kConfigMetadata && md.name != rec::kVersionMetadata && md.name != rec::kLostMetadata) continue;
     for (const auto& [k, v] : md.entries) dst[k] = v;
@@ -72,9 +77,29 @@ int info(int argc, char** argv) {
   j["file"] = file;
   j["size_bytes"] = size;
   j["library"] = r.library;
-  j["complete"] = r.has_footer;
+  // Complete: closed properly, nothing skipped, and not rewritten from a file that lost data.
+  const bool complete = r.intact() && recovery.empty();
+  j["complete"] = complete;
+  j["has_footer"] = r.has_footer;
   j["stop_reason"] = r.stop_reason;
   j["chunks"] = r.chunk_count;
+  j["damaged"] = nlohmann::json::array();
+  for (const auto& d : r.damage) {
+    nlohmann::json dj;
+    dj["offset"] = d.offset;
+    dj["length_bytes"] = d.length;
+    dj["reason"] = d.reason;
+    dj["indexed"] = d.indexed;
+    dj["chunks"] = d.chunks;
+    if (d.indexed) dj["messages"] = d.messages;
+    dj["start_s"] = static_cast<double>(d.start_time_ns) * 1e-9;
+    dj["end_s"] = static_cast<double>(d.end_time_ns) * 1e-9;
+    dj["text"] = mcap::describe(d, r);
+    j["damaged"].push_back(dj);
+  }
+  j["lost_chunks"] = r.lost_chunks();
+  if (r.has_summary) j["lost_messages"] = r.lost_messages();
+  if (!recovery.empty()) j["recovery"] = recovery;
   j["messages"] = r.message_count;
   j["start_s"] = static_cast<double>(r.message_start_time) * 1e-9;
   j["end_s"] = static_cast<double>(r.message_end_time) * 1e-9;
@@ -110,11 +135,34 @@ int info(int argc, char** argv) {
   std::printf("File:          %s\n", file.c_str());
   std::printf("Size:          %s\n", human_bytes(size).c_str());
   std::printf("Written by:    %s\n", r.library.c_str());
-  if (r.has_footer) {
+  if (complete) {
     std::printf("Complete:      yes (%llu chunks, summary and indexes)\n", static_cast<unsigned long long>(r.chunk_count));
-  } else {
-    std::printf("Complete:      NO: %s; %llu intact chunks readable (`foresight recover %s`)\n", r.stop_reason.c_str(),
-                static_cast<unsigned long long>(r.chunk_count), file.c_str());
+  } else if (!r.intact()) {
+    std::printf("Complete:      NO: %s; %llu intact chunks readable (`foresight recover %s`)\n",
+                r.has_footer ? "damaged" : r.stop_reason.c_str(), static_cast<unsigned long long>(r.chunk_count),
+                file.c_str());
+    for (const auto& d : r.damage) std::printf("Lost:          %s\n", mcap::describe(d, r).c_str());
+    if (r.has_summary && !r.damage.empty())
+      std::printf("Lost in all:   %llu of %llu chunks, %llu of %llu messages\n",
+                  static_cast<unsigned long long>(r.lost_chunks()), static_cast<unsigned long long>(r.summary_chunks),
+                  static_cast<unsigned long long>(r.lost_messages()),
+                  static_cast<unsigned long long>(r.summary_messages));
+    if (!r.has_footer) std::printf("Lost:          the tail after offset %llu (the file ends before its footer)\n",
+                                   static_cast<unsigned long long>(r.valid_bytes));
+  }
+  if (!recovery.empty()) {
+    if (r.intact())
+      std::printf("Complete:      NO: recovered from a damaged recording; indexed, but not the whole run\n");
+    auto get = [&](const char* k) {
+      auto it = recovery.find(k);
+      return it == recovery.end() ? std::string("?") : it->second;
+    };
+    std::printf("Recovered:     from %s; chunks lost: %s (%s); messages lost: %s; log time lost: %s s%s\n",
+                get("source").c_str(), get("lost_chunks").c_str(),
+                get("lost_chunk_numbers").empty() ? "-" : get("lost_chunk_numbers").c_str(), get("lost_messages").c_str(),
+                get("lost_log_time_s").empty() ? "-" : get("lost_log_time_s").c_str(),
+                get("truncated") == "true" ? "; the tail after the last intact chunk" : "");
+    std::printf("Recovery:      %s\n", get("reason").c_str());
   }
   std::printf("Duration:      %.3f s (log time %.3f s .. %.3f s)\n", duration_s,
               static_cast<double>(r.message_start_time) * 1e-9, static_cast<double>(r.message_end_time) * 1e-9);

@@ -2,8 +2,10 @@
 // compressed (zstd, lz4 frame or none) with message indexes, chunk indexes, statistics, metadata
 // and the summary section. Chunks close at least every chunk_period_ns of log time and are flushed
 // to the kernel as they close, so a killed writer leaves every completed chunk readable; scan()
-// reads such a truncated file and recover() rewrites it as a complete indexed one.
-// Pure library: files only, no DDS.
+// reads such a truncated file, skips a damaged chunk to keep every intact one after it, and says
+// what was lost; recover() rewrites what is readable as a complete indexed file.
+// Pure library: files only, no DDS. Sources: mcap_records (layout, CRC), mcap_compression,
+// mcap_writer, mcap_reader (scan, summary, index check), mcap_recover.
 #pragma once
 
 #include <cstdint>
@@ -168,6 +170,20 @@ class Writer {
   std::vector<uint8_t> body_;     // record body, reused
 };
 
+// A stretch of a file that scan() could not use and skipped: a damaged chunk or record. What it
+// held is known when the file's summary indexes it (indexed), else only where it lies.
+struct Damage {
+  uint64_t offset = 0;          // file offset of the first byte skipped
+  uint64_t length = 0;          // bytes skipped, up to the next intact record
+  std::string reason;           // why the record at offset was refused
+  bool indexed = false;         // chunks, messages and the time span come from the summary's indexes
+  std::vector<uint64_t> chunks; // numbers (0 = first chunk of the file) of the chunks lost
+  uint64_t messages = 0;        // messages lost (indexed only)
+  // Log time span lost, ns: the chunks' span if indexed, else between the last message read before
+  // the stretch and the first one after it (end 0: none after).
+  uint64_t start_time_ns = 0, end_time_ns = 0;
+};
+
 // What a scan of a file found.
 struct ScanResult {
   std::string profile, library;
@@ -175,20 +191,39 @@ struct ScanResult {
   std::map<uint16_t, Channel> channels;
   std::vector<Metadata> metadata;
   uint64_t message_count = 0;
-  uint64_t chunk_count = 0;
+  uint64_t chunk_count = 0;   // intact chunks read
   std::map<uint16_t, uint64_t> channel_message_counts;
   uint64_t message_start_time = 0, message_end_time = 0;  // log time, ns (0 if no message)
   bool has_data_end = false;  // DataEnd record seen
-  bool has_footer = false;    // footer and trailing magic seen: the file is complete
-  bool truncated = false;     // the file ends (or breaks) before its footer
-  std::string stop_reason;    // why the scan stopped early (empty when complete)
+  bool has_footer = false;    // footer and trailing magic seen (the file was closed properly)
+  bool truncated = false;     // the file ends (or breaks for good) before its footer
+  std::string stop_reason;    // why the scan stopped early (empty when it reached the footer)
   uint64_t valid_bytes = 0;   // end offset of the last complete record
+  std::vector<Damage> damage; // stretches skipped; the scan went on after each
+  bool has_summary = false;   // the summary section was read (its chunk index names lost chunks)
+  uint64_t summary_chunks = 0, summary_messages = 0;  // chunks and messages the summary counts
+
+  // Nothing lost: footer reached and no stretch skipped.
+  bool intact() const { return has_footer && damage.empty(); }
+  // Chunks in the skipped stretches.
+  uint64_t lost_chunks() const;
+  // Messages in the skipped stretches (those the summary indexes).
+  uint64_t lost_messages() const;
 };
 
-// Reads every record of a file in order, tolerating a truncated or damaged tail (it stops at the
-// first incomplete or corrupt record or chunk and says why); on_message (may be empty) gets each
-// message of every intact chunk and every message outside chunks. Throws Error if the file cannot
-// be opened or does not begin with the MCAP magic and header.
+// One line on what a scan lost ("" if intact): the skipped stretches (chunk numbers, messages, log
+// time, reason) and a truncated tail.
+std::string describe_loss(const ScanResult& r);
+// One line on one skipped stretch, e.g. "chunk 10 of 34 (1234 messages, log time 2.500-2.750 s):
+// chunk CRC mismatch at offset 5678 (4096 bytes skipped)".
+std::string describe(const Damage& d, const ScanResult& r);
+
+// Reads every record of a file in order. A damaged record or chunk (bad CRC, does not decompress,
+// malformed) is skipped: the scan resumes at the next record the summary's index names, or else at
+// the next offset where a whole record checks out (a chunk by its CRC), and notes the stretch in
+// damage. A tail that ends before the footer stops the scan (truncated, stop_reason). on_message
+// (may be empty) gets each message of every intact chunk and every message outside chunks. Throws
+// Error if the file cannot be opened or does not begin with the MCAP magic and header.
 ScanResult scan(const std::string& path, const std::function<void(const MessageView&)>& on_message = {});
 
 // The summary of a complete file, read through its footer.
@@ -210,6 +245,11 @@ Summary read_summary(const std::string& path);
 // mismatch.
 uint64_t verify_indexes(const std::string& path);
 
+// The metadata record recover() adds to a file rewritten from a truncated or damaged one: source,
+// lost_chunks, lost_chunk_numbers, lost_messages ("unknown" where the input had no index),
+// lost_log_time_s, damaged_stretches, truncated, reason, recovered_messages, complete ("false").
+inline constexpr const char* kRecoveryMetadata = "recovery";
+
 // What recover() did.
 struct RecoverResult {
   ScanResult input;       // the scan of the damaged file
@@ -223,7 +263,8 @@ struct RecoverFilter {
 };
 
 // Rewrites the readable part of in_path (every intact chunk) as a complete indexed file at out_path,
-// optionally trimmed to some channels and a time span.
+// optionally trimmed to some channels and a time span. If the input was truncated or damaged the
+// output carries a kRecoveryMetadata record saying what was lost.
 RecoverResult recover(const std::string& in_path, const std::string& out_path, WriterOptions options = {},
                       const RecoverFilter& filter = {});
 

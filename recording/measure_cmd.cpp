@@ -16,9 +16,7 @@ int measure(int argc, char** argv) {
   app.add_option("file", file, "MCAP recording")->required();
   app.add_option("--out", out, "also write the JSON here");
   CLI11_PARSE(app, argc, argv);
-  const rec::Recording r = rec::read_recording(file);
-  if (!r.scan.has_footer) std::fprintf(stderr, "foresight measure: %s is truncated (%s); measuring what is readable\n",
-                                        file.c_str(), r.scan.stop_reason.c_str());
+  const rec::Recording r = rec::read_recording_for("foresight measure", "measuring", file);
   const std::string j = measures_json(rec::measure_recording(r));
   std::printf("%s\n", j.c_str());
   if (!out.empty()) {

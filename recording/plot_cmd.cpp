@@ -16,7 +16,8 @@ int plot(int argc, char** argv) {
   app.add_option("--out", dir, "output folder")->required();
   app.add_option("--gnuplot", gnuplot, "gnuplot executable");
   CLI11_PARSE(app, argc, argv);
-  for (const auto& f : rec::plot(rec::read_recording(file), dir, gnuplot)) std::printf("%s\n", f.c_str());
+  const rec::Recording r = rec::read_recording_for("foresight plot", "plotting", file);
+  for (const auto& f : rec::plot(r, dir, gnuplot)) std::printf("%s\n", f.c_str());
   return 0;
 }
 

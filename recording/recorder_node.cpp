@@ -3,11 +3,13 @@
 // stamp (sim time in lockstep). Counts lost samples per topic from the sequence numbers, stores the
 // run's configuration and the software version as metadata, and ends when the plant's Health is
 // FINISHED and every step stream has reached its last step (or on SIGINT/SIGTERM), closing the file
-// properly. Chunks close every chunk_period_s of data time, so a SIGKILL loses at most that.
+// properly. Chunks close every chunk_period_s of data time, so a SIGKILL loses at most that. A closed
+// log pipe (SIGPIPE) does not stop it.
 #include <CLI/CLI.hpp>
 #include <dds/ddsi/ddsi_serdata.h>
 
 #include <algorithm>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -17,10 +19,10 @@
 #include <string>
 #include <vector>
 
-#include "recording/commands.h"
 #include "cli.h"
 #include "config.h"
 #include "recording.h"
+#include "recording/commands.h"
 #include "recording_tools.h"
 #include "runtime.h"
 
@@ -70,6 +72,9 @@ int recorder(int argc, char** argv) {
   app.add_option("--compression", compression, "zstd, lz4 or none (overrides the configuration)");
   app.add_option("--measures", measures, "also write measures.json here at the end (overrides measures_file)");
   CLI11_PARSE(app, argc, argv);
+  // The log may go to a pipe whose reader is gone (a launcher or shell that exited): a write to it
+  // must fail (and be ignored), not kill the recorder before it has closed its file.
+  std::signal(SIGPIPE, SIG_IGN);
 
   auto cfg = load_config(config_path, default_recorder());
   if (!out.empty()) cfg.set_out_file(out);

@@ -3,142 +3,32 @@
 #include <dds/ddsi/ddsi_cdrstream.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstring>
 #include <stdexcept>
 #include <string>
 
 #include "foresight_idl_text.h"
+#include "topic_fields.h"
 
 namespace foresight::rec {
 
 namespace {
 
-void arr(FieldSink& s, const char* name, const double* v, int n) {
-  for (int i = 0; i < n; ++i) s.number((std::string(name) + "_" + std::to_string(i)).c_str(), v[i]);
-}
-void barr(FieldSink& s, const char* name, const bool* v, int n) {
-  for (int i = 0; i < n; ++i) s.unsigned_integer((std::string(name) + "_" + std::to_string(i)).c_str(), v[i] ? 1 : 0);
-}
-
+// The table entry of topic type T: names and profile from its TopicTraits (components/topic_list.h),
+// its fields from the fields() overload above.
 template <typename T>
-void head(FieldSink& s, const T& m) {
-  s.unsigned_integer("robot_id", m.robot_id);
-  s.unsigned_integer("seq", m.seq);
-  s.integer("stamp_ns", m.stamp_ns);
-}
-
-void fields_joint_state(const void* p, FieldSink& s) {
-  const auto& m = *static_cast<const foresight_msg_JointState*>(p);
-  head(s, m);
-  arr(s, "q_rad", m.q_rad, 2);
-  arr(s, "qd_rad_s", m.qd_rad_s, 2);
-}
-void fields_command(const void* p, FieldSink& s) {
-  const auto& m = *static_cast<const foresight_msg_JointTorqueCommand*>(p);
-  head(s, m);
-  arr(s, "tau_nm", m.tau_nm, 2);
-}
-void fields_raw_wrench(const void* p, FieldSink& s) {
-  const auto& m = *static_cast<const foresight_msg_RawWrench*>(p);
-  head(s, m);
-  arr(s, "force_n", m.force_n, 2);
-  s.unsigned_integer("fresh", m.fresh);
-}
-void fields_filtered_wrench(const void* p, FieldSink& s) {
-  const auto& m = *static_cast<const foresight_msg_FilteredWrench*>(p);
-  head(s, m);
-  arr(s, "force_n", m.force_n, 2);
-  arr(s, "bias_n", m.bias_n, 2);
-  s.unsigned_integer("in_contact", m.in_contact);
-  s.unsigned_integer("contact_event", m.contact_event);
-  arr(s, "onset_tip_m", m.onset_tip_m, 2);
-}
-void fields_reference(const void* p, FieldSink& s) {
-  const auto& m = *static_cast<const foresight_msg_Reference*>(p);
-  head(s, m);
-  s.number("sample_period_s", m.sample_period_s);
-  s.unsigned_integer("contact_expected", m.contact_expected);
-  s.unsigned_integer("horizon_length", m.horizon._length);
-  // The reference now (horizon[0]); the future samples stay in the recording.
-  foresight_msg_ReferenceSample h{};
-  if (m.horizon._length > 0) h = m.horizon._buffer[0];
-  arr(s, "pos_m", h.pos_m, 2);
-  arr(s, "vel_m_s", h.vel_m_s, 2);
-  s.number("force_n", h.force_n);
-}
-void fields_status(const void* p, FieldSink& s) {
-  const auto& m = *static_cast<const foresight_msg_ControllerStatus*>(p);
-  head(s, m);
-  s.text("controller", m.controller);
-  s.number("cost", m.cost);
-  s.unsigned_integer("iterations", m.iterations);
-  s.number("compute_s", m.compute_s);
-  arr(s, "tau_nm", m.tau_nm, 2);
-  s.number("lambda", m.lambda);
-  s.number("wall_x_m", m.wall_x_m);
-}
-void fields_truth(const void* p, FieldSink& s) {
-  const auto& m = *static_cast<const foresight_msg_PlantTruth*>(p);
-  head(s, m);
-  arr(s, "q_rad", m.q_rad, 2);
-  arr(s, "qd_rad_s", m.qd_rad_s, 2);
-  arr(s, "tip_m", m.tip_m, 2);
-  arr(s, "tip_vel_m_s", m.tip_vel_m_s, 2);
-  arr(s, "contact_force_n", m.contact_force_n, 2);
-  s.number("penetration_m", m.penetration_m);
-  arr(s, "tau_applied_nm", m.tau_applied_nm, 2);
-  barr(s, "joint_stuck", m.joint_stuck, 2);
-  s.unsigned_integer("surface_stuck", m.surface_stuck);
-}
-void fields_estimate(const void* p, FieldSink& s) {
-  const auto& m = *static_cast<const foresight_msg_ParameterEstimate*>(p);
-  head(s, m);
-  arr(s, "theta", m.theta, 5);
-  arr(s, "covariance", m.covariance, 25);
-  s.unsigned_integer("updates", m.updates);
-}
-void fields_nlp(const void* p, FieldSink& s) {
-  const auto& m = *static_cast<const foresight_msg_NlpSolution*>(p);
-  head(s, m);
-  s.unsigned_integer("state_seq", m.state_seq);
-  s.number("step_s", m.step_s);
-  s.unsigned_integer("steps", m.tau1_nm._length);
-  // The first torque of the sequence (the one a receding horizon would apply); the rest stays in
-  // the recording.
-  s.number("tau1_nm", m.tau1_nm._length > 0 ? m.tau1_nm._buffer[0] : 0.0);
-  s.number("tau2_nm", m.tau2_nm._length > 0 ? m.tau2_nm._buffer[0] : 0.0);
-  s.number("cost", m.cost);
-  s.unsigned_integer("iterations", m.iterations);
-  s.unsigned_integer("status", m.status);
-  s.integer("ipopt_code", m.ipopt_code);
-  s.number("solve_us", m.solve_us);
-}
-void fields_health(const void* p, FieldSink& s) {
-  const auto& m = *static_cast<const foresight_msg_Health*>(p);
-  s.unsigned_integer("robot_id", m.robot_id);
-  s.text("component", m.component);
-  s.unsigned_integer("seq", m.seq);
-  s.integer("stamp_ns", m.stamp_ns);
-  s.unsigned_integer("state", m.state);
-  s.unsigned_integer("rejected", m.rejected);
-  s.unsigned_integer("clamped", m.clamped);
-  s.unsigned_integer("deadline_misses", m.deadline_misses);
-  s.unsigned_integer("last_seq", m.last_seq);
-  s.text("message", m.message);
-}
-
-template <typename T>
-TopicInfo info(const char* short_name, bool step_stream, void (*fields)(const void*, FieldSink&)) {
+TopicInfo info() {
   using Tr = dds::TopicTraits<T>;
   return TopicInfo{Tr::name,
-                   short_name,
+                   Tr::short_name,
                    Tr::type_name,
                    Tr::desc(),
                    Tr::profile,
-                   step_stream,
+                   Tr::profile == dds::Profile::kStream,
                    [](const void* p) -> uint64_t { return static_cast<const T*>(p)->seq; },
                    [](const void* p) -> int64_t { return static_cast<const T*>(p)->stamp_ns; },
-                   fields};
+                   [](const void* p, FieldSink& s) { fields(*static_cast<const T*>(p), s); }};
 }
 
 template <typename T>
@@ -191,16 +81,9 @@ std::unique_ptr<AnyWriter> make_writer(const TopicInfo& t, const dds::Participan
 
 const std::vector<TopicInfo>& topics() {
   static const std::vector<TopicInfo> all = {
-      info<foresight_msg_JointState>("joint_state", true, fields_joint_state),
-      info<foresight_msg_JointTorqueCommand>("joint_torque_command", true, fields_command),
-      info<foresight_msg_RawWrench>("raw_wrench", true, fields_raw_wrench),
-      info<foresight_msg_FilteredWrench>("filtered_wrench", true, fields_filtered_wrench),
-      info<foresight_msg_Reference>("reference", true, fields_reference),
-      info<foresight_msg_ControllerStatus>("controller_status", true, fields_status),
-      info<foresight_msg_PlantTruth>("plant_truth", true, fields_truth),
-      info<foresight_msg_ParameterEstimate>("parameter_estimate", false, fields_estimate),
-      info<foresight_msg_Health>("health", false, fields_health),
-      info<foresight_msg_NlpSolution>("nlp_solution", false, fields_nlp),
+#define FORESIGHT_INFO(Type, Short, Prof) info<foresight_msg_##Type>(),
+      FORESIGHT_TOPICS(FORESIGHT_INFO)
+#undef FORESIGHT_INFO
   };
   return all;
 }
@@ -289,6 +172,23 @@ Recording read_recording(const std::string& path, const std::vector<std::string>
   }
   std::stable_sort(r.messages.begin(), r.messages.end(),
                    [](const Recording::Message& a, const Recording::Message& b) { return a.log_time_ns < b.log_time_ns; });
+  return r;
+}
+
+Recording read_recording_for(const std::string& who, const std::string& doing, const std::string& path,
+                             const std::vector<std::string>& topics) {
+  Recording r = read_recording(path, topics);
+  std::string loss = mcap::describe_loss(r.scan);
+  const auto recovery = r.metadata(mcap::kRecoveryMetadata);
+  if (!recovery.empty()) {
+    // A file rewritten by `foresight recover` is whole as a file but not as a recording.
+    const auto reason = recovery.find("reason");
+    loss += (loss.empty() ? "" : "; ") + std::string("recovered from a damaged recording: ") +
+            (reason == recovery.end() ? std::string("?") : reason->second);
+  }
+  if (!loss.empty())
+    std::fprintf(stderr, "%s: %s is not whole (%s); %s what is readable\n", who.c_str(), path.c_str(), loss.c_str(),
+                 doing.c_str());
   return r;
 }
 

@@ -113,8 +113,14 @@ struct Recording {
   std::map<std::string, std::string> metadata(const std::string& name) const;
 };
 
-// Reads a whole recording (tolerating a truncated tail); keeps only `topics` if non-empty.
+// Reads a whole recording (tolerating a truncated tail and skipping damaged chunks); keeps only
+// `topics` if non-empty.
 Recording read_recording(const std::string& path, const std::vector<std::string>& topics = {});
+// read_recording() for a tool: if the file is not whole (truncated, damaged, or rewritten by
+// recover() from such a file), says on stderr what was lost, as
+// "<who>: PATH is not whole (...); <doing> what is readable".
+Recording read_recording_for(const std::string& who, const std::string& doing, const std::string& path,
+                             const std::vector<std::string>& topics = {});
 
 // Splits "a,b,c" into its non-empty parts.
 std::vector<std::string> split_list(const std::string& s, char sep = ',');

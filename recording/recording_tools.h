@@ -1,6 +1,7 @@
 // What the recording commands compute from a recording (no DDS): the run's measures (the same
-// SeriesBuilder + compute_measures as the live run), CSV export, the plot data and gnuplot script,
-// and the self-contained HTML viewer.
+// SeriesBuilder + compute_measures as the live run) and the step rows (recording_tools.cpp), CSV
+// export (csv_export.cpp), the gnuplot figures (plots.cpp) and the self-contained HTML viewer
+// (viewer.cpp).
 #pragma once
 
 #include <string>

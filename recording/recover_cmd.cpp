@@ -1,18 +1,19 @@
-// `foresight recover IN [--out OUT]`: rewrites the readable part of a truncated recording (every
-// intact chunk) as a complete indexed MCAP file.
+// `foresight recover IN [--out OUT]`: rewrites the readable part of a truncated or damaged recording
+// (every intact chunk, also those after a damaged one) as an indexed MCAP file that records what
+// was lost (metadata `recovery`).
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
 #include <set>
 
-#include "recording/commands.h"
 #include "mcap.h"
 #include "recording.h"
+#include "recording/commands.h"
 
 namespace foresight::cmd {
 
 int recover(int argc, char** argv) {
-  CLI::App app{"Rewrite a truncated recording (recorder killed) as a complete, indexed MCAP file."};
+  CLI::App app{"Rewrite a truncated (recorder killed) or damaged recording as an indexed MCAP file saying what was lost."};
   std::string in, out, compression = "zstd", topics;
   double until_s = -1.0;
   int level = 1;
@@ -41,14 +42,21 @@ int recover(int argc, char** argv) {
     filter.keep_channel = [keep](const mcap::Channel& c) { return keep.count(c.topic) > 0; };
   }
   const mcap::RecoverResult r = mcap::recover(in, out, o, filter);
-  if (r.input.has_footer) {
+  if (r.input.intact()) {
     // Complete input: a plain (possibly trimmed) rewrite.
     std::printf("%s was complete; rewritten to %s (%llu messages)\n", in.c_str(), out.c_str(),
                 static_cast<unsigned long long>(r.messages));
   } else {
-    std::printf("%s: %s\nrecovered %llu messages from %llu intact chunks to %s\n", in.c_str(), r.input.stop_reason.c_str(),
-                static_cast<unsigned long long>(r.messages), static_cast<unsigned long long>(r.input.chunk_count),
-                out.c_str());
+    if (!r.input.has_footer) std::printf("%s: truncated: %s\n", in.c_str(), r.input.stop_reason.c_str());
+    for (const auto& d : r.input.damage) std::printf("%s: lost %s\n", in.c_str(), mcap::describe(d, r.input).c_str());
+    std::printf("recovered %llu messages from %llu intact chunks to %s", static_cast<unsigned long long>(r.messages),
+                static_cast<unsigned long long>(r.input.chunk_count), out.c_str());
+    if (r.input.has_summary)
+      std::printf(" (lost %llu of %llu chunks, %llu of %llu messages)", static_cast<unsigned long long>(r.input.lost_chunks()),
+                  static_cast<unsigned long long>(r.input.summary_chunks),
+                  static_cast<unsigned long long>(r.input.lost_messages()),
+                  static_cast<unsigned long long>(r.input.summary_messages));
+    std::printf("; its metadata `%s` says so\n", mcap::kRecoveryMetadata);
   }
   const uint64_t indexed = mcap::verify_indexes(out);
   if (indexed != r.messages) {

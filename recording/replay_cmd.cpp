@@ -16,9 +16,9 @@
 #include <string>
 #include <vector>
 
-#include "recording/commands.h"
 #include "config.h"
 #include "recording.h"
+#include "recording/commands.h"
 #include "runtime.h"
 
 namespace foresight::cmd {
@@ -68,10 +68,7 @@ int replay(int argc, char** argv) {
     remap[ti ? ti->topic : r.substr(0, at)] = r.substr(at + 2);
   }
 
-  const rec::Recording recd = rec::read_recording(file);
-  if (!recd.scan.has_footer)
-    std::fprintf(stderr, "%s: %s is truncated (%s); replaying what is readable\n", name.c_str(), file.c_str(),
-                 recd.scan.stop_reason.c_str());
+  const rec::Recording recd = rec::read_recording_for(name, "replaying", file);
   std::set<std::string> publish;
   if (!topics_arg.empty()) {
     for (const auto& t : rec::split_list(topics_arg)) {

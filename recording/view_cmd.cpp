@@ -15,7 +15,7 @@ int view(int argc, char** argv) {
   app.add_option("file", file, "MCAP recording")->required();
   app.add_option("--out", dir, "output folder")->required();
   CLI11_PARSE(app, argc, argv);
-  std::printf("%s\n", rec::view(rec::read_recording(file), dir).c_str());
+  std::printf("%s\n", rec::view(rec::read_recording_for("foresight view", "showing", file), dir).c_str());
   return 0;
 }
 

@@ -26,3 +26,13 @@ if(TARGET benchmark::benchmark)
   add_executable(bench_recorder bench_recorder.cpp)
   target_link_libraries(bench_recorder PRIVATE foresight_mcap benchmark::benchmark foresight_warnings)
 endif()
+
+# Damage (issue 14): the tools on a golden recording with a flipped byte, and the recorder on a
+# closed log pipe; runs the real `foresight` program.
+add_executable(recording_damage_tests damage_test.cpp)
+target_link_libraries(recording_damage_tests PRIVATE foresight_recorder GTest::gtest_main foresight_warnings)
+target_include_directories(recording_damage_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+target_compile_definitions(recording_damage_tests PRIVATE FORESIGHT_BIN="$<TARGET_FILE:foresight>"
+  FORESIGHT_GOLDEN_DIR="${CMAKE_SOURCE_DIR}/tests/golden")
+add_dependencies(recording_damage_tests foresight)
+gtest_discover_tests(recording_damage_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300)

@@ -1,6 +1,7 @@
-// Tests of recording/mcap: round trip for every compression, chunks closed by data time, a
-// writer killed mid-chunk leaving every completed chunk readable, recovery to an indexed file,
-// and damage detection through the chunk CRC.
+// Tests of recording/mcap_*: round trip for every compression, chunks closed by data time, a
+// writer killed mid-chunk leaving every completed chunk readable, recovery to an indexed file that
+// says what was lost, and a damaged chunk (found by its CRC, its compression or its framing)
+// skipped with every chunk after it kept, with and without the summary's index.
 #include "mcap.h"
 
 #include <gtest/gtest.h>
@@ -11,6 +12,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <random>
 #include <string>
 #include <vector>
@@ -170,7 +172,12 @@ TEST(CrashSafety, WriterKilledMidChunkLeavesEveryCompletedChunkReadable) {
   EXPECT_TRUE(r2.has_footer);
   EXPECT_EQ(r2.channels.size(), 3u);
   EXPECT_EQ(r2.schemas.size(), 2u);
-  EXPECT_EQ(r2.metadata.size(), 1u);
+  // The writer's metadata, and the recovery record: the tail after chunk 3 is lost, extent unknown.
+  ASSERT_EQ(r2.metadata.size(), 2u);
+  EXPECT_EQ(r2.metadata[1].name, kRecoveryMetadata);
+  EXPECT_EQ(r2.metadata[1].entries.at("truncated"), "true");
+  EXPECT_EQ(r2.metadata[1].entries.at("complete"), "false");
+  EXPECT_EQ(r2.metadata[1].entries.at("recovered_messages"), "2250");
 }
 
 TEST(CrashSafety, TruncationAnywhereInAChunkKeepsTheChunksBeforeIt) {
@@ -204,7 +211,144 @@ TEST(CrashSafety, TruncationAnywhereInAChunkKeepsTheChunksBeforeIt) {
   }
 }
 
-TEST(Damage, ACorruptChunkStopsTheScanWithAReason) {
+namespace {
+
+std::vector<char> slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::vector<char>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+void spit(const std::string& path, const std::vector<char>& bytes, size_t n) {
+  std::ofstream(path, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(n));
+}
+
+// Steps (message sequence numbers) whose messages a scan of path yields, each with its count.
+std::map<uint32_t, int> steps_read(const std::string& path, ScanResult* r = nullptr) {
+  std::map<uint32_t, int> seen;
+  const ScanResult s = scan(path, [&](const MessageView& m) { ++seen[m.sequence]; });
+  if (r) *r = s;
+  return seen;
+}
+
+// Where a byte is flipped in the damaged chunk.
+enum class Flip { kRecords, kCompressionName, kLength };
+
+struct DamageCase {
+  Compression compression;
+  Flip flip;
+  bool keep_summary;  // false: the file is also cut before its summary, so no index helps
+};
+
+std::string case_name(const ::testing::TestParamInfo<DamageCase>& i) {
+  const char* c = compression_name(i.param.compression)[0] ? compression_name(i.param.compression) : "none";
+  const char* f = i.param.flip == Flip::kRecords ? "records" : i.param.flip == Flip::kCompressionName ? "header" : "length";
+  return std::string(c) + "_" + f + (i.param.keep_summary ? "_indexed" : "_unindexed");
+}
+
+}  // namespace
+
+class DamagedChunk : public ::testing::TestWithParam<DamageCase> {};
+
+TEST_P(DamagedChunk, ADamagedMiddleChunkIsSkippedAndEveryOtherChunkKept) {
+  const DamageCase& dc = GetParam();
+  const std::string path = tmp_path("damage_" + case_name({dc, 0}) + ".mcap");
+  WriterOptions o;
+  o.compression = dc.compression;
+  {
+    Writer w(path, o);
+    setup(w);
+    write_steps(w, 2000);  // 8 chunks of 250 steps
+    w.add_metadata("foresight.lost_samples", {{"total", "0"}});
+  }
+  const Summary s = read_summary(path);
+  ASSERT_EQ(s.chunk_indexes.size(), 8u);
+  const size_t bad = 4;
+  const ChunkIndex& ci = s.chunk_indexes[bad];
+  std::vector<char> bytes = slurp(path);
+  // The chunk body: start, end, uncompressed size, CRC, compression name, records.
+  const size_t body = ci.chunk_start_offset + 9;
+  size_t at = 0;
+  switch (dc.flip) {
+    case Flip::kRecords: at = ci.chunk_start_offset + ci.chunk_length / 2; break;
+    case Flip::kCompressionName: at = body + 8 + 8 + 8 + 4; break;  // the name's length
+    case Flip::kLength: at = ci.chunk_start_offset + 1 + 5; break;  // a high byte of the record length
+  }
+  bytes[at] = static_cast<char>(bytes[at] ^ 0x5A);
+  // Without its summary: cut right after DataEnd (the footer and index are gone).
+  size_t size = bytes.size();
+  if (!dc.keep_summary) {
+    size = static_cast<size_t>(s.summary_offsets.begin()->second.first);  // the summary's first group
+  }
+  const std::string damaged = tmp_path("damaged.mcap");
+  spit(damaged, bytes, size);
+
+  ScanResult r;
+  const auto seen = steps_read(damaged, &r);
+  // Every step outside the damaged chunk, on all three channels; none inside it.
+  const uint64_t lo = ci.message_start_time / kMs, hi = ci.message_end_time / kMs;
+  for (uint32_t k = 0; k < 2000; ++k) {
+    const bool lost = k >= lo && k <= hi;
+    const auto it = seen.find(k);
+    EXPECT_EQ(it == seen.end() ? 0 : it->second, lost ? 0 : 3) << "step " << k;
+  }
+  EXPECT_EQ(r.chunk_count, 7u);
+  EXPECT_EQ(r.message_count, (2000u - 250u) * 3);
+  ASSERT_EQ(r.damage.size(), 1u);
+  const foresight::mcap::Damage& d = r.damage[0];
+  EXPECT_EQ(d.offset, ci.chunk_start_offset);
+  ASSERT_EQ(d.chunks.size(), 1u);
+  EXPECT_EQ(d.chunks[0], bad);
+  EXPECT_EQ(r.metadata.size(), 2u) << "the metadata after the damage is kept";
+  EXPECT_EQ(r.has_footer, dc.keep_summary);
+  EXPECT_FALSE(r.intact());
+  const std::string text = describe_loss(r);
+  EXPECT_NE(text.find("chunk 4"), std::string::npos) << text;
+  if (dc.keep_summary) {
+    EXPECT_TRUE(d.indexed);
+    EXPECT_EQ(d.messages, 750u);
+    EXPECT_EQ(d.start_time_ns, ci.message_start_time);
+    EXPECT_EQ(d.end_time_ns, ci.message_end_time);
+    EXPECT_EQ(r.lost_messages(), 750u);
+    EXPECT_NE(text.find("chunk 4 of 8 (750 messages, log time 1.000-1.249 s)"), std::string::npos) << text;
+  } else {
+    EXPECT_FALSE(d.indexed);
+    // Between the last step read before the stretch and the first one after it.
+    EXPECT_EQ(d.start_time_ns, (lo - 1) * kMs);
+    EXPECT_EQ(d.end_time_ns, (hi + 1) * kMs);
+  }
+  EXPECT_THROW(verify_indexes(damaged), Error);
+
+  // The recovered file holds every other chunk, is indexed, and says what was lost.
+  const std::string out = tmp_path("damaged_recovered.mcap");
+  const RecoverResult rr = recover(damaged, out);
+  EXPECT_EQ(rr.messages, (2000u - 250u) * 3);
+  EXPECT_EQ(verify_indexes(out), rr.messages);
+  ScanResult r2;
+  EXPECT_EQ(steps_read(out, &r2), seen);
+  EXPECT_TRUE(r2.intact());
+  ASSERT_EQ(r2.metadata.size(), 3u);
+  EXPECT_EQ(r2.metadata[2].name, kRecoveryMetadata);
+  const auto& e = r2.metadata[2].entries;
+  EXPECT_EQ(e.at("complete"), "false");
+  EXPECT_EQ(e.at("damaged_stretches"), "1");
+  EXPECT_EQ(e.at("lost_chunk_numbers"), "4");
+  EXPECT_EQ(e.at("lost_chunks"), dc.keep_summary ? "1" : "unknown");
+  EXPECT_EQ(e.at("lost_messages"), dc.keep_summary ? "750" : "unknown");
+  EXPECT_EQ(e.at("truncated"), dc.keep_summary ? "false" : "true");
+}
+
+INSTANTIATE_TEST_SUITE_P(Flips, DamagedChunk,
+                         ::testing::Values(DamageCase{Compression::kNone, Flip::kRecords, true},
+                                           DamageCase{Compression::kZstd, Flip::kRecords, true},
+                                           DamageCase{Compression::kLz4, Flip::kRecords, true},
+                                           DamageCase{Compression::kZstd, Flip::kCompressionName, true},
+                                           DamageCase{Compression::kZstd, Flip::kLength, true},
+                                           DamageCase{Compression::kNone, Flip::kRecords, false},
+                                           DamageCase{Compression::kZstd, Flip::kRecords, false},
+                                           DamageCase{Compression::kZstd, Flip::kLength, false}),
+                         case_name);
+
+TEST(Damage, TheChunkCrcIsWhatFindsAFlipInUncompressedRecords) {
   const std::string path = tmp_path("corrupt.mcap");
   WriterOptions o;
   o.compression = Compression::kNone;
@@ -221,9 +365,10 @@ TEST(Damage, ACorruptChunkStopsTheScanWithAReason) {
   f.put('\x55');
   f.close();
   const ScanResult r = scan(path);
-  EXPECT_TRUE(r.truncated);
-  EXPECT_EQ(r.chunk_count, 1u);
-  EXPECT_NE(r.stop_reason.find("CRC"), std::string::npos) << r.stop_reason;
+  EXPECT_FALSE(r.truncated);
+  EXPECT_EQ(r.chunk_count, s.chunk_indexes.size() - 1);
+  ASSERT_EQ(r.damage.size(), 1u);
+  EXPECT_NE(r.damage[0].reason.find("CRC"), std::string::npos) << r.damage[0].reason;
   EXPECT_THROW(verify_indexes(path), Error);
 }
 
