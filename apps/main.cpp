@@ -37,7 +37,7 @@ const Command kCommands[] = {
 #endif
     {"recorder", foresight::cmd::recorder, "the recorder process: every topic to an MCAP file"},
     {"info", foresight::cmd::info, "what a recording holds: topics, counts, rates, lost samples, configuration"},
-    {"recover", foresight::cmd::recover, "rewrite a truncated recording as a complete indexed MCAP file"},
+    {"recover", foresight::cmd::recover, "rewrite a truncated or damaged recording as an indexed MCAP file saying what was lost"},
     {"measure", foresight::cmd::measure, "compute a run's measures (measures.json) from its recording"},
     {"export", foresight::cmd::export_csv, "export a recording as one CSV file per topic"},
     {"replay", foresight::cmd::replay, "publish a recording's samples, at a rate or in lockstep with a component"},

@@ -22,6 +22,7 @@ inline constexpr size_t kMessageHeader = 2 + 4 + 8 + 8;  // channel, sequence, l
 
 // ---------------------------------------------------------------- little-endian encoding
 
+// Appends v to b, little-endian (a string: u32 length, then its bytes).
 inline void put_u8(std::vector<uint8_t>& b, uint8_t v) { b.push_back(v); }
 inline void put_u16(std::vector<uint8_t>& b, uint16_t v) {
   b.push_back(static_cast<uint8_t>(v));
@@ -41,6 +42,7 @@ inline void put_string(std::vector<uint8_t>& b, std::string_view s) {
   put_u32(b, static_cast<uint32_t>(s.size()));
   put_bytes(b, s.data(), s.size());
 }
+// A map as the spec lays it out: u32 byte length, then its entries.
 void put_string_map(std::vector<uint8_t>& b, const std::map<std::string, std::string>& m);
 void put_u16_u64_map(std::vector<uint8_t>& b, const std::map<uint16_t, uint64_t>& m);
 // Writes a u64 at p.
@@ -100,6 +102,7 @@ class Cursor {
     i_ += k;
     return s;
   }
+  // Maps as put_string_map() and put_u16_u64_map() lay them out.
   std::map<std::string, std::string> string_map();
   std::map<uint16_t, uint64_t> u16_u64_map();
 
@@ -138,6 +141,7 @@ struct ChunkHeader {
   uint64_t records_size = 0;
 };
 
+// Record bodies appended to b, in the spec's field order (one layout per record, mcap_records.cpp).
 void encode_schema(std::vector<uint8_t>& b, const Schema& s);
 void encode_channel(std::vector<uint8_t>& b, const Channel& c);
 void encode_metadata(std::vector<uint8_t>& b, const Metadata& m);
@@ -146,6 +150,7 @@ void encode_chunk_index(std::vector<uint8_t>& b, const ChunkIndex& ci);
 // A chunk's header fields (the compressed records follow them).
 void encode_chunk_header(std::vector<uint8_t>& b, const ChunkHeader& h);
 
+// Record bodies read from c, by the same layouts; c.ok() turns false if a body is cut short.
 Schema parse_schema(Cursor& c);
 Channel parse_channel(Cursor& c);
 Metadata parse_metadata(Cursor& c);

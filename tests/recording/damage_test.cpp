@@ -36,6 +36,15 @@ fs::path temp_dir(const std::string& name) {
   return d;
 }
 
+// True once process pid catches SIGINT (its stop handler is installed), read from /proc.
+bool catches_sigint(pid_t pid) {
+  std::ifstream st("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(st, line))
+    if (line.rfind("SigCgt:", 0) == 0) return (std::stoull(line.substr(7), nullptr, 16) >> (SIGINT - 1)) & 1u;
+  return false;
+}
+
 // Rows of a CSV file after its header.
 long csv_rows(const fs::path& p) {
   const std::string t = slurp(p);
@@ -192,13 +201,18 @@ TEST(RecorderProcess, AClosedLogPipeDoesNotStopTheRecorderFromFinishingItsFile) 
   // Nobody reads the log: the recorder's first line to stderr meets a pipe without a reader.
   close(log[0]);
   close(log[1]);
-  for (int i = 0; i < 200 && !(fs::exists(file) && fs::file_size(file) > 0); ++i)
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  // Past its start-up (stop handlers, the first log line), then stopped as an operator would.
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-  kill(pid, SIGINT);
+  // Once its stop handler is in place (it logs right after, before it records), stopped as an
+  // operator would.
   int status = 0;
-  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  bool exited = false;
+  for (int i = 0; i < 400 && !exited && !catches_sigint(pid); ++i) {
+    exited = waitpid(pid, &status, WNOHANG) == pid;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  if (!exited) {
+    kill(pid, SIGINT);
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  }
   ASSERT_FALSE(WIFSIGNALED(status)) << "killed by signal " << WTERMSIG(status);
   EXPECT_EQ(WEXITSTATUS(status), 130);
   const rec::Recording r = rec::read_recording(file);

@@ -2,9 +2,9 @@
 // (`foresight run`, every component its own process, the recorder among them) is recorded once for
 // the suite and checked: nothing lost, the measures from the recording equal the live run's, the
 // official TypeScript MCAP reader agrees on schemas, channels and counts, CSV export, gnuplot
-// figures, the viewer page in headless Chromium, a truncated copy recovers, and a lockstep replay
-// against a real controller process answers bit for bit what was recorded. Registered as one ctest
-// entry so that the run is made once.
+// figures, the viewer page in headless Chromium, a truncated copy recovers, a damaged chunk loses
+// only itself, and a lockstep replay against a real controller process answers bit for bit what
+// was recorded. Registered as one ctest entry so that the run is made once.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <unistd.h>
@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <set>
 #include <sstream>
 #include <string>
 
@@ -311,6 +312,47 @@ TEST_F(RecordedRun, ATruncatedCopyKeepsItsCompletedChunksAndRecovers) {
   EXPECT_TRUE(rr.scan.has_footer);
   // The configuration is at the start of the file, so it survives any cut after it.
   EXPECT_TRUE(rr.metadata(rec::kConfigMetadata).count("controller"));
+}
+
+TEST_F(RecordedRun, ADamagedChunkLosesOnlyItselfInEveryTool) {
+  // Issue 14: one flipped byte in a chunk of the middle of the run used to end every reader there.
+  const std::string hurt = (dir() / "hurt.mcap").string();
+  fs::copy_file(mcap(), hurt, fs::copy_options::overwrite_existing);
+  const mcap::Summary s = mcap::read_summary(mcap());
+  ASSERT_GE(s.chunk_indexes.size(), 10u);
+  const size_t bad = s.chunk_indexes.size() / 2;
+  const auto& ci = s.chunk_indexes[bad];
+  {
+    std::fstream f(hurt, std::ios::in | std::ios::out | std::ios::binary);
+    const auto at = static_cast<std::streamoff>(ci.chunk_start_offset + ci.chunk_length / 2);
+    f.seekg(at);
+    const char c = static_cast<char>(f.get());
+    f.seekp(at);
+    f.put(static_cast<char>(c ^ 0x01));
+  }
+  // What replay, plot, view and measure read: every step of the plant's truth but the chunk's.
+  const rec::Recording whole = rec::read_recording(mcap(), {"plant_truth"});
+  const rec::Recording r = rec::read_recording(hurt, {"plant_truth"});
+  ASSERT_EQ(r.scan.damage.size(), 1u);
+  EXPECT_EQ(r.scan.chunk_count, s.chunk_indexes.size() - 1);
+  std::set<uint32_t> kept;
+  for (const auto& m : r.messages) kept.insert(m.sequence);
+  uint64_t missing = 0;
+  for (const auto& m : whole.messages) {
+    if (kept.count(m.sequence)) continue;
+    ++missing;
+    EXPECT_GE(m.log_time_ns, ci.message_start_time) << "step " << m.sequence << " was not in the damaged chunk";
+    EXPECT_LE(m.log_time_ns, ci.message_end_time) << "step " << m.sequence << " was not in the damaged chunk";
+  }
+  EXPECT_GT(missing, 0u);
+  EXPECT_EQ(r.messages.size() + missing, whole.messages.size());
+  EXPECT_EQ(r.messages.back().sequence, 8000u) << "the steps after the damaged chunk are read";
+  std::string out;
+  ASSERT_EQ(sh(std::string(FORESIGHT_BIN) + " info --json " + hurt + " 2>/dev/null", &out), 0);
+  const auto j = nlohmann::json::parse(out);
+  EXPECT_FALSE(j["complete"].get<bool>());
+  EXPECT_EQ(j["damaged"][0]["chunks"], nlohmann::json::array({bad}));
+  EXPECT_EQ(j["lost_messages"].get<uint64_t>(), s.statistics.message_count - j["messages"].get<uint64_t>());
 }
 
 TEST_F(RecordedRun, LockstepReplayAgainstAControllerProcessAnswersBitForBit) {
