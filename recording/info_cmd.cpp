@@ -81,6 +81,7 @@ int info(int argc, char** argv) {
   const bool complete = r.intact() && recovery.empty();
   j["complete"] = complete;
   j["has_footer"] = r.has_footer;
+  j["data_crc_mismatch"] = r.data_crc_mismatch;
   j["stop_reason"] = r.stop_reason;
   j["chunks"] = r.chunk_count;
   j["damaged"] = nlohmann::json::array();
@@ -147,6 +148,9 @@ int info(int argc, char** argv) {
                   static_cast<unsigned long long>(r.lost_chunks()), static_cast<unsigned long long>(r.summary_chunks),
                   static_cast<unsigned long long>(r.lost_messages()),
                   static_cast<unsigned long long>(r.summary_messages));
+    if (r.data_crc_mismatch)
+      std::printf("Damaged:       a record outside the chunks (metadata, schema, channel or message index): the "
+                  "data section CRC does not match\n");
     if (!r.has_footer) std::printf("Lost:          the tail after offset %llu (the file ends before its footer)\n",
                                    static_cast<unsigned long long>(r.valid_bytes));
   }

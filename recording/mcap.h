@@ -195,6 +195,7 @@ struct ScanResult {
   std::map<uint16_t, uint64_t> channel_message_counts;
   uint64_t message_start_time = 0, message_end_time = 0;  // log time, ns (0 if no message)
   bool has_data_end = false;  // DataEnd record seen
+  bool data_crc_mismatch = false;  // DataEnd's CRC disagrees though no chunk was skipped: damage outside chunks
   bool has_footer = false;    // footer and trailing magic seen (the file was closed properly)
   bool truncated = false;     // the file ends (or breaks for good) before its footer
   std::string stop_reason;    // why the scan stopped early (empty when it reached the footer)
@@ -203,8 +204,8 @@ struct ScanResult {
   bool has_summary = false;   // the summary section was read (its chunk index names lost chunks)
   uint64_t summary_chunks = 0, summary_messages = 0;  // chunks and messages the summary counts
 
-  // Nothing lost: footer reached and no stretch skipped.
-  bool intact() const { return has_footer && damage.empty(); }
+  // Nothing lost: footer reached, no stretch skipped, the data section's CRC holds.
+  bool intact() const { return has_footer && damage.empty() && !data_crc_mismatch; }
   // Chunks in the skipped stretches.
   uint64_t lost_chunks() const;
   // Messages in the skipped stretches (those the summary indexes).
@@ -212,7 +213,7 @@ struct ScanResult {
 };
 
 // One line on what a scan lost ("" if intact): the skipped stretches (chunk numbers, messages, log
-// time, reason) and a truncated tail.
+// time, reason), a data section CRC mismatch and a truncated tail.
 std::string describe_loss(const ScanResult& r);
 // One line on one skipped stretch, e.g. "chunk 10 of 34 (1234 messages, log time 2.500-2.750 s):
 // chunk CRC mismatch at offset 5678 (4096 bytes skipped)".

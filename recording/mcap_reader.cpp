@@ -299,6 +299,10 @@ std::string describe_loss(const ScanResult& r) {
     out = std::to_string(r.damage.size()) + (r.damage.size() == 1 ? " damaged stretch skipped: " : " damaged stretches skipped: ");
     for (size_t i = 0; i < r.damage.size(); ++i) out += (i ? "; " : "") + describe(r.damage[i], r);
   }
+  if (r.data_crc_mismatch)
+    out += (out.empty() ? "" : "; ") +
+           std::string("data section CRC mismatch: a record outside the chunks (metadata, schema, channel or "
+                       "message index) is damaged");
   if (!r.has_footer) out += (out.empty() ? "" : "; ") + std::string("truncated: ") + r.stop_reason;
   return out;
 }
@@ -421,9 +425,14 @@ ScanResult scan(const std::string& path, const std::function<void(const MessageV
         if ((good = c.ok())) r.metadata.push_back(std::move(md));
         break;
       }
-      case Op::kDataEnd:
+      case Op::kDataEnd: {
         r.has_data_end = true;
+        // Its CRC covers every byte before it: damage outside the chunks (which have their own)
+        // shows here. After a skipped stretch it cannot match, and says nothing new.
+        const uint32_t crc = c.u32();
+        r.data_crc_mismatch = c.ok() && crc != 0 && r.damage.empty() && crc32(file.data(), pos) != crc;
         break;
+      }
       case Op::kFooter:
         pos += kRecordPrefix + len;
         r.valid_bytes = pos;

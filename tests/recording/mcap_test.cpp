@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -370,6 +371,36 @@ TEST(Damage, TheChunkCrcIsWhatFindsAFlipInUncompressedRecords) {
   ASSERT_EQ(r.damage.size(), 1u);
   EXPECT_NE(r.damage[0].reason.find("CRC"), std::string::npos) << r.damage[0].reason;
   EXPECT_THROW(verify_indexes(path), Error);
+}
+
+TEST(Damage, AFlipOutsideTheChunksIsFoundByTheDataSectionCrc) {
+  const std::string path = tmp_path("metadata_flip.mcap");
+  {
+    Writer w(path);
+    setup(w);
+    write_steps(w, 600);
+  }
+  std::vector<char> bytes = slurp(path);
+  const std::string needle = "components { kind";  // inside the "run" metadata record
+  const auto at = std::search(bytes.begin(), bytes.end(), needle.begin(), needle.end());
+  ASSERT_NE(at, bytes.end());
+  *at = 'C';
+  spit(path, bytes, bytes.size());
+  const ScanResult r = scan(path);
+  EXPECT_TRUE(r.has_footer);
+  EXPECT_TRUE(r.damage.empty());
+  EXPECT_EQ(r.message_count, 600u * 3) << "every chunk is read";
+  EXPECT_TRUE(r.data_crc_mismatch);
+  EXPECT_FALSE(r.intact());
+  EXPECT_NE(describe_loss(r).find("data section CRC mismatch"), std::string::npos) << describe_loss(r);
+  // An undamaged file's CRC holds.
+  const std::string good = tmp_path("metadata_good.mcap");
+  {
+    Writer w(good);
+    setup(w);
+    write_steps(w, 600);
+  }
+  EXPECT_TRUE(scan(good).intact());
 }
 
 TEST(Errors, NotAnMcapFileIsRefusedWithItsName) {
