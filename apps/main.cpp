@@ -9,6 +9,7 @@
 #include "mpc/commands.h"
 #include "planner/commands.h"
 #include "plant/commands.h"
+#include "recording/commands.h"
 
 namespace {
 
@@ -32,16 +33,14 @@ const Command kCommands[] = {
     {"force", foresight::cmd::force, "the force estimator process (bias, Butterworth + notches, contact detection)"},
     {"rls", foresight::cmd::rls, "the RLS parameter estimator process (θ1..θ5 of eq 6.12, transient-local)"},
     {"identify", foresight::cmd::identify, "identification experiment (stiffness + random reference + RLS); writes θ"},
-#ifdef FORESIGHT_HAVE_RECORDER
     {"recorder", foresight::cmd::recorder, "the recorder process: every topic to an MCAP file"},
     {"info", foresight::cmd::info, "what a recording holds: topics, counts, rates, lost samples, configuration"},
-    {"recover", foresight::cmd::recover, "rewrite a truncated recording as a complete indexed MCAP file"},
+    {"recover", foresight::cmd::recover, "rewrite a truncated or damaged recording as an indexed MCAP file saying what was lost"},
     {"measure", foresight::cmd::measure, "compute a run's measures (measures.json) from its recording"},
     {"export", foresight::cmd::export_csv, "export a recording as one CSV file per topic"},
     {"replay", foresight::cmd::replay, "publish a recording's samples, at a rate or in lockstep with a component"},
     {"plot", foresight::cmd::plot, "PNG figures of a recording (tracking, force, torques, compute time) via gnuplot"},
     {"view", foresight::cmd::view, "HTML page animating a recorded run (arm, wall, reference, contact force)"},
-#endif
 };
 
 void usage(FILE* out) {

@@ -21,12 +21,3 @@ target_link_libraries(foresight_dds PUBLIC foresight_component foresight_topics 
 # The launcher: components as separate processes.
 add_library(foresight_launcher STATIC launcher.cpp launch_config.cpp)
 target_link_libraries(foresight_launcher PUBLIC foresight_dds PRIVATE foresight_warnings)
-# The recorder's configuration (default and checks); moves to recording/ with the recorder.
-add_library(foresight_recorder_config STATIC recorder_config.cpp)
-target_include_directories(foresight_recorder_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(foresight_recorder_config PUBLIC foresight_core PRIVATE foresight_warnings)
-
-include(${CMAKE_CURRENT_SOURCE_DIR}/recorder.cmake)  # recordings: MCAP, recorder, tools (issue 5)
-# The recording tools read a recorded PlantConfig (plant/plant_config.h): recordings sit above plant/
-# (moving to recording/, issue 5).
-target_link_libraries(foresight_recorder PUBLIC foresight_recorder_config foresight_arm)

@@ -11,19 +11,8 @@ cmake_minimum_required(VERSION 3.25)
 # Bottom first. recording/ (issue 5) sits above plant/ (its tools read a PlantConfig).
 set(FOLDERS components plant gateway planner estimator mpc recording apps)
 
-# Files (relative to ROOT) allowed one include against the order, until they move: the recording
-# code still in components/ is being moved to recording/ (issue 5), above plant/ and below apps/.
-set(EXCEPTIONS
-  "components/recording_tools.cpp:plant/plant_config.h"
-  "components/recorder_node.cpp:apps/commands.h"
-  "components/export_cmd.cpp:apps/commands.h"
-  "components/info_cmd.cpp:apps/commands.h"
-  "components/measure_cmd.cpp:apps/commands.h"
-  "components/plot_cmd.cpp:apps/commands.h"
-  "components/recover_cmd.cpp:apps/commands.h"
-  "components/replay_cmd.cpp:apps/commands.h"
-  "components/view_cmd.cpp:apps/commands.h"
-)
+# Files (relative to ROOT) allowed one include against the order (none today).
+set(EXCEPTIONS)
 if(NOT ROOT)
   message(FATAL_ERROR "usage: cmake -DROOT=<source tree> [-DNO_EXCEPTIONS=1] -P check_includes.cmake")
 endif()
