@@ -1,11 +1,17 @@
 #include "nlp.h"
 
+#include <Eigen/Cholesky>
 #include <coin/IpIpoptApplication.hpp>
+#include <coin/IpJournalist.hpp>
 #include <coin/IpSolveStatistics.hpp>
 #include <coin/IpTNLP.hpp>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <sstream>
 #include <stdexcept>
 
@@ -241,6 +247,8 @@ double nlp_objective(const NlpModel& m, const NlpProblem& p, const double* tau, 
     traj->tip_m.assign(static_cast<size_t>(n), Vec2::Zero());
     traj->tip_vel_m_s.assign(static_cast<size_t>(n), Vec2::Zero());
     traj->force_n.assign(static_cast<size_t>(n), 0.0);
+    traj->q_rad.assign(static_cast<size_t>(n), Vec2::Zero());
+    traj->qd_rad_s.assign(static_cast<size_t>(n), Vec2::Zero());
   }
   double cost = 0.0;
   for (int k = 0; k < n; ++k) cost += m.q2[0] * tau[2 * k] * tau[2 * k] + m.q2[1] * tau[2 * k + 1] * tau[2 * k + 1];
@@ -253,6 +261,8 @@ double nlp_objective(const NlpModel& m, const NlpProblem& p, const double* tau, 
     traj->tip_m[static_cast<size_t>(k)] = Vec2(y[0], y[1]);
     traj->tip_vel_m_s[static_cast<size_t>(k)] = Vec2(y[2], y[3]);
     traj->force_n[static_cast<size_t>(k)] = y[4];
+    traj->q_rad[static_cast<size_t>(k)] = Vec2(wk[0], wk[1]);
+    traj->qd_rad_s[static_cast<size_t>(k)] = Vec2(wk[2], wk[3]);
   };
   if (!grad) {
     for (int k = 0; k < n; ++k) {
@@ -308,10 +318,13 @@ double nlp_objective(const NlpModel& m, const NlpProblem& p, const double* tau, 
 
 void nlp_gauss_newton(const NlpModel& m, const NlpProblem& p, const double* tau, Eigen::MatrixXd* h) {
   const int n = m.steps, nv = 2 * n;
-  h->setZero(nv, nv);
   // Forward sensitivities S_k = ∂w_k/∂T (S_0 = 0): S_{k+1} = A_k S_k + B_k e_k; output Jacobian
-  // ∂y_{k+1}/∂T = C_{k+1} S_{k+1}, C = ∂y/∂w. H = 2 Σ (∂y)ᵀ Q1 (∂y) + 2 Q2 (eq 5.35's residuals).
-  Eigen::MatrixXd s = Eigen::MatrixXd::Zero(4, nv), jy(5, nv);
+  // ∂y_{k+1}/∂T = C_{k+1} S_{k+1}, C = ∂y/∂w. The weighted rows √(2 q1_r) ∂y_r stack into one
+  // matrix R (lower block-triangular: τ_k reaches y_{k+1} on), and H = RᵀR + 2 Q2 (eq 5.35's
+  // residuals) is one symmetric rank update instead of 5N rank-one ones.
+  int weighted = 0;
+  for (double q : m.q1) weighted += q != 0.0 ? 1 : 0;
+  Eigen::MatrixXd s = Eigen::MatrixXd::Zero(4, nv), res = Eigen::MatrixXd::Zero(weighted * n, nv);
   double w[4] = {p.q0_rad[0], p.q0_rad[1], p.qd0_rad_s[0], p.qd0_rad_s[1]};
   for (int k = 0; k < n; ++k) {
     Dn<6> wd[4], ud[2], nw[4];
@@ -331,16 +344,18 @@ void nlp_gauss_newton(const NlpModel& m, const NlpProblem& p, const double* tau,
     Dn<4> w4[4], y[5];
     for (int c = 0; c < 4; ++c) w4[c] = Dn<4>::var(w[c], c);
     outputs(m, w4, y);
-    Eigen::Matrix<double, 5, 4> cy;
-    for (int r = 0; r < 5; ++r)
-      for (int c = 0; c < 4; ++c) cy(r, c) = y[r].d[static_cast<size_t>(c)];
-    jy.leftCols(used) = cy * s.leftCols(used);
+    int row = weighted * k;
     for (int r = 0; r < 5; ++r) {
-      if (m.q1[static_cast<size_t>(r)] == 0.0) continue;
-      const auto row = jy.row(r).head(used);
-      h->topLeftCorner(used, used).noalias() += (2.0 * m.q1[static_cast<size_t>(r)]) * row.transpose() * row;
+      const double q = m.q1[static_cast<size_t>(r)];
+      if (q == 0.0) continue;
+      Eigen::Matrix<double, 1, 4> cy;
+      for (int c = 0; c < 4; ++c) cy[c] = y[r].d[static_cast<size_t>(c)];
+      res.row(row++).head(used).noalias() = std::sqrt(2.0 * q) * (cy * s.leftCols(used));
     }
   }
+  h->setZero(nv, nv);
+  h->selfadjointView<Eigen::Lower>().rankUpdate(res.transpose());
+  h->triangularView<Eigen::StrictlyUpper>() = h->transpose();
   for (int k = 0; k < n; ++k) {
     (*h)(2 * k, 2 * k) += 2.0 * m.q2[0];
     (*h)(2 * k + 1, 2 * k + 1) += 2.0 * m.q2[1];
@@ -384,10 +399,23 @@ const char* ipopt_status_name(Ipopt::ApplicationReturnStatus s) {
 }
 
 // The NLP as Ipopt sees it: n = 2N bounded variables, no constraints, exact gradient, Hessian by
-// limited-memory quasi-Newton.
+// Gauss-Newton (dense lower triangle: in single shooting every torque reaches every later output)
+// or limited-memory quasi-Newton. One object lives as long as its NlpSolver, so that Ipopt can
+// re-optimize it (ReOptimizeTNLP keeps MUMPS' symbolic analysis and the algorithm objects); each
+// solve points it at its problem and start.
 class TorqueNlp final : public Ipopt::TNLP {
  public:
-  TorqueNlp(const NlpModel& m, const NlpProblem& p, const std::vector<double>& x0) : m_(m), p_(p), x0_(x0) {}
+  explicit TorqueNlp(const NlpModel& m) : m_(m) {}
+
+  // The problem and starting point of the next solve (both outlive it); z_l/z_u: bound multipliers
+  // for a warm-started interior point, or null.
+  void set(const NlpProblem* p, const double* x0, const double* z_l, const double* z_u) {
+    p_ = p;
+    x0_ = x0;
+    z_l0_ = z_l;
+    z_u0_ = z_u;
+    x_.clear();
+  }
 
   bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,
                     IndexStyleEnum& index_style) override {
@@ -406,10 +434,15 @@ class TorqueNlp final : public Ipopt::TNLP {
     }
     return true;
   }
-  bool get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool init_z, Ipopt::Number*, Ipopt::Number*,
-                          Ipopt::Index, bool init_lambda, Ipopt::Number*) override {
-    if (!init_x || init_z || init_lambda) return false;
-    std::copy_n(x0_.begin(), n, x);
+  bool get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool init_z, Ipopt::Number* z_l,
+                          Ipopt::Number* z_u, Ipopt::Index, bool, Ipopt::Number*) override {
+    if (!init_x) return false;  // init_lambda: no constraints, no multipliers to give
+    std::copy_n(x0_, n, x);
+    if (init_z) {
+      if (z_l0_ == nullptr || z_u0_ == nullptr) return false;
+      std::copy_n(z_l0_, n, z_l);
+      std::copy_n(z_u0_, n, z_u);
+    }
     return true;
   }
   bool get_scaling_parameters(Ipopt::Number& obj_scaling, bool& use_x_scaling, Ipopt::Index n,
@@ -423,11 +456,11 @@ class TorqueNlp final : public Ipopt::TNLP {
     return true;
   }
   bool eval_f(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number& obj_value) override {
-    obj_value = nlp_objective(m_, p_, x, nullptr);
+    obj_value = nlp_objective(m_, *p_, x, nullptr);
     return std::isfinite(obj_value);
   }
   bool eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number* grad_f) override {
-    const double f = nlp_objective(m_, p_, x, grad_f);
+    const double f = nlp_objective(m_, *p_, x, grad_f);
     for (Ipopt::Index i = 0; i < n; ++i)
       if (!std::isfinite(grad_f[i])) return false;
     return std::isfinite(f);
@@ -441,7 +474,7 @@ class TorqueNlp final : public Ipopt::TNLP {
               bool, Ipopt::Index, Ipopt::Index* i_row, Ipopt::Index* j_col, Ipopt::Number* values) override {
     if (m_.hessian != NlpHessian::kGaussNewton) return false;
     Ipopt::Index e = 0;
-    if (values == nullptr) {  // dense lower triangle
+    if (values == nullptr) {  // dense lower triangle, row by row
       for (Ipopt::Index i = 0; i < n; ++i)
         for (Ipopt::Index j = 0; j <= i; ++j, ++e) {
           i_row[e] = i;
@@ -449,38 +482,103 @@ class TorqueNlp final : public Ipopt::TNLP {
         }
       return true;
     }
-    nlp_gauss_newton(m_, p_, x, &h_);
+    nlp_gauss_newton(m_, *p_, x, &h_);
     for (Ipopt::Index i = 0; i < n; ++i)
       for (Ipopt::Index j = 0; j <= i; ++j, ++e) values[e] = obj_factor * h_(i, j);
     return true;
   }
-  void finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x, const Ipopt::Number*,
-                         const Ipopt::Number*, Ipopt::Index, const Ipopt::Number*, const Ipopt::Number*,
+  void finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x, const Ipopt::Number* z_l,
+                         const Ipopt::Number* z_u, Ipopt::Index, const Ipopt::Number*, const Ipopt::Number*,
                          Ipopt::Number obj_value, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
     x_.assign(x, x + n);
+    z_l_.assign(z_l, z_l + n);
+    z_u_.assign(z_u, z_u + n);
     obj_ = obj_value;
   }
 
   const std::vector<double>& x() const { return x_; }
+  const std::vector<double>& z_l() const { return z_l_; }
+  const std::vector<double>& z_u() const { return z_u_; }
 
  private:
   const NlpModel& m_;
-  const NlpProblem& p_;
-  const std::vector<double>& x0_;
-  std::vector<double> x_;
+  const NlpProblem* p_ = nullptr;
+  const double* x0_ = nullptr;
+  const double* z_l0_ = nullptr;
+  const double* z_u0_ = nullptr;
+  std::vector<double> x_, z_l_, z_u_;
   double obj_ = 0.0;
   Eigen::MatrixXd h_;
 };
 
+// Collects what Ipopt prints (the derivative checker's report).
+class CaptureJournal final : public Ipopt::Journal {
+ public:
+  CaptureJournal() : Ipopt::Journal("capture", Ipopt::J_ITERSUMMARY) {}
+  std::string text;
+
+ protected:
+  void PrintImpl(Ipopt::EJournalCategory, Ipopt::EJournalLevel, const char* str) override { text += str; }
+  void PrintfImpl(Ipopt::EJournalCategory, Ipopt::EJournalLevel, const char* pformat, va_list ap) override {
+    char buf[2048];
+    std::vsnprintf(buf, sizeof buf, pformat, ap);
+    text += buf;
+  }
+  void FlushBufferImpl() override {}
+};
+
 }  // namespace
+
+NlpDerivativeCheck nlp_derivative_check(const NlpModel& m, const NlpProblem& p, const std::vector<double>& tau,
+                                        double relative_tolerance) {
+  if (static_cast<int>(tau.size()) != 2 * m.steps)
+    throw std::invalid_argument("nlp_derivative_check: tau needs " + std::to_string(2 * m.steps) + " values");
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+  app->Jnlst()->DeleteAllJournals();  // nothing on the console
+  Ipopt::SmartPtr<CaptureJournal> j = new CaptureJournal();
+  j->SetAllPrintLevels(Ipopt::J_ITERSUMMARY);
+  app->Jnlst()->AddJournal(Ipopt::SmartPtr<Ipopt::Journal>(GetRawPtr(j)));
+  auto opt = app->Options();
+  opt->SetStringValue("sb", "yes");
+  opt->SetIntegerValue("print_level", 0);
+  opt->SetStringValue("derivative_test", "first-order");
+  opt->SetNumericValue("derivative_test_tol", relative_tolerance);
+  opt->SetStringValue("nlp_scaling_method", "none");  // differences in N·m, not in units of the limits
+  opt->SetStringValue("derivative_test_print_all", "no");
+  opt->SetIntegerValue("max_iter", 0);
+  opt->SetStringValue("hessian_approximation", "limited-memory");  // the GN Hessian is not exact
+  // Ipopt checks at its (bound-pushed) starting point: keep that point where it was asked for.
+  opt->SetNumericValue("bound_push", 1e-12);
+  opt->SetNumericValue("bound_frac", 1e-12);
+  std::istringstream none;
+  if (app->Initialize(none) != Ipopt::Solve_Succeeded) throw std::runtime_error("Ipopt Initialize failed");
+  NlpModel mm = m;
+  mm.hessian = NlpHessian::kLimitedMemory;
+  Ipopt::SmartPtr<TorqueNlp> nlp = new TorqueNlp(mm);
+  nlp->set(&p, tau.data(), nullptr, nullptr);
+  app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
+  NlpDerivativeCheck r;
+  r.log = j->text;
+  if (r.log.find("No errors detected by derivative checker") != std::string::npos) {
+    r.errors = 0;
+  } else {
+    const size_t at = r.log.find("Derivative checker detected ");
+    if (at != std::string::npos) r.errors = std::atoi(r.log.c_str() + at + std::strlen("Derivative checker detected "));
+  }
+  return r;
+}
 
 struct NlpSolver::Impl {
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
+  Ipopt::SmartPtr<TorqueNlp> nlp;
+  bool optimized = false;            // OptimizeTNLP ran once: later solves re-optimize
+  std::vector<double> z_l, z_u;      // bound multipliers of the warm start (empty: none)
 };
 
 NlpSolver::NlpSolver(const NlpModel& m) : model_(m), impl_(std::make_unique<Impl>()) {
   if (model_.steps < 1 || !(model_.step_s > 0)) throw std::invalid_argument("NlpSolver: steps and step_s must be > 0");
   impl_->app = IpoptApplicationFactory();
+  impl_->nlp = new TorqueNlp(model_);
   auto opt = impl_->app->Options();
   opt->SetIntegerValue("print_level", model_.print_level);
   opt->SetStringValue("sb", "yes");  // no banner
@@ -493,6 +591,15 @@ NlpSolver::NlpSolver(const NlpModel& m) : model_(m), impl_(std::make_unique<Impl
   // The adaptive barrier update helps the quasi-Newton Hessian; with Gauss-Newton the monotone one
   // needs fewer linear solves per iteration (MUMPS' per-solve overhead dominates this small problem).
   opt->SetStringValue("mu_strategy", model_.hessian == NlpHessian::kGaussNewton ? "monotone" : "adaptive");
+  // No constraints: a second-order correction has nothing to correct, yet each costs a back-solve.
+  opt->SetIntegerValue("max_soc", 0);
+  // MUMPS' workspace: Ipopt asks 1000 % over MUMPS' estimate by default, allocated and freed at
+  // every factorization (malloc, page faults, brk trims were a fifth of the solve time).
+  opt->SetIntegerValue("mumps_mem_percent", 5);
+  // A warm start is already near the previous central path: keep it (and its multipliers) where
+  // it is instead of pushing it 1 % into the box, so that 2-3 Newton steps finish it.
+  opt->SetNumericValue("warm_start_bound_push", 1e-9);
+  opt->SetNumericValue("warm_start_mult_bound_push", 1e-9);
   // Out of the loop but bounded: a solve never runs away (the bound is far above the usual time).
   opt->SetNumericValue("max_cpu_time", 10.0);
   if (model_.print_level > 0) opt->SetStringValue("print_timing_statistics", "yes");
@@ -504,24 +611,44 @@ NlpSolver::NlpSolver(const NlpModel& m) : model_(m), impl_(std::make_unique<Impl
 
 NlpSolver::~NlpSolver() = default;
 
-void NlpSolver::reset() { warm_.clear(); }
+void NlpSolver::reset() {
+  warm_.clear();
+  impl_->z_l.clear();
+  impl_->z_u.clear();
+}
 
 NlpResult NlpSolver::solve(const NlpProblem& p, int shift_steps) {
   const size_t n = static_cast<size_t>(2 * model_.steps);
   std::vector<double> x0(n, 0.0);
-  if (warm_.size() == n) {
-    // Warm start: the previous sequence shifted by shift_steps, its last torque held.
+  const bool warm = warm_.size() == n;
+  if (warm) {
+    // Warm start: the previous sequence shifted by shift_steps, its last torque held; the bound
+    // multipliers shifted alike.
     const int s = std::clamp(shift_steps, 0, model_.steps - 1);
-    for (int k = 0; k < model_.steps; ++k) {
-      const int from = std::min(k + s, model_.steps - 1);
-      x0[static_cast<size_t>(2 * k)] = warm_[static_cast<size_t>(2 * from)];
-      x0[static_cast<size_t>(2 * k + 1)] = warm_[static_cast<size_t>(2 * from + 1)];
+    auto shift = [&](std::vector<double>* v) {
+      for (int k = 0; k < model_.steps; ++k) {
+        const int from = std::min(k + s, model_.steps - 1);
+        (*v)[static_cast<size_t>(2 * k)] = (*v)[static_cast<size_t>(2 * from)];
+        (*v)[static_cast<size_t>(2 * k + 1)] = (*v)[static_cast<size_t>(2 * from + 1)];
+      }
+    };
+    x0 = warm_;
+    shift(&x0);
+    if (impl_->z_l.size() == n && impl_->z_u.size() == n) {
+      shift(&impl_->z_l);
+      shift(&impl_->z_u);
     }
   }
-  return solve_from(p, x0);
+  return run(p, x0, warm);
 }
 
 NlpResult NlpSolver::solve_from(const NlpProblem& p, const std::vector<double>& tau0) {
+  impl_->z_l.clear();
+  impl_->z_u.clear();
+  return run(p, tau0, false);
+}
+
+NlpResult NlpSolver::run(const NlpProblem& p, const std::vector<double>& tau0, bool warm) {
   const int n = 2 * model_.steps;
   if (static_cast<int>(tau0.size()) != n || static_cast<int>(p.rx.size()) != model_.steps)
     throw std::invalid_argument("NlpSolver::solve_from: initial sequence or reference not sized for " +
@@ -531,8 +658,18 @@ NlpResult NlpSolver::solve_from(const NlpProblem& p, const std::vector<double>& 
     const double l = model_.limit_nm[i % 2];
     x0[static_cast<size_t>(i)] = std::clamp(x0[static_cast<size_t>(i)], -l, l);
   }
-  Ipopt::SmartPtr<TorqueNlp> nlp = new TorqueNlp(model_, p, x0);
-  const Ipopt::ApplicationReturnStatus st = impl_->app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
+  // A warm start with its multipliers starts the interior point close to the central path of the
+  // previous solution (small barrier, the iterate barely pushed off the bounds); a cold one starts
+  // at Ipopt's defaults.
+  const bool with_z = warm && impl_->z_l.size() == static_cast<size_t>(n);
+  auto opt = impl_->app->Options();
+  opt->SetStringValue("warm_start_init_point", with_z ? "yes" : "no");
+  opt->SetNumericValue("mu_init", with_z ? model_.warm_mu_init : 0.1);
+  impl_->nlp->set(&p, x0.data(), with_z ? impl_->z_l.data() : nullptr, with_z ? impl_->z_u.data() : nullptr);
+  const Ipopt::SmartPtr<Ipopt::TNLP> tnlp(GetRawPtr(impl_->nlp));
+  const Ipopt::ApplicationReturnStatus st =
+      impl_->optimized ? impl_->app->ReOptimizeTNLP(tnlp) : impl_->app->OptimizeTNLP(tnlp);
+  impl_->optimized = true;
   NlpResult r;
   r.ipopt_code = static_cast<int>(st);
   r.ipopt_status = ipopt_status_name(st);
@@ -542,7 +679,8 @@ NlpResult NlpSolver::solve_from(const NlpProblem& p, const std::vector<double>& 
   Ipopt::SmartPtr<Ipopt::SolveStatistics> stats = impl_->app->Statistics();
   if (IsValid(stats)) r.iterations = static_cast<uint32_t>(std::max(0, static_cast<int>(stats->IterationCount())));
   // The sequence Ipopt ended with (its best iterate on max_iter), else the start point.
-  std::vector<double> x = static_cast<int>(nlp->x().size()) == n ? nlp->x() : x0;
+  const TorqueNlp& t = *impl_->nlp;
+  std::vector<double> x = static_cast<int>(t.x().size()) == n ? t.x() : x0;
   for (int i = 0; i < n; ++i) {  // Ipopt honours the bounds to its tolerance; make them exact
     const double l = model_.limit_nm[i % 2];
     x[static_cast<size_t>(i)] = std::clamp(x[static_cast<size_t>(i)], -l, l);
@@ -552,8 +690,13 @@ NlpResult NlpSolver::solve_from(const NlpProblem& p, const std::vector<double>& 
   r.tau_nm.resize(static_cast<size_t>(model_.steps));
   for (int k = 0; k < model_.steps; ++k)
     r.tau_nm[static_cast<size_t>(k)] = Vec2(x[static_cast<size_t>(2 * k)], x[static_cast<size_t>(2 * k + 1)]);
-  if (r.status != NlpStatus::kFailure) warm_ = x;
-  else warm_.clear();
+  if (r.status != NlpStatus::kFailure && static_cast<int>(t.x().size()) == n) {
+    warm_ = x;
+    impl_->z_l = t.z_l();
+    impl_->z_u = t.z_u();
+  } else {
+    reset();
+  }
   return r;
 }
 

@@ -43,6 +43,7 @@ struct NlpModel {
   double tolerance = 1e-6;              // Ipopt tol
   int print_level = 0;                  // Ipopt print_level (0: silent)
   NlpHessian hessian = NlpHessian::kGaussNewton;  // L-BFGS stalls on this stiff problem (see nlp_test)
+  double warm_mu_init = 1e-6;           // Ipopt mu_init of a warm start (with the previous multipliers)
 };
 
 // The NLP model a controller configuration describes (its `nlp` block, model θ, model_environment,
@@ -67,6 +68,7 @@ NlpProblem nlp_problem(const NlpModel& m, const ControllerInput& in, double ref_
 struct NlpTrajectory {
   std::vector<Vec2> tip_m, tip_vel_m_s;
   std::vector<double> force_n;
+  std::vector<Vec2> q_rad, qd_rad_s;  // predicted joint state w_k, k = 1..N
 };
 
 // Objective of eq 5.35 for the torque sequence tau (2N values, τ_k = tau[2k..2k+1]); if grad is not
@@ -95,6 +97,18 @@ struct NlpResult {
   std::string ipopt_status;             // its name (e.g. "Solve_Succeeded", "Maximum_Iterations_Exceeded")
 };
 
+// Verdict of Ipopt's own derivative checker on the objective's gradient.
+struct NlpDerivativeCheck {
+  int errors = -1;   // entries whose relative error exceeds the tolerance (-1: Ipopt gave no verdict)
+  std::string log;   // what the checker printed
+};
+
+// Runs Ipopt's derivative checker (derivative_test first-order: one-sided differences of the
+// objective, relative step 1e-8, against nlp_objective's adjoint gradient) at the torque sequence tau
+// (2N values), with derivative_test_tol = relative_tolerance; no optimization step is taken.
+NlpDerivativeCheck nlp_derivative_check(const NlpModel& m, const NlpProblem& p, const std::vector<double>& tau,
+                                        double relative_tolerance = 1e-4);
+
 // Ipopt application and warm start (the mutable data beside an NlpModel). Not copyable.
 class NlpSolver {
  public:
@@ -113,6 +127,8 @@ class NlpSolver {
   const NlpModel& model() const { return model_; }
 
  private:
+  NlpResult run(const NlpProblem& p, const std::vector<double>& tau0, bool warm);
+
   struct Impl;
   const NlpModel model_;
   std::unique_ptr<Impl> impl_;

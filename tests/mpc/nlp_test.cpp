@@ -76,6 +76,8 @@ double gradient_error(const NlpModel& m, const NlpProblem& p, std::vector<double
   return std::sqrt(num / den);
 }
 
+std::vector<double> pressing_torques(const NlpModel& m, const NlpProblem& pc);
+
 TEST(Nlp, GradientMatchesFiniteDifferencesInFreeMotionAndInContact) {
   const NlpModel m = default_model();
   ASSERT_EQ(m.steps, 20);
@@ -83,9 +85,7 @@ TEST(Nlp, GradientMatchesFiniteDifferencesInFreeMotionAndInContact) {
   // In contact: the torque that holds about 12 N on the wall (Jᵀ f + τ̂f) plus a small random part,
   // so that the tip stays pressed over the horizon.
   const std::vector<double> tf = random_torques(m, 1, 0.05);
-  std::vector<double> tc = random_torques(m, 2, 0.002);
-  const Vec2 hold = plant::jacobian(m.arm, pc.q0_rad).transpose() * Vec2(12.0, 0.0) + pc.tau_friction_nm;
-  for (size_t i = 0; i < tc.size(); ++i) tc[i] += hold[static_cast<int>(i % 2)];
+  const std::vector<double> tc = pressing_torques(m, pc);
   NlpTrajectory tr;
   nlp_objective(m, pc, tc.data(), nullptr, &tr);
   ASSERT_GT(*std::min_element(tr.force_n.begin(), tr.force_n.end()), 1.0) << "the contact case left the wall";
@@ -93,6 +93,97 @@ TEST(Nlp, GradientMatchesFiniteDifferencesInFreeMotionAndInContact) {
   ASSERT_EQ(*std::max_element(tr.force_n.begin(), tr.force_n.end()), 0.0) << "the free case touched the wall";
   EXPECT_LT(gradient_error(m, pf, tf, 1e-4), 1e-5);
   EXPECT_LT(gradient_error(m, pc, tc, 1e-4), 1e-5);
+}
+
+// The torque sequence that holds about 12 N on the wall in the contact problem, plus a small random
+// part (the tip stays pressed over the horizon).
+std::vector<double> pressing_torques(const NlpModel& m, const NlpProblem& pc) {
+  std::vector<double> tc = random_torques(m, 2, 0.002);
+  const Vec2 hold = plant::jacobian(m.arm, pc.q0_rad).transpose() * Vec2(12.0, 0.0) + pc.tau_friction_nm;
+  for (size_t i = 0; i < tc.size(); ++i) tc[i] += hold[static_cast<int>(i % 2)];
+  return tc;
+}
+
+TEST(Nlp, IpoptDerivativeCheckerFindsNoErrorInTheGradient) {
+  const NlpModel m = default_model();
+  const NlpProblem pf = free_problem(m), pc = contact_problem(m);
+  // Ipopt differences one-sided with a relative step of 1e-8: on this objective (curvature up to
+  // ~1e5 per (N·m)², the last torques of the horizon in contact) that alone is ~5e-4 of truncation
+  // error, so the checker's tolerance is 5e-3 (the central differences above hold the gradient to
+  // 1e-5); a wrong term of the adjoint is off by far more.
+  const NlpDerivativeCheck f = nlp_derivative_check(m, pf, random_torques(m, 1, 0.05), 5e-3);
+  EXPECT_EQ(f.errors, 0) << f.log;
+  const NlpDerivativeCheck c = nlp_derivative_check(m, pc, pressing_torques(m, pc), 5e-3);
+  EXPECT_EQ(c.errors, 0) << c.log;
+  // The checker does compare: at a relative tolerance below what central differences can resolve,
+  // it flags entries.
+  EXPECT_GT(nlp_derivative_check(m, pc, pressing_torques(m, pc), 1e-13).errors, 0);
+}
+
+TEST(Nlp, GaussNewtonHessianIsTwoJtQJOfTheOutputs) {
+  // H = 2 Σ_k (∂y_k/∂T)ᵀ Q1 (∂y_k/∂T) + 2 Q2 with ∂y/∂T by central differences of the outputs.
+  const NlpModel m = default_model();
+  const NlpProblem pc = contact_problem(m);
+  std::vector<double> tau = pressing_torques(m, pc);
+  Eigen::MatrixXd h;
+  nlp_gauss_newton(m, pc, tau.data(), &h);
+  const int nv = 2 * m.steps;
+  ASSERT_EQ(h.rows(), nv);
+  Eigen::MatrixXd jy = Eigen::MatrixXd::Zero(5 * m.steps, nv);
+  const double d = 1e-6;
+  for (int c = 0; c < nv; ++c) {
+    NlpTrajectory tp, tm;
+    const double t0 = tau[static_cast<size_t>(c)];
+    tau[static_cast<size_t>(c)] = t0 + d;
+    nlp_objective(m, pc, tau.data(), nullptr, &tp);
+    tau[static_cast<size_t>(c)] = t0 - d;
+    nlp_objective(m, pc, tau.data(), nullptr, &tm);
+    tau[static_cast<size_t>(c)] = t0;
+    for (int k = 0; k < m.steps; ++k) {
+      const size_t i = static_cast<size_t>(k);
+      const double yp[5] = {tp.tip_m[i][0], tp.tip_m[i][1], tp.tip_vel_m_s[i][0], tp.tip_vel_m_s[i][1], tp.force_n[i]};
+      const double ym[5] = {tm.tip_m[i][0], tm.tip_m[i][1], tm.tip_vel_m_s[i][0], tm.tip_vel_m_s[i][1], tm.force_n[i]};
+      for (int r = 0; r < 5; ++r) jy(5 * k + r, c) = (yp[r] - ym[r]) / (2 * d);
+    }
+  }
+  Eigen::VectorXd wq(5 * m.steps);
+  for (int k = 0; k < m.steps; ++k)
+    for (int r = 0; r < 5; ++r) wq[5 * k + r] = 2.0 * m.q1[static_cast<size_t>(r)];
+  Eigen::MatrixXd ref = jy.transpose() * wq.asDiagonal() * jy;
+  for (int c = 0; c < nv; ++c) ref(c, c) += 2.0 * m.q2[c % 2];
+  EXPECT_LT((h - ref).norm(), 1e-5 * ref.norm()) << "|H| = " << ref.norm();
+  EXPECT_LT((h - h.transpose()).norm(), 1e-12 * h.norm());
+}
+
+TEST(Nlp, RecedingWarmStartNeedsFewerIterationsThanCold) {
+  // Each problem starts one NLP step further along the previous prediction, the reference one step
+  // later (the receding horizon of a controller): the warm start (shifted solution and bound
+  // multipliers) reaches the same optimum as a cold solve in fewer Ipopt iterations.
+  const NlpModel m = default_model();
+  for (const bool contact : {false, true}) {
+    NlpProblem p = contact ? contact_problem(m) : free_problem(m);
+    NlpSolver warm(m), cold(m);
+    NlpResult r = warm.solve(p);
+    ASSERT_EQ(r.status, NlpStatus::kSuccess) << r.ipopt_status;
+    uint32_t warm_iters = 0, cold_iters = 0;
+    for (int i = 0; i < 5; ++i) {
+      p.q0_rad = r.predicted.q_rad[0];
+      p.qd0_rad_s = r.predicted.qd_rad_s[0];
+      for (auto* v : {&p.rx, &p.ry, &p.rvx, &p.rvy, &p.rf}) {
+        v->erase(v->begin());
+        v->push_back(v->back() + (v->back() - (*v)[v->size() - 2]));
+      }
+      r = warm.solve(p, 1);
+      cold.reset();
+      const NlpResult c = cold.solve(p);
+      ASSERT_EQ(r.status, NlpStatus::kSuccess) << r.ipopt_status;
+      ASSERT_EQ(c.status, NlpStatus::kSuccess) << c.ipopt_status;
+      EXPECT_NEAR(r.cost, c.cost, 1e-5 * (1.0 + c.cost)) << "contact " << contact << " step " << i;
+      warm_iters += r.iterations;
+      cold_iters += c.iterations;
+    }
+    EXPECT_LT(2 * warm_iters, cold_iters) << "contact " << contact;
+  }
 }
 
 TEST(Nlp, TracksAReachableReferenceBetterThanZeroTorque) {
