@@ -1,6 +1,6 @@
 # The controllers (pure library) and the controller process.
 add_library(foresight_mpc STATIC controller.cpp stiffness.cpp predictor.cpp empi.cpp joint_predictor.cpp
-  joint_mpc.cpp baselines.cpp nlp.cpp)
+  joint_mpc.cpp baselines.cpp nlp.cpp nlp_controller.cpp optimality.cpp shooting.cpp)
 target_include_directories(foresight_mpc PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(foresight_mpc PUBLIC foresight_arm foresight_planner Eigen3::Eigen foresight_config_proto PRIVATE foresight_warnings)
 target_link_libraries(foresight_mpc PRIVATE PkgConfig::IPOPT)  # nlp.cpp: the full-horizon NLP (eq 5.34-5.36)

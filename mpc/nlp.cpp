@@ -216,28 +216,33 @@ NlpModel nlp_model(const config::ControllerConfig& c) {
   m.step_s = n.step_s();
   m.steps = std::max(1, static_cast<int>(std::lround(n.horizon_s() / n.step_s())));
   m.max_iterations = n.max_iterations() > 0 ? n.max_iterations() : 100;
+  if (n.warm_mu_init() > 0) m.warm_mu_init = n.warm_mu_init();
   if (n.hessian().empty() || n.hessian() == "gauss-newton") m.hessian = NlpHessian::kGaussNewton;
   else if (n.hessian() == "limited-memory") m.hessian = NlpHessian::kLimitedMemory;
   else throw std::invalid_argument("nlp.hessian must be gauss-newton or limited-memory (got '" + n.hessian() + "')");
   return m;
 }
 
-NlpProblem nlp_problem(const NlpModel& m, const ControllerInput& in, double ref_offset_s) {
-  NlpProblem p;
-  p.q0_rad = in.q_rad;
-  p.qd0_rad_s = in.qd_rad_s;
+void fill_nlp_problem(const NlpModel& m, const ControllerInput& in, double ref_offset_s, NlpProblem* p) {
+  p->q0_rad = in.q_rad;
+  p->qd0_rad_s = in.qd_rad_s;
   // Joint friction compensated as in the other controllers (eq 6.2, at the measured speed).
-  p.tau_friction_nm = friction_compensation(m.kinetic_nm[0], m.kinetic_nm[1], in.qd_rad_s, m.friction_band_rad_s);
+  p->tau_friction_nm = friction_compensation(m.kinetic_nm[0], m.kinetic_nm[1], in.qd_rad_s, m.friction_band_rad_s);
   const size_t n = static_cast<size_t>(m.steps);
-  for (auto* v : {&p.rx, &p.ry, &p.rvx, &p.rvy, &p.rf}) v->assign(n, 0.0);
+  for (auto* v : {&p->rx, &p->ry, &p->rvx, &p->rvy, &p->rf}) v->resize(n);
   for (size_t i = 0; i < n; ++i) {
     const RefSample r = reference_at(in, ref_offset_s + static_cast<double>(i + 1) * m.step_s);
-    p.rx[i] = r.pos_m[0];
-    p.ry[i] = r.pos_m[1];
-    p.rvx[i] = r.vel_m_s[0];
-    p.rvy[i] = r.vel_m_s[1];
-    p.rf[i] = r.force_n;
+    p->rx[i] = r.pos_m[0];
+    p->ry[i] = r.pos_m[1];
+    p->rvx[i] = r.vel_m_s[0];
+    p->rvy[i] = r.vel_m_s[1];
+    p->rf[i] = r.force_n;
   }
+}
+
+NlpProblem nlp_problem(const NlpModel& m, const ControllerInput& in, double ref_offset_s) {
+  NlpProblem p;
+  fill_nlp_problem(m, in, ref_offset_s, &p);
   return p;
 }
 
@@ -600,8 +605,9 @@ NlpSolver::NlpSolver(const NlpModel& m) : model_(m), impl_(std::make_unique<Impl
   // it is instead of pushing it 1 % into the box, so that 2-3 Newton steps finish it.
   opt->SetNumericValue("warm_start_bound_push", 1e-9);
   opt->SetNumericValue("warm_start_mult_bound_push", 1e-9);
-  // Out of the loop but bounded: a solve never runs away (the bound is far above the usual time).
-  opt->SetNumericValue("max_cpu_time", 10.0);
+  // No CPU-time bound (max_iter bounds a solve): Ipopt 3.11 measures it from the first
+  // OptimizeTNLP, not from each re-optimization, so a long-lived solver would start failing every
+  // solve once its total passed the bound. Nor would a clock belong in a deterministic solve.
   if (model_.print_level > 0) opt->SetStringValue("print_timing_statistics", "yes");
   std::istringstream none;  // no ipopt.opt file: the options above are the whole configuration
   const Ipopt::ApplicationReturnStatus st = impl_->app->Initialize(none);
@@ -610,6 +616,12 @@ NlpSolver::NlpSolver(const NlpModel& m) : model_(m), impl_(std::make_unique<Impl
 }
 
 NlpSolver::~NlpSolver() = default;
+
+void NlpSolver::update_model(const plant::ArmParams& arm, const Vec2& kinetic_nm, const WallModel& wall) {
+  model_.arm = arm;
+  model_.kinetic_nm = kinetic_nm;
+  model_.wall = wall;
+}
 
 void NlpSolver::reset() {
   warm_.clear();

@@ -63,6 +63,8 @@ struct NlpProblem {
 // The problem of `in` (state, reference samples k·step_s ahead, shifted by ref_offset_s when the
 // reference is older than the state), sized for m.steps.
 NlpProblem nlp_problem(const NlpModel& m, const ControllerInput& in, double ref_offset_s = 0.0);
+// The same, into *p (its vectors keep their storage once sized: no allocation after the first).
+void fill_nlp_problem(const NlpModel& m, const ControllerInput& in, double ref_offset_s, NlpProblem* p);
 
 // Predicted outputs y_k = (x, y, ẋ, ẏ, f_n), k = 1..N, of one rollout.
 struct NlpTrajectory {
@@ -124,13 +126,16 @@ class NlpSolver {
   NlpResult solve_from(const NlpProblem& p, const std::vector<double>& tau0);
   // Forgets the warm start.
   void reset();
+  // Replaces the estimates a controller re-learns (model θ, joint Coulomb levels, wall) for the
+  // next solves; horizon, bounds and weights stay.
+  void update_model(const plant::ArmParams& arm, const Vec2& kinetic_nm, const WallModel& wall);
   const NlpModel& model() const { return model_; }
 
  private:
   NlpResult run(const NlpProblem& p, const std::vector<double>& tau0, bool warm);
 
   struct Impl;
-  const NlpModel model_;
+  NlpModel model_;
   std::unique_ptr<Impl> impl_;
   std::vector<double> warm_;
 };

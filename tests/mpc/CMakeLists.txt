@@ -10,3 +10,9 @@ gtest_discover_tests(mpc_alloc_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(mpc_tune tune_main.cpp)
 target_link_libraries(mpc_tune PRIVATE foresight_test_fixtures CLI11::CLI11 foresight_warnings)
+
+# The NLP as a controller, its optimality gap and the thesis's shooting method (mpc/nlp_controller.h,
+# mpc/optimality.h, mpc/shooting.h).
+add_executable(nlp_tests nlp_controller_test.cpp optimality_test.cpp shooting_test.cpp)
+target_link_libraries(nlp_tests PRIVATE foresight_test_fixtures GTest::gtest GTest::gtest_main foresight_warnings)
+gtest_discover_tests(nlp_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
