@@ -151,11 +151,10 @@ void outputs(const NlpModel& m, const S* w, S* y) {
   y[4] = smooth_load(m, x[0], v[0]);
 }
 
-// One predictor step (eq 5.31, semi-implicit: q̇ first, then q with the new q̇):
-// M(q) q̈ = τ − τ̂f − N(q, q̇) + Jᵀ f_tip, f_tip = (−P, −μ·P·tanh(ẏ / band)) the wall's reaction on
+// Joint acceleration of the model: M(q) q̈ = τ − τ̂f − N(q, q̇) + Jᵀ f_tip, f_tip = (−P, −μ·P·tanh(ẏ / band)) the wall's reaction on
 // the tip (normal load and a smooth Coulomb surface friction against the sliding speed).
 template <typename S>
-void step(const NlpModel& m, const Vec2& tau_f, const S* w, const S* u, S* out) {
+void accel(const NlpModel& m, const Vec2& tau_f, const S* w, const S* u, S* a) {
   S x[2], v[2], j[4];
   tip(m, w, x, v, j);
   const S pn = smooth_load(m, x[0], v[0]);
@@ -169,11 +168,18 @@ void step(const NlpModel& m, const Vec2& tau_f, const S* w, const S* u, S* out) 
   const S r1 = u[0] - tau_f[0] - n1 + (j[0] * fx + j[2] * fy);
   const S r2 = u[1] - tau_f[1] - n2 + (j[1] * fx + j[3] * fy);
   const S det = m11 * t2 - m12 * m12;
-  const S a1 = (t2 * r1 - m12 * r2) / det;
-  const S a2 = (m11 * r2 - m12 * r1) / det;
+  a[0] = (t2 * r1 - m12 * r2) / det;
+  a[1] = (m11 * r2 - m12 * r1) / det;
+}
+
+// One predictor step (eq 5.31, semi-implicit: q̇ first, then q with the new q̇).
+template <typename S>
+void step(const NlpModel& m, const Vec2& tau_f, const S* w, const S* u, S* out) {
+  S a[2];
+  accel(m, tau_f, w, u, a);
   const double dt = m.step_s;
-  out[2] = w[2] + dt * a1;
-  out[3] = w[3] + dt * a2;
+  out[2] = w[2] + dt * a[0];
+  out[3] = w[3] + dt * a[1];
   out[0] = w[0] + dt * out[2];
   out[1] = w[1] + dt * out[3];
 }
@@ -194,6 +200,33 @@ S stage_cost(const NlpModel& m, const NlpProblem& p, int i, const S* w) {
 }
 
 }  // namespace
+
+void nlp_dynamics(const NlpModel& m, const Vec2& tau_f, const double w[4], const double tau[2], double wdot[4],
+                  double* dfdw, double* dfdtau) {
+  Dn<6> wd[4], ud[2], a[2];
+  for (int i = 0; i < 4; ++i) wd[i] = Dn<6>::var(w[i], i);
+  for (int i = 0; i < 2; ++i) ud[i] = Dn<6>::var(tau[i], 4 + i);
+  accel(m, tau_f, wd, ud, a);
+  const Dn<6> f[4] = {wd[2], wd[3], a[0], a[1]};
+  for (int r = 0; r < 4; ++r) {
+    wdot[r] = f[r].v;
+    for (int c = 0; c < 4; ++c)
+      if (dfdw) dfdw[4 * r + c] = f[r].d[static_cast<size_t>(c)];
+    for (int c = 0; c < 2; ++c)
+      if (dfdtau) dfdtau[2 * r + c] = f[r].d[static_cast<size_t>(4 + c)];
+  }
+}
+
+void nlp_outputs(const NlpModel& m, const double w[4], double y[5], double* dydw) {
+  Dn<4> wd[4], yd[5];
+  for (int i = 0; i < 4; ++i) wd[i] = Dn<4>::var(w[i], i);
+  outputs(m, wd, yd);
+  for (int r = 0; r < 5; ++r) {
+    y[r] = yd[r].v;
+    for (int c = 0; c < 4; ++c)
+      if (dydw) dydw[4 * r + c] = yd[r].d[static_cast<size_t>(c)];
+  }
+}
 
 NlpModel nlp_model(const config::ControllerConfig& c) {
   NlpModel m;

@@ -82,6 +82,16 @@ double nlp_objective(const NlpModel& m, const NlpProblem& p, const double* tau, 
 // Gauss-Newton approximation of the objective's Hessian at tau: 2 Σ_k ∂y_kᵀ Q1 ∂y_k + 2 Q2 (2N × 2N).
 void nlp_gauss_newton(const NlpModel& m, const NlpProblem& p, const double* tau, Eigen::MatrixXd* h);
 
+// The model in continuous time (the acceleration behind eq 5.31's step): ẇ = f(w, τ) for the joint
+// state w = (q1, q2, q̇1, q̇2) with the compensated friction tau_f held; if not null, ∂f/∂w (4 × 4)
+// and ∂f/∂τ (4 × 2, the G(w) of eq 6.17), row-major. Exact (forward mode).
+void nlp_dynamics(const NlpModel& m, const Vec2& tau_f, const double w[4], const double tau[2], double wdot[4],
+                  double* dfdw = nullptr, double* dfdtau = nullptr);
+
+// Outputs y = (x, y, ẋ, ẏ, f_n) of eq 5.25 at the joint state w; if not null, ∂y/∂w (5 × 4,
+// row-major, the matrix of eq 6.20 with the smoothed contact law).
+void nlp_outputs(const NlpModel& m, const double w[4], double y[5], double* dydw = nullptr);
+
 // How a solve ended.
 enum class NlpStatus : uint8_t { kSuccess = 0, kMaxIterations = 1, kFailure = 2 };
 
