@@ -3,8 +3,12 @@
 // eq 5.35 over the joint-space rigid-body prediction (semi-implicit Euler, eq 5.31 with the velocity
 // first) with the smoothed contact law of eq 2.26 and a smooth surface friction, so that the
 // objective is C1 and its gradient (exact, by the adjoint of the discrete rollout) exists everywhere.
-// Pure: no DDS, no files, no clock. Unlike the in-loop controllers, a solve ALLOCATES (Ipopt does,
-// and so do the result vectors): it is meant for the `foresight nlp` process, beside the loop.
+// Pure: no DDS, no files, no clock. Unlike the in-loop controllers, a solve ALLOCATES: Ipopt builds
+// its iterate vectors and KKT matrix and MUMPS its numeric workspace at every solve (re-optimizing
+// one TNLP keeps only the algorithm objects and MUMPS' symbolic analysis), the gradient and the
+// Gauss-Newton Hessian size their work arrays, and so do the result vectors. It is meant for the
+// `foresight nlp` process beside the loop, and for the `nlp` controller (mpc/nlp_controller.h)
+// on the steps it solves.
 #pragma once
 
 #include <Eigen/Core>

@@ -124,8 +124,16 @@ TEST(NlpController, ThesisScenarioClosedLoop) {
               static_cast<unsigned long long>(ctrl.solves()), static_cast<unsigned long long>(ctrl.failures()),
               static_cast<unsigned long long>(ctrl.max_iteration_solves()), fixtures::measures_line(m).c_str());
   std::printf("  wall %.5f m, K %.0f N/m at the end\n", r.wall_x_m.back(), r.stiffness_n_m.back());
+  // 8 s at 1 kHz, a solve every 4 periods, none failed (a failed solve is retried the next step).
   EXPECT_EQ(ctrl.solves(), 2000u);
+  EXPECT_EQ(ctrl.failures(), 0u);
+  // Free motion: sub-millimetre tracking (the model error is 5-50 % in θ).
   EXPECT_LT(m.free_rms_mm, 1.0);
+  // The wall is found (onset, then the estimator): its belief ends within 0.5 mm of the true 0.40 m.
+  EXPECT_NEAR(r.wall_x_m.back(), 0.40, 5e-4);
+  // The predicted impact is met: the peak stays below what an unexpected one at the approach speed
+  // would give (v·√(K·m_eff) ≈ 50 N, DESIGN.md §4).
+  EXPECT_LT(m.impact_peak_n, 50.0);
 }
 
 }  // namespace
