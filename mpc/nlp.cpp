@@ -356,43 +356,51 @@ double nlp_objective(const NlpModel& m, const NlpProblem& p, const double* tau, 
 
 void nlp_gauss_newton(const NlpModel& m, const NlpProblem& p, const double* tau, Eigen::MatrixXd* h) {
   const int n = m.steps, nv = 2 * n;
-  // Forward sensitivities S_k = ∂w_k/∂T (S_0 = 0): S_{k+1} = A_k S_k + B_k e_k; output Jacobian
-  // ∂y_{k+1}/∂T = C_{k+1} S_{k+1}, C = ∂y/∂w. The weighted rows √(2 q1_r) ∂y_r stack into one
-  // matrix R (lower block-triangular: τ_k reaches y_{k+1} on), and H = RᵀR + 2 Q2 (eq 5.35's
-  // residuals) is one symmetric rank update instead of 5N rank-one ones.
-  int weighted = 0;
-  for (double q : m.q1) weighted += q != 0.0 ? 1 : 0;
-  Eigen::MatrixXd s = Eigen::MatrixXd::Zero(4, nv), res = Eigen::MatrixXd::Zero(weighted * n, nv);
+  // H = 2 Σ_k (∂y_k/∂T)ᵀ Q1 (∂y_k/∂T) + 2 Q2 (eq 5.35's residuals), in O(N²) rather than as a sum of
+  // dense products. With the step Jacobians A_k = ∂w_{k+1}/∂w_k, B_k = ∂w_{k+1}/∂τ_k, the output
+  // Jacobian C_k = ∂y_k/∂w_k and Q̃_k = 2 C_kᵀ Q1 C_k: the forward sensitivities S_{k+1} = A_k S_k +
+  // B_k e_k (S_{k+1}[:, i] = ∂w_{k+1}/∂τ_i), the backward sums P_N = Q̃_N, P_k = Q̃_k + A_kᵀ P_{k+1} A_k
+  // (the weight w_k's later outputs put on it), and then for i ≤ j
+  //   H_ji = Σ_{k > j} (∂w_k/∂τ_j)ᵀ Q̃_k ∂w_k/∂τ_i = B_jᵀ P_{j+1} S_{j+1}[:, i].
+  std::vector<Eigen::Matrix4d> a(static_cast<size_t>(n)), qt(static_cast<size_t>(n + 1));
+  std::vector<Eigen::Matrix<double, 4, 2>> b(static_cast<size_t>(n));
+  std::vector<Eigen::MatrixXd> sens(static_cast<size_t>(n));  // S_{k+1}, its first 2k + 2 columns
+  Eigen::MatrixXd s = Eigen::MatrixXd::Zero(4, nv);
   double w[4] = {p.q0_rad[0], p.q0_rad[1], p.qd0_rad_s[0], p.qd0_rad_s[1]};
   for (int k = 0; k < n; ++k) {
     Dn<6> wd[4], ud[2], nw[4];
-    for (int a = 0; a < 4; ++a) wd[a] = Dn<6>::var(w[a], a);
-    for (int a = 0; a < 2; ++a) ud[a] = Dn<6>::var(tau[2 * k + a], 4 + a);
+    for (int c = 0; c < 4; ++c) wd[c] = Dn<6>::var(w[c], c);
+    for (int c = 0; c < 2; ++c) ud[c] = Dn<6>::var(tau[2 * k + c], 4 + c);
     step(m, p.tau_friction_nm, wd, ud, nw);
-    Eigen::Matrix4d a;
-    Eigen::Matrix<double, 4, 2> b;
+    auto& ak = a[static_cast<size_t>(k)];
+    auto& bk = b[static_cast<size_t>(k)];
     for (int r = 0; r < 4; ++r) {
       w[r] = nw[r].v;
-      for (int c = 0; c < 4; ++c) a(r, c) = nw[r].d[static_cast<size_t>(c)];
-      for (int c = 0; c < 2; ++c) b(r, c) = nw[r].d[static_cast<size_t>(4 + c)];
+      for (int c = 0; c < 4; ++c) ak(r, c) = nw[r].d[static_cast<size_t>(c)];
+      for (int c = 0; c < 2; ++c) bk(r, c) = nw[r].d[static_cast<size_t>(4 + c)];
     }
     const int used = 2 * k + 2;  // T's later torques do not reach w_{k+1} yet
-    s.leftCols(used) = (a * s.leftCols(used)).eval();
-    s.middleCols(2 * k, 2) += b;
+    s.leftCols(used) = (ak * s.leftCols(used)).eval();
+    s.middleCols(2 * k, 2) += bk;
+    sens[static_cast<size_t>(k)] = s.leftCols(used);
     Dn<4> w4[4], y[5];
     for (int c = 0; c < 4; ++c) w4[c] = Dn<4>::var(w[c], c);
     outputs(m, w4, y);
-    int row = weighted * k;
-    for (int r = 0; r < 5; ++r) {
-      const double q = m.q1[static_cast<size_t>(r)];
-      if (q == 0.0) continue;
-      Eigen::Matrix<double, 1, 4> cy;
-      for (int c = 0; c < 4; ++c) cy[c] = y[r].d[static_cast<size_t>(c)];
-      res.row(row++).head(used).noalias() = std::sqrt(2.0 * q) * (cy * s.leftCols(used));
-    }
+    Eigen::Matrix<double, 5, 4> cy;
+    for (int r = 0; r < 5; ++r)
+      for (int c = 0; c < 4; ++c) cy(r, c) = y[r].d[static_cast<size_t>(c)];
+    Eigen::Matrix<double, 5, 1> q2w;
+    for (int r = 0; r < 5; ++r) q2w[r] = 2.0 * m.q1[static_cast<size_t>(r)];
+    qt[static_cast<size_t>(k + 1)] = cy.transpose() * q2w.asDiagonal() * cy;
   }
   h->setZero(nv, nv);
-  h->selfadjointView<Eigen::Lower>().rankUpdate(res.transpose());
+  Eigen::Matrix4d pk = qt[static_cast<size_t>(n)];  // P_{j+1}, from j = N − 1 down
+  for (int j = n - 1; j >= 0; --j) {
+    const Eigen::Matrix<double, 2, 4> bp = b[static_cast<size_t>(j)].transpose() * pk;
+    const auto& sj = sens[static_cast<size_t>(j)];  // S_{j+1}: columns of τ_0..τ_j
+    h->block(2 * j, 0, 2, 2 * j + 2).noalias() = bp * sj;
+    if (j > 0) pk = qt[static_cast<size_t>(j)] + a[static_cast<size_t>(j)].transpose() * pk * a[static_cast<size_t>(j)];
+  }
   h->triangularView<Eigen::StrictlyUpper>() = h->transpose();
   for (int k = 0; k < n; ++k) {
     (*h)(2 * k, 2 * k) += 2.0 * m.q2[0];
