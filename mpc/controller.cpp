@@ -1,5 +1,7 @@
 #include "controller.h"
 
+#include "nlp_controller.h"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -57,9 +59,7 @@ std::unique_ptr<Controller> make(const config::ControllerConfig& c) {
 using Empi = EmpiController::Mode;
 using Law = SwitchingController::Law;
 
-// The table of controller kinds. The full-horizon NLP (mpc/nlp.h, kind `nlp`) is not in it yet: it
-// runs out of the loop (`foresight nlp`); it is registered here, with its factory, once it can be
-// stepped as a Controller.
+// The table of controller kinds: the configuration check, the factory and the help texts read it.
 const ControllerKind kKinds[] = {
     {"stiffness", make<StiffnessController>, "stiffness control, eq 3.17 (Cartesian PD + friction compensation)"},
     {"impedance", make<SwitchingController, Law::kImpedance>, "impedance control switching to force control in contact, eq 3.26-3.30"},
@@ -70,6 +70,7 @@ const ControllerKind kKinds[] = {
     {"pi", make<EmpiController, Empi::kPredictiveImpedance>, "predictive impedance (M_x(q) re-evaluated along the prediction)"},
     {"joint-sd", make<JointSearchController>, "joint-space search-direction MPC, eq 5.47-5.50"},
     {"bfgs", make<BfgsController>, "joint-space mean-level MPC by BFGS, Algorithm 5.2"},
+    {"nlp", make_nlp_controller, "the full-horizon NLP of eq 5.34-5.36 (Ipopt) in the loop, re-solved every nlp.resolve_steps"},
 };
 
 }  // namespace

@@ -1,5 +1,7 @@
 #include "controller_config.h"
 
+#include <cmath>
+
 #include "mpc/controller.h"
 #include "plant/plant_config.h"
 
@@ -105,7 +107,10 @@ void validate(const config::ControllerConfig& k, const ConfigSource* src) {
   c.count("bfgs.q1", 5, 5).non_negative("bfgs.q1").positive("bfgs.horizon_s").positive("bfgs.step_s");
   c.count("nlp.q1", 5, 5).non_negative("nlp.q1").count("nlp.q2", 2, 2).non_negative("nlp.q2").positive("nlp.horizon_s")
       .positive("nlp.step_s").positive("nlp.solve_period_s").in_range("nlp.max_iterations", 1, 100000)
-      .one_of("nlp.hessian", {"", "gauss-newton", "limited-memory"});
+      .one_of("nlp.hessian", {"", "gauss-newton", "limited-memory"}).non_negative("nlp.warm_mu_init")
+      .finite("nlp.warm_mu_init");
+  if (k.nlp().step_s() > 0 && k.nlp().resolve_steps() > std::llround(k.nlp().horizon_s() / k.nlp().step_s()))
+    c.fail("nlp.resolve_steps", "must be at most the horizon's steps (nlp.horizon_s / nlp.step_s)");
   if (k.nlp().step_s() > 0 && k.nlp().horizon_s() / k.nlp().step_s() > 400.5)
     c.fail("nlp.horizon_s", "is more than 400 steps of nlp.step_s (NlpSolution's bound)");
   c.throw_if_any();

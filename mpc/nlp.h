@@ -3,8 +3,12 @@
 // eq 5.35 over the joint-space rigid-body prediction (semi-implicit Euler, eq 5.31 with the velocity
 // first) with the smoothed contact law of eq 2.26 and a smooth surface friction, so that the
 // objective is C1 and its gradient (exact, by the adjoint of the discrete rollout) exists everywhere.
-// Pure: no DDS, no files, no clock. Unlike the in-loop controllers, a solve ALLOCATES (Ipopt does,
-// and so do the result vectors): it is meant for the `foresight nlp` process, beside the loop.
+// Pure: no DDS, no files, no clock. Unlike the in-loop controllers, a solve ALLOCATES: Ipopt builds
+// its iterate vectors and KKT matrix and MUMPS its numeric workspace at every solve (re-optimizing
+// one TNLP keeps only the algorithm objects and MUMPS' symbolic analysis), the gradient and the
+// Gauss-Newton Hessian size their work arrays, and so do the result vectors. It is meant for the
+// `foresight nlp` process beside the loop, and for the `nlp` controller (mpc/nlp_controller.h)
+// on the steps it solves.
 #pragma once
 
 #include <Eigen/Core>
@@ -43,6 +47,7 @@ struct NlpModel {
   double tolerance = 1e-6;              // Ipopt tol
   int print_level = 0;                  // Ipopt print_level (0: silent)
   NlpHessian hessian = NlpHessian::kGaussNewton;  // L-BFGS stalls on this stiff problem (see nlp_test)
+  double warm_mu_init = 1e-6;           // Ipopt mu_init of a warm start (with the previous multipliers)
 };
 
 // The NLP model a controller configuration describes (its `nlp` block, model θ, model_environment,
@@ -62,11 +67,14 @@ struct NlpProblem {
 // The problem of `in` (state, reference samples k·step_s ahead, shifted by ref_offset_s when the
 // reference is older than the state), sized for m.steps.
 NlpProblem nlp_problem(const NlpModel& m, const ControllerInput& in, double ref_offset_s = 0.0);
+// The same, into *p (its vectors keep their storage once sized: no allocation after the first).
+void fill_nlp_problem(const NlpModel& m, const ControllerInput& in, double ref_offset_s, NlpProblem* p);
 
 // Predicted outputs y_k = (x, y, ẋ, ẏ, f_n), k = 1..N, of one rollout.
 struct NlpTrajectory {
   std::vector<Vec2> tip_m, tip_vel_m_s;
   std::vector<double> force_n;
+  std::vector<Vec2> q_rad, qd_rad_s;  // predicted joint state w_k, k = 1..N
 };
 
 // Objective of eq 5.35 for the torque sequence tau (2N values, τ_k = tau[2k..2k+1]); if grad is not
@@ -77,6 +85,16 @@ double nlp_objective(const NlpModel& m, const NlpProblem& p, const double* tau, 
 
 // Gauss-Newton approximation of the objective's Hessian at tau: 2 Σ_k ∂y_kᵀ Q1 ∂y_k + 2 Q2 (2N × 2N).
 void nlp_gauss_newton(const NlpModel& m, const NlpProblem& p, const double* tau, Eigen::MatrixXd* h);
+
+// The model in continuous time (the acceleration behind eq 5.31's step): ẇ = f(w, τ) for the joint
+// state w = (q1, q2, q̇1, q̇2) with the compensated friction tau_f held; if not null, ∂f/∂w (4 × 4)
+// and ∂f/∂τ (4 × 2, the G(w) of eq 6.17), row-major. Exact (forward mode).
+void nlp_dynamics(const NlpModel& m, const Vec2& tau_f, const double w[4], const double tau[2], double wdot[4],
+                  double* dfdw = nullptr, double* dfdtau = nullptr);
+
+// Outputs y = (x, y, ẋ, ẏ, f_n) of eq 5.25 at the joint state w; if not null, ∂y/∂w (5 × 4,
+// row-major, the matrix of eq 6.20 with the smoothed contact law).
+void nlp_outputs(const NlpModel& m, const double w[4], double y[5], double* dydw = nullptr);
 
 // How a solve ended.
 enum class NlpStatus : uint8_t { kSuccess = 0, kMaxIterations = 1, kFailure = 2 };
@@ -95,6 +113,18 @@ struct NlpResult {
   std::string ipopt_status;             // its name (e.g. "Solve_Succeeded", "Maximum_Iterations_Exceeded")
 };
 
+// Verdict of Ipopt's own derivative checker on the objective's gradient.
+struct NlpDerivativeCheck {
+  int errors = -1;   // entries whose relative error exceeds the tolerance (-1: Ipopt gave no verdict)
+  std::string log;   // what the checker printed
+};
+
+// Runs Ipopt's derivative checker (derivative_test first-order: one-sided differences of the
+// objective, relative step 1e-8, against nlp_objective's adjoint gradient) at the torque sequence tau
+// (2N values), with derivative_test_tol = relative_tolerance; no optimization step is taken.
+NlpDerivativeCheck nlp_derivative_check(const NlpModel& m, const NlpProblem& p, const std::vector<double>& tau,
+                                        double relative_tolerance = 1e-4);
+
 // Ipopt application and warm start (the mutable data beside an NlpModel). Not copyable.
 class NlpSolver {
  public:
@@ -110,11 +140,16 @@ class NlpSolver {
   NlpResult solve_from(const NlpProblem& p, const std::vector<double>& tau0);
   // Forgets the warm start.
   void reset();
+  // Replaces the estimates a controller re-learns (model θ, joint Coulomb levels, wall) for the
+  // next solves; horizon, bounds and weights stay.
+  void update_model(const plant::ArmParams& arm, const Vec2& kinetic_nm, const WallModel& wall);
   const NlpModel& model() const { return model_; }
 
  private:
+  NlpResult run(const NlpProblem& p, const std::vector<double>& tau0, bool warm);
+
   struct Impl;
-  const NlpModel model_;
+  NlpModel model_;
   std::unique_ptr<Impl> impl_;
   std::vector<double> warm_;
 };
