@@ -7,6 +7,9 @@
 
 #include <vector>
 
+#include "mpc/controller_config.h"
+#include "planner/planner_config.h"
+#include "plant/plant_config.h"
 #include "config.h"
 #include "mpc/optimality.h"
 

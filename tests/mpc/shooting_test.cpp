@@ -8,6 +8,9 @@
 #include <cstdio>
 #include <vector>
 
+#include "mpc/controller_config.h"
+#include "planner/planner_config.h"
+#include "plant/plant_config.h"
 #include "config.h"
 #include "mpc/shooting.h"
 #include "planner/trajectory.h"
