@@ -99,18 +99,39 @@ Measures compute_measures(const RunSeries& s) {
   }
 
   m.hold_force_rms_n = kNaN;
+  m.step_overshoot_pct = kNaN;
+  m.contact_lost_s = kNaN;
+  m.t_level_s = kNaN;
   if (!std::isnan(tf)) {
-    // The hold level is reached where the force reference first attains its value after the step.
-    const double level = s.fd_n[i_f];
+    // The hold level is the force reference at the start of the hold (of the slide if there is no
+    // hold), reached where the force reference first attains it after the step.
+    double level = s.fd_n[i_f];
+    for (size_t i = i_f; i < n && s.t_s[i] < (std::isnan(tslide) ? tret : tslide); ++i) level = s.fd_n[i];
     double t_level = tf;
+    size_t i_l = i_f;
     for (size_t i = i_f; i < n; ++i)
-      if (s.fd_n[i] >= level) { t_level = s.t_s[i]; break; }
+      if (s.fd_n[i] >= level - 1e-9) { t_level = s.t_s[i]; i_l = i; break; }
+    m.t_level_s = t_level;
     const double hold_end = std::isnan(tslide) ? tret : tslide;
     m.hold_force_rms_n = rms(s, t_level + 0.3, hold_end, [&](size_t i) { return s.fn_n[i] - s.fd_n[i]; });
+    double over = 0.0, lost = 0.0;
+    for (size_t i = i_l; i < n && s.t_s[i] < tret; ++i) {
+      if (s.t_s[i] <= t_level + 0.3) over = std::max(over, s.fn_n[i] - s.fd_n[i]);
+      if (s.fd_n[i] > 0 && s.fn_n[i] <= 0) lost += (i + 1 < n ? s.t_s[i + 1] : t_end) - s.t_s[i];
+    }
+    m.step_overshoot_pct = level > 0 ? 100.0 * over / level : kNaN;
+    m.contact_lost_s = lost;
   }
+  m.max_force_n = 0.0;
+  for (size_t i = 0; i < n && s.t_s[i] < tret; ++i) m.max_force_n = std::max(m.max_force_n, s.fn_n[i]);
   m.slide_force_rms_n = kNaN;
   m.slide_track_rms_mm = kNaN;
+  m.slide_start_err_n = kNaN;
   if (!std::isnan(tslide)) {
+    double e = 0.0;
+    for (size_t i = i_s; i < n && s.t_s[i] < std::min(tslide + 0.2, tret); ++i)
+      e = std::max(e, std::abs(s.fn_n[i] - s.fd_n[i]));
+    m.slide_start_err_n = e;
     m.slide_force_rms_n = rms(s, tslide + 0.2, tret - 0.05, [&](size_t i) { return s.fn_n[i] - s.fd_n[i]; });
     m.slide_track_rms_mm = 1e3 * rms(s, tslide + 0.2, tret - 0.05, [&](size_t i) { return s.y_m[i] - s.yd_m[i]; });
   }
@@ -135,6 +156,10 @@ std::string measures_json(const Measures& m) {
   j["step_us_p99"] = num(m.step_us_p99);
   j["deadline_misses"] = m.deadline_misses;
   j["lost_samples"] = m.lost_samples;
+  j["step_overshoot_pct"] = num(m.step_overshoot_pct);
+  j["slide_start_err_n"] = num(m.slide_start_err_n);
+  j["max_force_n"] = num(m.max_force_n);
+  j["contact_lost_s"] = num(m.contact_lost_s);
   return j.dump(2) + "\n";
 }
 

@@ -31,8 +31,14 @@ struct Measures {
   double hold_force_rms_n, slide_force_rms_n, slide_track_rms_mm;
   double step_us_p50, step_us_p99;
   uint64_t deadline_misses, lost_samples;
+  // Off the nominal case (issue 13): largest f_n − f_d over the 0.3 s after the force reference
+  // reaches its level, % of that level (0 if the force stays below); largest |f_n − f_d| over the
+  // first 0.2 s of the slide, N; largest f_n before the retreat, N; time without contact while a
+  // force is requested, from when the reference reaches its level, s.
+  double step_overshoot_pct, slide_start_err_n, max_force_n, contact_lost_s;
   // Phase boundaries found from the reference and the force (s; NaN if absent), for reports.
   double t_contact_s, t_force_s, t_slide_s, t_retreat_s;
+  double t_level_s;  // the force reference first at its hold level (NaN if none is requested)
 };
 
 // Computes the measures of DESIGN.md §6 from a run's series.

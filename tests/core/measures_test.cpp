@@ -67,8 +67,68 @@ TEST(Measures, NoContactLeavesContactMeasuresUndefined) {
   EXPECT_NE(j.find("\"impact_peak_n\": null"), std::string::npos) << j;
   for (const char* key : {"free_rms_mm", "impact_peak_n", "impact_slip_mm", "bounces", "hold_force_rms_n",
                           "slide_force_rms_n", "slide_track_rms_mm", "step_us_p50", "step_us_p99",
-                          "deadline_misses", "lost_samples"})
+                          "deadline_misses", "lost_samples", "step_overshoot_pct", "slide_start_err_n",
+                          "max_force_n", "contact_lost_s"})
     EXPECT_NE(j.find(std::string("\"") + key + "\""), std::string::npos) << key;
+}
+
+// The measures off the nominal case (issue 13) on a run whose force is shaped by hand: after the
+// 3.2 s step the force rises to 13 N at 3.25 s (30 % over the 10 N level) and settles; the contact
+// is lost for 50 ms at 4.0 s; the slide starts with a 2.5 N dip; a 40 N spike at the impact is the
+// largest force before the retreat, one of 60 N after the retreat is not counted.
+RunSeries shaped() {
+  RunSeries s = synthetic(0.0, 0);
+  for (size_t i = 0; i < s.size(); ++i) {
+    const double t = s.t_s[i];
+    if (t >= 3.0 && t < 3.001) s.fn_n[i] = 40.0;
+    if (t >= 3.2 && t < 3.3) s.fn_n[i] = (t >= 3.249 && t < 3.251) ? 13.0 : 10.0;
+    if (t >= 3.6 && t < 3.601) s.fn_n[i] = 15.0;  // past the 0.3 s window: not an overshoot
+    if (t >= 4.0 && t < 4.05 - 1e-9) s.fn_n[i] = 0.0;
+    if (t >= 4.5 && t < 4.6) s.fn_n[i] = 7.5;
+    if (t >= 4.8 && t < 4.801) s.fn_n[i] = 5.0;  // after the first 0.2 s of the slide
+    if (t >= 6.6 && t < 6.601) s.fn_n[i] = 60.0;
+  }
+  return s;
+}
+
+TEST(Measures, OvershootOfTheForceStepInItsFirst300Ms) {
+  const Measures m = compute_measures(shaped());
+  EXPECT_NEAR(m.t_level_s, 3.2, 1e-9);
+  EXPECT_NEAR(m.step_overshoot_pct, 30.0, 1e-9);
+  // A force that never passes the reference overshoots by 0.
+  RunSeries s = synthetic(0.0, 0);
+  for (size_t i = 0; i < s.size(); ++i)
+    if (s.fd_n[i] > 0) s.fn_n[i] = 9.0;
+  EXPECT_NEAR(compute_measures(s).step_overshoot_pct, 0.0, 1e-12);
+}
+
+TEST(Measures, SlideStartErrorIsTheLargestOverTheFirst200Ms) {
+  EXPECT_NEAR(compute_measures(shaped()).slide_start_err_n, 2.5, 1e-9);
+}
+
+TEST(Measures, MaxForceCountsTheImpactButNotTheRetreat) {
+  EXPECT_NEAR(compute_measures(shaped()).max_force_n, 40.0, 1e-9);
+}
+
+TEST(Measures, ContactLostIsTheTimeWithoutForceWhileOneIsRequested) {
+  EXPECT_NEAR(compute_measures(shaped()).contact_lost_s, 0.05, 1.5e-3);
+  EXPECT_NEAR(compute_measures(synthetic(0.0, 0)).contact_lost_s, 0.0, 1e-12);
+  // Bounces before the force request are not contact lost.
+  EXPECT_NEAR(compute_measures(synthetic(0.0, 3)).contact_lost_s, 0.0, 1e-12);
+}
+
+// A ramp to its level: the level is the last value before the slide, reached at the ramp's end.
+TEST(Measures, ForceLevelOfARampIsReachedAtItsEnd) {
+  RunSeries s;
+  for (int k = 0; k < 8000; ++k) {
+    const double t = k * 1e-3;
+    const double fd = t < 3.2 || t >= 6.5 ? 0.0 : std::min(20.0, 20.0 * (t - 3.2) / 0.5);
+    s.push(t, 0.3, 0.0, fd > 0 ? fd + 1.0 : 0.0, 0.3, 0.0, t >= 4.5 && t < 6.5 ? 0.075 : 0.0, fd);
+  }
+  const Measures m = compute_measures(s);
+  EXPECT_NEAR(m.t_level_s, 3.7, 1.5e-3);
+  EXPECT_NEAR(m.step_overshoot_pct, 5.0, 1e-9);
+  EXPECT_NEAR(m.max_force_n, 21.0, 1e-9);
 }
 
 }  // namespace

@@ -23,9 +23,16 @@ int main(int argc, char** argv) {
   std::string kind = "empi", overrides, trace, only;
   app.add_option("--controller", kind, "controller kind")->capture_default_str();
   app.add_option("--set", overrides, "ControllerConfig text merged over the default");
-  app.add_option("--variant", only, "only this variant: nominal, wall+0.5mm, wall+1mm, kx4, kdiv5");
+  app.add_option("--variant", only, "only this variant: nominal, wall+0.5mm, wall+1mm, kx4, kdiv5, custom (--wall-mm, --k-scale)");
   app.add_option("--trace", trace, "write the (last) run's series to this CSV file");
-  bool know_k = false;
+  bool know_k = false, raw = false;
+  double wall_mm = 0, k_scale = 1, mu_scale = 1, restitution = -1, force_n = 0;
+  app.add_option("--wall-mm", wall_mm, "custom variant: true wall this far beyond the belief, mm");
+  app.add_option("--k-scale", k_scale, "custom variant: true stiffness × this");
+  app.add_option("--mu-scale", mu_scale, "true surface friction × this (every variant)");
+  app.add_option("--restitution", restitution, "true restitution (every variant; < 0: the belief)");
+  app.add_option("--force", force_n, "force requested, N (every variant; 0: the scenario's 10 N)");
+  app.add_flag("--raw", raw, "raw sensor force (bias included), no force estimator");
   std::vector<uint64_t> seeds;
   app.add_option("--seeds", seeds, "plant noise seeds to run (default: the plant's own)");
   app.add_flag("--know-k", know_k, "the controller's model has the true contact stiffness of each variant");
@@ -34,8 +41,9 @@ int main(int argc, char** argv) {
     const char* name;
     double wall_m, k_scale;
   };
-  const std::vector<V> vs = {
+  std::vector<V> vs = {
       {"nominal", 0, 1}, {"wall+0.5mm", 5e-4, 1}, {"wall+1mm", 1e-3, 1}, {"kx4", 0, 4}, {"kdiv5", 0, 0.2}};
+  if (only == "custom") vs = {{"custom", 1e-3 * wall_mm, k_scale}};
   try {
     if (seeds.empty()) seeds.push_back(foresight::default_plant().seed());
     std::string summary;
@@ -48,6 +56,10 @@ int main(int argc, char** argv) {
         o.plant.set_seed(seed);
         o.wall_offset_m = v.wall_m;
         o.stiffness_scale = v.k_scale;
+        o.friction_scale = mu_scale;
+        o.restitution = restitution;
+        o.force_level_n = force_n;
+        o.use_force_estimator = !raw;
         if (know_k) {
           auto* env = o.scenario.mutable_environment();
           env->set_stiffness_n_m(env->stiffness_n_m() * v.k_scale);
