@@ -3,7 +3,8 @@ add_executable(foresight main.cpp compare_cmd.cpp config_cmd.cpp run_cmd.cpp lau
 target_include_directories(foresight PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(foresight PRIVATE FORESIGHT_VERSION_STRING="${FORESIGHT_VERSION}-${FORESIGHT_GIT}")
 target_link_libraries(foresight PRIVATE foresight_warnings foresight_core foresight_dds foresight_launcher CLI11::CLI11
-  foresight_planner_node foresight_mpc_node)
+  foresight_planner_node foresight_mpc_node
+  foresight_test_fixtures)  # compare --grid runs the in-process closed loop
 # Component libraries that exist (helpers add theirs here).
 if(TARGET foresight_plant_node)
   target_link_libraries(foresight PRIVATE foresight_plant_node)

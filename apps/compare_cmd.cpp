@@ -3,10 +3,15 @@
 // DIR/compare.md (every measure of DESIGN.md §6 per controller and variant),
 // DIR/<controller>[-variant]/measures.json, and for the nominal runs their recordings
 // (DIR/<controller>/run.mcap), each run's plots (DIR/<controller>/plots/) and figures comparing the
-// controllers like thesis figs 6.9-6.10 (DIR/plots/).
+// controllers like thesis figs 6.9-6.10 (DIR/plots/). `--grid` adds the robustness grid of issue 13:
+// the truth off the belief (wall, stiffness, surface friction, restitution) and the force level
+// varied, run in process (tests/fixtures/closed_loop, the same components as the processes), its
+// own table in compare.md, DIR/grid.csv and a figure (DIR/plots/grid.png).
 #include <CLI/CLI.hpp>
 
 #include <cmath>
+#include <cstdlib>
+#include <iterator>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -19,6 +24,7 @@
 #include "recording_tools.h"
 #include "measures.h"
 #include "run.h"
+#include "fixtures/closed_loop.h"
 
 namespace foresight::cmd {
 
@@ -51,6 +57,126 @@ const char* kHeader =
     "slide_force_rms_n | slide_track_rms_mm | step_us_p50 | step_us_p99 | deadline_misses | lost_samples |\n"
     "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
 
+// One cell of the robustness grid: the truth against the controller's belief.
+struct GridCell {
+  const char* name;
+  double wall_mm, k_scale, mu_scale, restitution;  // restitution < 0: the belief's
+};
+
+const GridCell kGrid[] = {
+    {"nominal", 0, 1, 1, -1},        {"wall −1 mm", -1, 1, 1, -1},     {"wall +0.5 mm", 0.5, 1, 1, -1},
+    {"wall +1 mm", 1, 1, 1, -1},     {"wall +2 mm", 2, 1, 1, -1},      {"K ×0.1", 0, 0.1, 1, -1},
+    {"K ×0.2", 0, 0.2, 1, -1},       {"K ×4", 0, 4, 1, -1},            {"K ×10", 0, 10, 1, -1},
+    {"+1 mm, K ×4", 1, 4, 1, -1},    {"+1 mm, K ×10", 1, 10, 1, -1},   {"−1 mm, K ×0.1", -1, 0.1, 1, -1},
+    {"μ ×0.5", 0, 1, 0.5, -1},       {"μ ×2", 0, 1, 2, -1},            {"e 0.2", 0, 1, 1, 0.2},
+    {"e 0.8", 0, 1, 1, 0.8},
+};
+
+// The goals of issue 13 for `empi` in every cell: 0 bounces, 0 s of contact lost, the largest force
+// at most 1.5 × the force requested, the hold error below 1.5 N RMS.
+bool grid_goals_met(const Measures& m, double force_n) {
+  return m.bounces == 0 && m.contact_lost_s == 0.0 && m.max_force_n <= 1.5 * force_n && m.hold_force_rms_n < 1.5;
+}
+
+// Runs the grid (every controller at 10 N, empi at every force level) for one plant seed; appends
+// its tables to md, writes DIR/grid.csv and the figure. Returns the number of empi cells that miss
+// a goal.
+int run_grid(const std::vector<std::string>& kinds, const std::vector<double>& empi_forces, uint64_t seed,
+             const std::string& out, const std::string& gnuplot, bool plots, std::ostringstream& md) {
+  struct Row {
+    std::string kind;
+    double force_n;
+    std::vector<Measures> m;
+  };
+  std::vector<Row> rows;
+  for (const auto& k : kinds) {
+    const std::vector<double> forces = k == "empi" ? empi_forces : std::vector<double>{10.0};
+    for (double f : forces) {
+      Row r{k, f, {}};
+      for (const GridCell& c : kGrid) {
+        fixtures::ClosedLoopOptions o;
+        o.controller = fixtures::controller_config(k);
+        o.plant.set_seed(seed);
+        o.wall_offset_m = 1e-3 * c.wall_mm;
+        o.stiffness_scale = c.k_scale;
+        o.friction_scale = c.mu_scale;
+        o.restitution = c.restitution;
+        o.force_level_n = f;
+        std::fprintf(stderr, "foresight compare: grid %s %.0f N %s\n", k.c_str(), f, c.name);
+        r.m.push_back(fixtures::run_closed_loop(o).measures);
+      }
+      rows.push_back(std::move(r));
+    }
+  }
+  std::ofstream csv(std::filesystem::path(out) / "grid.csv");
+  csv << "controller,force_n,cell,bounces,contact_lost_s,max_force_n,hold_force_rms_n,step_overshoot_pct,"
+         "slide_start_err_n,impact_peak_n,slide_force_rms_n,slide_track_rms_mm\n";
+  for (const Row& r : rows)
+    for (size_t i = 0; i < r.m.size(); ++i) {
+      const Measures& m = r.m[i];
+      csv << r.kind << ',' << r.force_n << ",\"" << kGrid[i].name << "\"," << m.bounces << ',' << m.contact_lost_s << ','
+          << m.max_force_n << ',' << m.hold_force_rms_n << ',' << m.step_overshoot_pct << ',' << m.slide_start_err_n
+          << ',' << m.impact_peak_n << ',' << m.slide_force_rms_n << ',' << m.slide_track_rms_mm << '\n';
+    }
+  md << "\n## Robustness grid\n\nIn process (`tests/fixtures/closed_loop`: the same plant, force estimator, "
+        "planner and controller code as the processes), plant seed "
+     << seed
+     << ", force estimator on; the truth differs from the controller's belief as the column says (wall "
+        "beyond the belief: +; stiffness, surface friction μ scaled; restitution e set). Each cell: hold "
+        "error RMS (N) / largest force before the retreat (N); `b` a bounce, `l` contact lost while a "
+        "force is requested. Goals for `empi` in every cell: 0 bounces, 0 s of contact lost, largest "
+        "force ≤ 1.5 × the force requested, hold < 1.5 N; a cell that misses one is marked ✗. Every "
+        "measure of every cell: `grid.csv`.\n\n| controller | f_d |";
+  for (const GridCell& c : kGrid) md << ' ' << c.name << " |";
+  md << "\n|---|---|";
+  for (size_t i = 0; i < std::size(kGrid); ++i) md << "---|";
+  md << '\n';
+  int misses = 0;
+  for (const Row& r : rows) {
+    md << "| " << r.kind << " | " << num(r.force_n, 0) << " N |";
+    for (const Measures& m : r.m) {
+      md << ' ' << num(m.hold_force_rms_n, 2) << " / " << num(m.max_force_n, 1);
+      if (m.bounces > 0) md << " b" << m.bounces;
+      if (m.contact_lost_s > 0) md << " l" << num(m.contact_lost_s, 2);
+      if (r.kind == "empi" && !grid_goals_met(m, r.force_n)) {
+        md << " ✗";
+        ++misses;
+      }
+      md << " |";
+    }
+    md << '\n';
+  }
+  md << "\n`empi` misses a goal in " << misses << " of " << std::size(kGrid) * empi_forces.size() << " cells.\n";
+  if (plots) {
+    // Figure: hold error per cell, one line per controller (log scale), empi at every force level.
+    const auto dir = std::filesystem::path(out) / "plots";
+    std::filesystem::create_directories(dir);
+    std::ofstream dat(dir / "grid.dat");
+    for (const Row& r : rows) {
+      dat << "\"" << r.kind << " " << num(r.force_n, 0) << " N\"\n";
+      for (size_t i = 0; i < r.m.size(); ++i)
+        dat << i << ' ' << (std::isfinite(r.m[i].hold_force_rms_n) ? r.m[i].hold_force_rms_n : 1e3) << ' '
+            << r.m[i].max_force_n / r.force_n << '\n';
+      dat << "\n\n";
+    }
+    std::ostringstream gp;
+    gp << "set terminal pngcairo size 1400,900\nset output '" << (dir / "grid.png").string() << "'\n"
+       << "set multiplot layout 2,1\nset logscale y\nset grid\nset key outside right\nset xtics (";
+    for (size_t i = 0; i < std::size(kGrid); ++i) gp << (i ? "," : "") << "'" << kGrid[i].name << "' " << i;
+    gp << ") rotate by 30 right\nset ylabel 'hold error RMS, N'\nset arrow from graph 0, first 1.5 to graph 1, "
+          "first 1.5 nohead dt 2\nplot for [i=0:" << rows.size() - 1 << "] '" << (dir / "grid.dat").string()
+       << "' index i using 1:2 with linespoints title columnheader(1)\nunset arrow\n"
+       << "set ylabel 'largest force / requested'\nset arrow from graph 0, first 1.5 to graph 1, first 1.5 "
+          "nohead dt 2\nplot for [i=0:" << rows.size() - 1 << "] '" << (dir / "grid.dat").string()
+       << "' index i using 1:3 with linespoints title columnheader(1)\nunset multiplot\n";
+    std::ofstream(dir / "grid.gp") << gp.str();
+    const std::string cmd = gnuplot + " '" + (dir / "grid.gp").string() + "' 2>/dev/null";
+    if (std::system(cmd.c_str()) == 0) md << "\n![grid.png](plots/grid.png)\n";
+    else std::fprintf(stderr, "foresight compare: gnuplot failed; grid figure not drawn\n");
+  }
+  return misses;
+}
+
 }  // namespace
 
 int compare(int argc, char** argv) {
@@ -68,7 +194,17 @@ int compare(int argc, char** argv) {
   app.add_flag("--quiet", quiet, "no progress bars");
   app.add_flag("--no-plots", no_plots, "no recordings and no figures (the tables only)");
   app.add_option("--gnuplot", gnuplot, "gnuplot executable")->capture_default_str();
+  bool grid = false, grid_only = false;
+  uint64_t grid_seed = 21;
+  std::vector<double> grid_forces = {5.0, 10.0, 20.0};
+  app.add_flag("--grid", grid, "also the robustness grid (in process): wall, stiffness, friction, restitution off the "
+                               "belief; every controller at 10 N, empi at every --grid-forces level");
+  app.add_flag("--grid-only", grid_only, "the robustness grid only (no process runs)");
+  app.add_option("--grid-seed", grid_seed, "plant seed of the grid runs (21: the first of the judging seeds)")
+      ->capture_default_str();
+  app.add_option("--grid-forces", grid_forces, "force levels empi runs the grid at, N")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  if (grid_only) grid = true;
 
   struct Variant {
     const char* suffix;
@@ -91,6 +227,7 @@ int compare(int argc, char** argv) {
   int failures = 0;
   uint32_t dom = domain;
   for (const auto& v : variants) {
+    if (grid_only) break;
     md << "\n## " << v.title << "\n\n" << kHeader;
     for (const auto& k : kinds) {
       RunOptions o;
@@ -111,7 +248,8 @@ int compare(int argc, char** argv) {
       md << row(k, r);
     }
   }
-  if (!no_plots) {
+  if (grid) run_grid(kinds, grid_forces, grid_seed, out, gnuplot, !no_plots, md);
+  if (!no_plots && !grid_only) {
     // Figures: every nominal run's own plots, and the controllers against each other.
     std::vector<std::pair<std::string, rec::Recording>> runs;
     md << "\n## Figures\n\nNominal runs, plant truth against the reference (thesis figs 6.9-6.10):\n\n";

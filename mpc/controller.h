@@ -43,6 +43,7 @@ struct ControllerOutput {
   double wall_x_m = 0.0;    // current wall estimate, m
   double stiffness_n_m = 0.0;  // current contact stiffness estimate (0: the controller has none), N/m
   uint64_t clamped = 0;     // steps whose torque hit a limit, cumulative
+  uint32_t rollouts = 0;    // predictor rollouts this step (0: the controller has no predictor)
 };
 
 // A controller: immutable configuration set at construction, mutable state inside; step() does

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "brent.h"
 #include "stiffness.h"
@@ -66,6 +67,18 @@ WallEstimatorParams wall_estimator_params(const config::ControllerConfig& c, con
 
 }  // namespace
 
+void check_inputs(const config::ControllerConfig& c, bool has_filtered_force) {
+  if (c.kind() != "empi" || has_filtered_force) return;
+  if (!c.empi().estimate_wall() && !c.empi().estimate_stiffness() && c.empi().gap_cost_n() <= 0 &&
+      c.empi().force_ki() <= 0)
+    return;  // nothing in the law reads the force's level
+  throw std::invalid_argument(
+      "controller 'empi' needs the filtered force (use_filtered_force: true, the force estimator "
+      "running: `foresight run --estimators`): it estimates the wall, the contact stiffness and the "
+      "extent of contact from the measured force, and the raw sensor's bias (2 N) reads as a "
+      "contact where there is none");
+}
+
 RefSample capped_reference(const WallModel& w, RefSample r, double preload_n, double force_bias_n) {
   // A position reference past the wall is unreachable without the force it implies. One that runs
   // into the wall with no force asked for means "touch it": ask for a light preload so that the
@@ -112,7 +125,16 @@ EmpiController::EmpiController(const config::ControllerConfig& c, Mode mode)
       surface_search_(mode == Mode::kImproved && c.empi().surface_search()),
       estimate_stiffness_(mode == Mode::kImproved && c.empi().estimate_stiffness()),
       gap_cost_n_(mode == Mode::kImproved ? c.empi().gap_cost_n() : 0.0),
+      contact_force_n_(c.empi().contact_force_n() > 0 ? c.empi().contact_force_n() : 1.0),
+      release_decay_(std::exp(-period_s_ / (c.empi().contact_release_s() > 0 ? c.empi().contact_release_s() : 0.05))),
       wall_est_(wall_estimator_params(c, wall0_)) {
+  {
+    const double rise = mode == Mode::kImproved ? (c.empi().force_rise_s() == 0 ? 0.03 : c.empi().force_rise_s()) : -1;
+    rise_w_ = rise > 0 ? 1.0 / rise : 0.0;
+    const double lag = c.empi().force_lag_s() > 0 ? c.empi().force_lag_s()
+                       : c.empi().stiffness_delay_s() > 0 ? c.empi().stiffness_delay_s() : 0.0;
+    lag_steps_ = std::clamp(static_cast<int>(std::lround(lag / period_s_)), 0, kLagRing - 1);
+  }
   prob_.joint_friction = joint_friction_;
   if (c.empi().stick_band_rad_s() > 0) prob_.stick_band_rad_s = c.empi().stick_band_rad_s();
   if (c.empi().surface_band_m_s() > 0) prob_.surface_band_m_s = c.empi().surface_band_m_s();
@@ -138,7 +160,11 @@ void EmpiController::reset() {
   wall_est_.reset(wall0_.x_wall_m);
   prob_.dist_m_s2.setZero();
   force_bias_n_ = 0.0;
-  engaged_ = false;
+  chi_ = 0.0;
+  fd_filt_n_ = 0.0;
+  fd_rate_n_s_ = 0.0;
+  fd_hist_.fill(0.0);
+  fd_head_ = 0;
   p_prev_ = Vec2(1.0, 0.0);
   c_prev_.setZero();
   v_pred_.setZero();
@@ -160,10 +186,24 @@ double EmpiController::q2_cost(const Vec2& tau) const {
   return prob_.steps * (q2_[0] * tau[0] * tau[0] + q2_[1] * tau[1] * tau[1]);
 }
 
+void EmpiController::prefilter_step(double fd, double dt, double* f, double* rate) const {
+  // Critically damped second order, f̈ = ω²(f_d − f) − 2ω ḟ (semi-implicit Euler, stable for
+  // ω dt < 1): a step of the request becomes an S-curve with no overshoot and no jerk at its start,
+  // within 0.2 % of the level after 9/ω.
+  const double w = rise_w_;
+  *rate += dt * (w * w * (fd - *f) - 2.0 * w * *rate);
+  *f += dt * *rate;
+}
+
 void EmpiController::fill_reference(const ControllerInput& in) {
   const WallModel& w = prob_.wall;
+  double fbar = fd_filt_n_, fbar_rate = fd_rate_n_s_;  // the prefilter run on along the horizon
   for (int k = 1; k <= prob_.steps; ++k) {
     RefSample r = reference_at(in, k * prob_.step_s);
+    if (rise_w_ > 0) {
+      prefilter_step(r.force_n, prob_.step_s, &fbar, &fbar_rate);
+      r.force_n = fbar;
+    }
     // The touch must be deeper than a few encoder counts whatever the wall's stiffness: the
     // preload is at least K̂ times `preload_depth_m_`.
     if (cap_reference_)
@@ -181,28 +221,24 @@ void EmpiController::update_wall(const ControllerInput& in, const Vec2& x0, cons
   WallModel& w = prob_.wall;
   if (!in.force_valid) return;
   const double fn = in.force_n[0];
-  if (in.contact_event && in.in_contact) {
-    // §6.4: the force trigger's onset position is where the ball touched the wall.
-    w.x_wall_m = in.onset_tip_m[0] + w.radius_m;
-    if (estimate_stiffness_) wall_est_.restart(w.x_wall_m);
-  }
   if (estimate_stiffness_) {
-    // Stiffness and wall together from (tip x, measured force). The estimator's own force floor
-    // (1 N) is the contact test: a light touch (1.4 N on a soft wall) never trips the force
-    // estimator's 2 N trigger, and the stiffness must be learnt at that touch, before the ramp.
+    // Stiffness and wall together from (tip x, measured force); nothing here reads the force
+    // estimator's contact decision: the estimator's own force floor (1 N) decides which pairs it
+    // learns from, and the estimates move only as the data move them.
     if (wall_est_.update(x0[0], v0[0], fn, true)) {
       w.stiffness_n_m = wall_est_.stiffness_n_m();
       w.x_wall_m = wall_est_.wall_x_m();
-    } else if (!in.in_contact && fn < 0.5 && x0[0] + w.radius_m > w.x_wall_m) {
+    } else if (fn < 0.5 && x0[0] + w.radius_m > w.x_wall_m) {
       w.x_wall_m = x0[0] + w.radius_m;  // no force measured: the wall is at least where the ball is
       wall_est_.restart(w.x_wall_m);
     }
     return;
   }
-  if (in.in_contact) {
-    // The measured force says how deep the ball is: x_wall = x + R − f/K, low-passed.
+  if (fn > 0.5 * contact_force_n_) {
+    // The measured force says how deep the ball is: x_wall = x + R − f/K, low-passed, with a gain
+    // that grows with the force (χ).
     const double target = x0[0] + w.radius_m - std::max(0.0, fn) / w.stiffness_n_m;
-    w.x_wall_m += wall_gain_ * (target - w.x_wall_m);
+    w.x_wall_m += chi_ * wall_gain_ * (target - w.x_wall_m);
   } else if (fn < 0.5) {
     // No force measured: the wall is at least where the ball is.
     w.x_wall_m = std::max(w.x_wall_m, x0[0] + w.radius_m);
@@ -390,14 +426,31 @@ void EmpiController::step(const ControllerInput& in, ControllerOutput* out) {
   const Vec2 tau0 = friction_compensation(tk_nm_[0], tk_nm_[1], qd, friction_band_rad_s_) +
                     plant::coriolis(arm_, q, qd) - b * plant::jacobian_dot_qd(arm_, q, qd);
 
+  const RefSample r0 = reference_at(in, 0.0);
+  // χ, the extent of contact: its target is the measured force over `contact_force_n_` (clipped to
+  // [0, 1]); it follows a rising target at once and a falling one with the release time constant,
+  // so that a short separation does not take away what the contact has established. Continuous in
+  // the data; the force estimator's contact decision is not read.
+  const double fm = in.force_valid ? in.force_n[0] : 0.0;
+  if (mode_ == Mode::kImproved) chi_ = std::max(std::clamp(fm / contact_force_n_, 0.0, 1.0), release_decay_ * chi_);
   if (estimate_wall_) update_wall(in, x0, v0);
+  // The force request prefiltered (first order): a step asks the predictor for a force it can reach
+  // without overshoot within its 20 ms horizon. Its past values are what the measured force, lagged
+  // by the force filter, is compared with.
+  if (rise_w_ > 0) {
+    prefilter_step(r0.force_n, period_s_, &fd_filt_n_, &fd_rate_n_s_);
+  } else {
+    fd_filt_n_ = r0.force_n;
+  }
+  fd_hist_[static_cast<size_t>(fd_head_)] = fd_filt_n_;
+  const double fd_then = fd_hist_[static_cast<size_t>((fd_head_ - lag_steps_ + kLagRing) % kLagRing)];
+  fd_head_ = (fd_head_ + 1) % kLagRing;
   if (force_ki_ > 0) {
     // Integral action on the force: what joint stiction and model error leave of the force error
-    // moves the force target the predictor is asked to reach (held while no force is asked for
-    // or none is measured, bounded).
-    const RefSample r0 = reference_at(in, 0.0);
-    if (in.force_valid && in.in_contact && r0.force_n > 0) {
-      force_bias_n_ += force_ki_ * period_s_ * (r0.force_n - in.force_n[0]);
+    // moves the force target the predictor is asked to reach; its gain is χ force_ki (no force
+    // measured, no integration), bounded; reset when no force is asked for.
+    if (in.force_valid && r0.force_n > 0) {
+      force_bias_n_ += chi_ * force_ki_ * period_s_ * (fd_then - fm);
       force_bias_n_ = std::clamp(force_bias_n_, -0.5 * r0.force_n, 0.5 * r0.force_n);
     } else if (r0.force_n <= 0) {
       force_bias_n_ = 0.0;
@@ -411,14 +464,10 @@ void EmpiController::step(const ControllerInput& in, ControllerOutput* out) {
   }
   prob_.x0_m = x0;
   prob_.v0_m_s = v0;
-  {
-    // Engaged from the first contact onset until the reference leaves the wall: while engaged a
-    // predicted separation costs (the gap cost), whatever the force trigger says of a light touch.
-    if (in.force_valid && in.in_contact) engaged_ = true;
-    const RefSample r0 = reference_at(in, 0.0);
-    if (r0.force_n <= 0 && r0.pos_m[0] < prob_.wall.x_wall_m - prob_.wall.radius_m - 1e-3) engaged_ = false;
-    prob_.gap_cost_n = engaged_ ? gap_cost_n_ : 0.0;
-  }
+  // A predicted separation where force is asked for costs as the force K·gap would, bounded at
+  // χ gap_cost_n: as much as the contact is established, so that leaving the wall is never the cheap
+  // answer to a force overshoot, and nothing pulls the tip towards a wall it has not touched.
+  prob_.gap_cost_n = chi_ * gap_cost_n_;
   prob_.mx_inv = binv * j.transpose();  // M_x⁻¹ = J M⁻¹ Jᵀ, frozen at q0 (§5.2.6)
   prob_.q0_rad = q;
   if (joint_friction_) {
@@ -474,6 +523,7 @@ void EmpiController::step(const ControllerInput& in, ControllerOutput* out) {
   out->tau_nm = tau;
   out->cost = cost;
   out->iterations = evals;
+  out->rollouts = evals;  // every evaluation is one rollout of the predictor
   out->lambda = lambda;
   out->wall_x_m = prob_.wall.x_wall_m;
   out->stiffness_n_m = prob_.wall.stiffness_n_m;

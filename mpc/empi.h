@@ -4,6 +4,8 @@
 // disturbance observer, two search directions solved by projected Gauss-Newton).
 #pragma once
 
+#include <array>
+
 #include "controller.h"
 #include "predictor.h"
 #include "wall_estimator.h"
@@ -15,6 +17,14 @@ namespace foresight::mpc {
 // where a reference that runs into the wall asks at least `preload_n`; `force_bias_n` (integral
 // action) shifts a positive force request.
 RefSample capped_reference(const WallModel& w, RefSample r, double preload_n, double force_bias_n);
+
+// Refuses a configuration whose law cannot work on the force it will be given: `empi` estimates
+// the wall and its stiffness from the measured force and weights its gap cost and force integral
+// by the extent of contact that force shows, so it needs the force estimator's output (bias
+// removed, filtered): on the raw sensor (2 N of bias) it learns a wall where there is none. Throws
+// std::invalid_argument saying so when `has_filtered_force` is false (controller_node: pass
+// cfg.use_filtered_force()); every other kind passes.
+void check_inputs(const config::ControllerConfig& c, bool has_filtered_force);
 
 // One of the EMPI-family controllers; the kind decides which (see the file comment).
 class EmpiController final : public Controller {
@@ -31,10 +41,14 @@ class EmpiController final : public Controller {
   double wall_x_m() const { return prob_.wall.x_wall_m; }
   // Current contact stiffness estimate, N/m.
   double stiffness_n_m() const { return prob_.wall.stiffness_n_m; }
+  // Extent of contact χ ∈ [0, 1] that weights the gap cost and the force integral.
+  double contact_extent() const { return chi_; }
 
  private:
   double q2_cost(const Vec2& tau) const;
   void fill_reference(const ControllerInput& in);
+  // One step dt of the force request's prefilter towards fd (state f and its rate).
+  void prefilter_step(double fd, double dt, double* f, double* rate) const;
   void update_wall(const ControllerInput& in, const Vec2& x0, const Vec2& v0);
   Vec2 search_direction(const ControllerInput& in, const Vec2& x0, const Vec2& v0);
   // Scalar search along p (Brent over the torque-limited interval); returns λ.
@@ -59,9 +73,17 @@ class EmpiController final : public Controller {
   bool joint_friction_, surface_search_;
   bool estimate_stiffness_;
   double gap_cost_n_;
-  bool engaged_ = false;  // in contact since the last onset and the reference still on the wall
+  double contact_force_n_, release_decay_;  // χ: force at which its target is 1, N; decay per step
+  double rise_w_;                           // force prefilter's natural frequency ω, rad/s (0: none)
+  int lag_steps_;                           // the force filter's lag in control periods
   WallEstimator wall_est_;
   double force_bias_n_ = 0.0;  // integral action on the measured force error, N
+  double chi_ = 0.0;           // extent of contact χ ∈ [0, 1], from the measured force (continuous)
+  double fd_filt_n_ = 0.0;     // prefiltered force request now, N
+  double fd_rate_n_s_ = 0.0;   // …and its rate, N/s
+  static constexpr int kLagRing = 64;
+  std::array<double, kLagRing> fd_hist_{};  // prefiltered force request of the last periods
+  int fd_head_ = 0;
   int period_steps_;
 
   PredictorProblem prob_;

@@ -2,6 +2,8 @@
 // law's reference capping.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <string>
 #include <vector>
 
 #include "config.h"
@@ -81,8 +83,9 @@ TEST(ReferenceCapping, CapsAtTheDepthTheForceNeeds) {
   EXPECT_EQ(f.force_n, 0.0);
 }
 
-// The wall follows the force estimator: an onset 1 mm beyond the model wall moves it there.
-TEST(WallEstimate, FollowsTheContactOnset) {
+// No force measured with the ball 1 mm beyond the believed wall: the wall is at least where the
+// ball is (no contact detector involved).
+TEST(WallEstimate, IsAtLeastWhereTheBallIsWithNoForce) {
   config::ControllerConfig c = default_controller("empi");
   EmpiController ctrl(c, EmpiController::Mode::kImproved);
   const plant::ArmParams arm = model_params(c);
@@ -93,9 +96,6 @@ TEST(WallEstimate, FollowsTheContactOnset) {
   ControllerInput in;
   in.q_rad = q;
   in.force_valid = true;
-  in.in_contact = true;
-  in.contact_event = true;
-  in.onset_tip_m = Vec2(0.391, -0.05);
   in.force_n = Vec2(0.0, 0.0);
   in.ref = ref.data();
   in.ref_count = 161;
@@ -103,6 +103,65 @@ TEST(WallEstimate, FollowsTheContactOnset) {
   ControllerOutput out;
   ctrl.step(in, &out);
   EXPECT_NEAR(out.wall_x_m, 0.401, 1e-4);
+}
+
+// One law, no contact modes (issue 13): `empi` never reads the force estimator's contact decision.
+// Two runs of the same inputs, one with the decision flipping at random, command bit-identical
+// torques; the extent of contact χ moves only as the measured force moves it, continuously.
+TEST(EmpiLaw, DoesNotReadTheContactDetector) {
+  config::ControllerConfig c = default_controller("empi");
+  EmpiController a(c, EmpiController::Mode::kImproved), b(c, EmpiController::Mode::kImproved);
+  const plant::ArmParams arm = model_params(c);
+  std::vector<RefSample> ref(161);
+  for (auto& r : ref) {
+    r.pos_m = Vec2(0.395, -0.05);
+    r.force_n = 10.0;
+  }
+  Vec2 q;
+  ASSERT_TRUE(plant::inverse_kinematics(arm, Vec2(0.3902, -0.05), &q));
+  ControllerInput in;
+  in.q_rad = q;
+  in.force_valid = true;
+  in.ref = ref.data();
+  in.ref_count = 161;
+  in.ref_period_s = 0.0005;
+  double chi_prev = 0.0;
+  for (int k = 0; k < 200; ++k) {
+    in.force_n = Vec2(10.0 * std::min(1.0, k / 100.0) * (k >= 150 && k < 160 ? 0.0 : 1.0), 0.0);
+    ControllerInput flipped = in;
+    flipped.in_contact = (k * 7919) % 3 == 0;
+    flipped.contact_event = (k * 104729) % 5 == 0;
+    flipped.onset_tip_m = Vec2(0.3 + 1e-4 * k, 0.0);
+    ControllerOutput oa, ob;
+    a.step(in, &oa);
+    b.step(flipped, &ob);
+    ASSERT_EQ(oa.tau_nm, ob.tau_nm) << "step " << k;
+    ASSERT_EQ(oa.wall_x_m, ob.wall_x_m) << "step " << k;
+    // χ: its target is the force over 1 N; it follows a rise at once and falls by at most
+    // 1 − exp(−1 ms / 0.05 s) of itself per step.
+    const double chi = a.contact_extent();
+    EXPECT_GE(chi, chi_prev * std::exp(-0.001 / 0.05) - 1e-12) << "step " << k;
+    EXPECT_LE(chi, 1.0);
+    chi_prev = chi;
+  }
+  EXPECT_GT(chi_prev, 0.9);
+}
+
+// The raw-force path: `empi` refuses to start without the filtered force, with a message that says
+// why; with it, and for every other kind, the inputs pass.
+TEST(EmpiLaw, RefusesTheRawForce) {
+  const config::ControllerConfig e = default_controller("empi");
+  try {
+    check_inputs(e, false);
+    ADD_FAILURE() << "empi on the raw force was accepted";
+  } catch (const std::invalid_argument& x) {
+    EXPECT_NE(std::string(x.what()).find("use_filtered_force"), std::string::npos) << x.what();
+  }
+  EXPECT_NO_THROW(check_inputs(e, true));
+  for (const char* k : kKinds) {
+    if (std::string(k) == "empi") continue;
+    EXPECT_NO_THROW(check_inputs(default_controller(k), false)) << k;
+  }
 }
 
 }  // namespace
