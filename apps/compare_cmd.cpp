@@ -171,7 +171,11 @@ int run_grid(const std::vector<std::string>& kinds, const std::vector<double>& e
        << "' index i using 1:3 with linespoints title columnheader(1)\nunset multiplot\n";
     std::ofstream(dir / "grid.gp") << gp.str();
     const std::string cmd = gnuplot + " '" + (dir / "grid.gp").string() + "' 2>/dev/null";
-    if (std::system(cmd.c_str()) == 0) md << "\n![grid.png](plots/grid.png)\n";
+    std::filesystem::remove(dir / "grid.png");
+    // The exit status is not trusted (a process that ignores SIGCHLD gets -1 from system()): the
+    // figure is there or it is not.
+    (void)std::system(cmd.c_str());
+    if (std::filesystem::exists(dir / "grid.png")) md << "\n![grid.png](plots/grid.png)\n";
     else std::fprintf(stderr, "foresight compare: gnuplot failed; grid figure not drawn\n");
   }
   return misses;
