@@ -4,6 +4,8 @@
 // ÷5) for each plant seed, prints each run's measures and their mean / max over
 // the seeds; `--trace FILE` writes the last run's series as CSV (t, x, y, f,
 // x_d, y_d, f_d, τ1, τ2, wall, measured f, stiffness estimate).
+// `--variant custom` with --wall-mm / --k-scale, and --mu-scale, --restitution, --force, --raw run
+// one cell of the robustness grid. Tune on seeds 1-20; the closed-loop tests judge on 21-40.
 // Example: mpc_tune --controller empi --seeds 1 2 3 4 5 6 7 8 --set 'empi {
 // gap_cost_n: 3 }'
 #include <CLI/CLI.hpp>
