@@ -159,6 +159,7 @@ int run_grid(const std::vector<std::string>& kinds, const std::vector<double>& e
             << r.m[i].max_force_n / r.force_n << '\n';
       dat << "\n\n";
     }
+    dat.close();  // complete on disk before gnuplot reads it
     std::ostringstream gp;
     gp << "set terminal pngcairo size 1400,900\nset output '" << (dir / "grid.png").string() << "'\n"
        << "set multiplot layout 2,1\nset logscale y\nset grid\nset key outside right\nset xtics (";
@@ -172,10 +173,8 @@ int run_grid(const std::vector<std::string>& kinds, const std::vector<double>& e
     std::ofstream(dir / "grid.gp") << gp.str();
     const std::string cmd = gnuplot + " '" + (dir / "grid.gp").string() + "' 2>/dev/null";
     std::filesystem::remove(dir / "grid.png");
-    // The exit status is not trusted (a process that ignores SIGCHLD gets -1 from system()): the
-    // figure is there or it is not.
-    (void)std::system(cmd.c_str());
-    if (std::filesystem::exists(dir / "grid.png")) md << "\n![grid.png](plots/grid.png)\n";
+    if (std::system(cmd.c_str()) == 0 && std::filesystem::exists(dir / "grid.png"))
+      md << "\n![grid.png](plots/grid.png)\n";
     else std::fprintf(stderr, "foresight compare: gnuplot failed; grid figure not drawn\n");
   }
   return misses;
