@@ -13,7 +13,7 @@ namespace foresight {
 // What to run.
 struct RunOptions {
   std::string scenario = "thesis";     // built-in name or a Scenario textproto path
-  std::string controller = "stiffness";
+  std::string controller = "empi";
   std::string out_dir = "runs/thesis";
   uint32_t domain_id = 0;              // DDS domain (tests running in parallel use distinct ones)
   std::string plant_overrides;         // PlantConfig text merged over the generated one
@@ -24,7 +24,7 @@ struct RunOptions {
   double wall_offset_m = 0.0;          // true wall this far beyond where the controller believes it
   double stiffness_scale = 1.0;        // true contact stiffness = scale × the scenario's
   bool record = true;                  // record every topic to out_dir/run.mcap (when available)
-  bool with_estimators = false;        // run the force and RLS estimators (controllers read the force)
+  bool with_estimators = true;         // run the force and RLS estimators (controllers read the filtered force)
   bool progress = true;                // progress bar on stderr
   bool realtime = false;               // steady-clock real time instead of lockstep
   bool with_nlp = false;               // run the full-horizon NLP beside the loop (foresight nlp)

@@ -305,14 +305,17 @@ int run(int argc, char** argv) {
   app.add_option("--plant-set", o.plant_overrides, "PlantConfig text merged over the generated plant config");
   app.add_option("--controller-set", o.controller_overrides, "ControllerConfig text merged over the generated one");
   app.add_flag("--realtime", o.realtime, "real-time clock instead of lockstep (deadline misses are counted)");
-  app.add_flag("--estimators", o.with_estimators,
-               "run the force and RLS estimators; the controller reads the filtered force");
+  bool no_estimators = false, estimators = false;
+  app.add_flag("--estimators", estimators, "run the force and RLS estimators (the default); the controller reads the filtered force");
+  app.add_flag("--no-estimators", no_estimators,
+               "no force or RLS estimator: the controller reads the raw, biased force (empi refuses it)");
   app.add_flag("--nlp", o.with_nlp, "run the full-horizon NLP (foresight nlp) beside the loop; it publishes NlpSolution");
   bool no_record = false, quiet = false;
   app.add_flag("--no-record", no_record, "do not record the topics to DIR/run.mcap");
   app.add_flag("--quiet", quiet, "no progress bar");
   CLI11_PARSE(app, argc, argv);
   o.record = !no_record;
+  o.with_estimators = !no_estimators;
   o.progress = !quiet;
   const RunResult r = run_scenario(o);
   std::printf("%s", measures_json(r.measures).c_str());

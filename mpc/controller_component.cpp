@@ -4,11 +4,13 @@
 #include <cstdio>
 #include <cstring>
 
+#include "mpc/empi.h"
+
 namespace foresight::mpc {
 
 ControllerComponent::ControllerComponent(std::string name, const config::ControllerConfig& cfg)
     : Component(std::move(name), cfg.runtime().robot_id()),
-      cfg_(cfg),
+      cfg_((check_inputs(cfg, cfg.use_filtered_force()), cfg)),  // empi refuses the raw, biased force
       ctrl_(make_controller(cfg)),
       filtered_(cfg.use_filtered_force()),
       ref_(1024),
@@ -78,6 +80,8 @@ bool ControllerComponent::step(const StepInfo& s) {
   st_.compute_s = static_cast<double>(t1 - t0) * 1e-9;
   st_.lambda = out_.lambda;
   st_.wall_x_m = out_.wall_x_m;
+  st_.stiffness_n_m = out_.stiffness_n_m;
+  st_.rollouts = out_.rollouts;
   cmd_w_.write(cmd_);
   st_w_.write(st_);
   counters().clamped = out_.clamped;

@@ -65,6 +65,8 @@ void fields(const foresight_msg_ControllerStatus& m, FieldSink& s) {
   arr(s, "tau_nm", m.tau_nm, 2);
   s.number("lambda", m.lambda);
   s.number("wall_x_m", m.wall_x_m);
+  s.number("stiffness_n_m", m.stiffness_n_m);
+  s.unsigned_integer("rollouts", m.rollouts);
 }
 void fields(const foresight_msg_PlantTruth& m, FieldSink& s) {
   head(s, m);

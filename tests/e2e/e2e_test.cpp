@@ -32,8 +32,8 @@ const std::string kBin = FORESIGHT_BIN;
 TEST(EndToEnd, LockstepThesisRunFinishesAndIsBitIdenticalTwice) {
   const fs::path a = tmpdir("a"), b = tmpdir("b");
   std::string log;
-  ASSERT_EQ(sh(kBin + " run --scenario thesis --controller stiffness --quiet --no-record --domain 41 --out " + a.string(), &log), 0) << log;
-  ASSERT_EQ(sh(kBin + " run --scenario thesis --controller stiffness --quiet --no-record --domain 42 --out " + b.string(), &log), 0) << log;
+  ASSERT_EQ(sh(kBin + " run --scenario thesis --controller stiffness --no-estimators --quiet --no-record --domain 41 --out " + a.string(), &log), 0) << log;
+  ASSERT_EQ(sh(kBin + " run --scenario thesis --controller stiffness --no-estimators --quiet --no-record --domain 42 --out " + b.string(), &log), 0) << log;
   const std::string ca = slurp(a / "commands.csv"), cb = slurp(b / "commands.csv");
   // 8 s at 1 kHz: 8000 answered steps (plus a possible answer to the final state) and a header.
   size_t lines = 0;

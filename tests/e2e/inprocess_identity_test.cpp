@@ -37,7 +37,7 @@ void expect_identical(const std::string& controller, bool estimators, int domain
   fs::remove_all(d);
   std::string log;
   ASSERT_EQ(sh(std::string(FORESIGHT_BIN) + " run --scenario thesis --controller " + controller +
-                   (estimators ? " --estimators" : "") + " --quiet --no-record --domain " + std::to_string(domain) +
+                   (estimators ? "" : " --no-estimators") + " --quiet --no-record --domain " + std::to_string(domain) +
                    " --out " + d.string(),
                &log),
             0)

@@ -4,6 +4,8 @@
 // ÷5) for each plant seed, prints each run's measures and their mean / max over
 // the seeds; `--trace FILE` writes the last run's series as CSV (t, x, y, f,
 // x_d, y_d, f_d, τ1, τ2, wall, measured f, stiffness estimate).
+// `--variant custom` with --wall-mm / --k-scale, and --mu-scale, --restitution, --force, --raw run
+// one cell of the robustness grid. Tune on seeds 1-20; the closed-loop tests judge on 21-40.
 // Example: mpc_tune --controller empi --seeds 1 2 3 4 5 6 7 8 --set 'empi {
 // gap_cost_n: 3 }'
 #include <CLI/CLI.hpp>
@@ -23,9 +25,16 @@ int main(int argc, char** argv) {
   std::string kind = "empi", overrides, trace, only;
   app.add_option("--controller", kind, "controller kind")->capture_default_str();
   app.add_option("--set", overrides, "ControllerConfig text merged over the default");
-  app.add_option("--variant", only, "only this variant: nominal, wall+0.5mm, wall+1mm, kx4, kdiv5");
+  app.add_option("--variant", only, "only this variant: nominal, wall+0.5mm, wall+1mm, kx4, kdiv5, custom (--wall-mm, --k-scale)");
   app.add_option("--trace", trace, "write the (last) run's series to this CSV file");
-  bool know_k = false;
+  bool know_k = false, raw = false;
+  double wall_mm = 0, k_scale = 1, mu_scale = 1, restitution = -1, force_n = 0;
+  app.add_option("--wall-mm", wall_mm, "custom variant: true wall this far beyond the belief, mm");
+  app.add_option("--k-scale", k_scale, "custom variant: true stiffness × this");
+  app.add_option("--mu-scale", mu_scale, "true surface friction × this (every variant)");
+  app.add_option("--restitution", restitution, "true restitution (every variant; < 0: the belief)");
+  app.add_option("--force", force_n, "force requested, N (every variant; 0: the scenario's 10 N)");
+  app.add_flag("--raw", raw, "raw sensor force (bias included), no force estimator");
   std::vector<uint64_t> seeds;
   app.add_option("--seeds", seeds, "plant noise seeds to run (default: the plant's own)");
   app.add_flag("--know-k", know_k, "the controller's model has the true contact stiffness of each variant");
@@ -34,8 +43,9 @@ int main(int argc, char** argv) {
     const char* name;
     double wall_m, k_scale;
   };
-  const std::vector<V> vs = {
+  std::vector<V> vs = {
       {"nominal", 0, 1}, {"wall+0.5mm", 5e-4, 1}, {"wall+1mm", 1e-3, 1}, {"kx4", 0, 4}, {"kdiv5", 0, 0.2}};
+  if (only == "custom") vs = {{"custom", 1e-3 * wall_mm, k_scale}};
   try {
     if (seeds.empty()) seeds.push_back(foresight::default_plant().seed());
     std::string summary;
@@ -48,6 +58,10 @@ int main(int argc, char** argv) {
         o.plant.set_seed(seed);
         o.wall_offset_m = v.wall_m;
         o.stiffness_scale = v.k_scale;
+        o.friction_scale = mu_scale;
+        o.restitution = restitution;
+        o.force_level_n = force_n;
+        o.use_force_estimator = !raw;
         if (know_k) {
           auto* env = o.scenario.mutable_environment();
           env->set_stiffness_n_m(env->stiffness_n_m() * v.k_scale);
@@ -90,14 +104,18 @@ int main(int argc, char** argv) {
                  stat(&foresight::Measures::free_rms_mm) + " | " + stat(&foresight::Measures::impact_peak_n) + " | " +
                  stat(&foresight::Measures::impact_slip_mm) + " | " + b + " | " +
                  stat(&foresight::Measures::hold_force_rms_n) + " | " + stat(&foresight::Measures::slide_force_rms_n) +
-                 " | " + stat(&foresight::Measures::slide_track_rms_mm) + "\n";
+                 " | " + stat(&foresight::Measures::slide_track_rms_mm) + " | " +
+                 stat(&foresight::Measures::step_overshoot_pct) + " | " + stat(&foresight::Measures::slide_start_err_n) +
+                 " | " + stat(&foresight::Measures::max_force_n) + " | " + stat(&foresight::Measures::contact_lost_s) +
+                 "\n";
     }
     if (seeds.size() > 1)
       std::printf(
           "\nmean / max over %zu seeds:\n%-11s %15s | %15s | %15s | "
-          "%9s | %15s | %15s | %15s\n%s",
+          "%9s | %15s | %15s | %15s | %15s | %15s | %15s | %15s\n%s",
           seeds.size(), "variant", "free_rms_mm", "impact_peak_n", "impact_slip_mm", "bounces", "hold_force_rms_n",
-          "slide_force_rms_n", "slide_track_mm", summary.c_str());
+          "slide_force_rms_n", "slide_track_mm", "overshoot_pct", "slide_start_n", "max_force_n", "contact_lost_s",
+          summary.c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mpc_tune: %s\n", e.what());
     return 1;

@@ -109,7 +109,7 @@ class RecordedRun : public ::testing::Test {
     // A domain of its own, so that tests running beside this one do not meet it.
     const std::string domain = std::to_string(100 + getpid() % 100);
     domain_ = new std::string(domain);
-    rc_ = sh(std::string(FORESIGHT_BIN) + " run --scenario thesis --controller stiffness --quiet --domain " + domain +
+    rc_ = sh(std::string(FORESIGHT_BIN) + " run --scenario thesis --controller stiffness --no-estimators --quiet --domain " + domain +
              " --out " + dir_->string() + " > " + (*dir_ / "run.log").string() + " 2>&1");
   }
   static void TearDownTestSuite() {
