@@ -14,7 +14,8 @@ while (($#)); do
     *) echo "demo: unknown option $1" >&2; exit 2 ;;
   esac
 done
-bash scripts/setup.sh
+# The run needs only the foresight program; scripts/test.sh builds everything.
+BUILD_TARGETS=foresight bash scripts/setup.sh
 ./build/bin/foresight run --scenario thesis --controller "$CONTROLLER" --estimators --out "$OUT"
 if ./build/bin/foresight --help | grep -q '^  plot '; then
   ./build/bin/foresight plot "$OUT/run.mcap" --out "$OUT/plots"

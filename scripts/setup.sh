@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs what Foresight needs from Debian's packages (only what is missing) and builds it.
 # Idempotent; run as root (or with sudo available) on a fresh Debian 12 machine.
+# Builds every target, or only those named in BUILD_TARGETS (space-separated, e.g.
+# BUILD_TARGETS=foresight for the demo's single program).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -30,4 +32,6 @@ BUILD_DIR=${BUILD_DIR:-build}
 # ccache keyed on paths relative to the checkout, so that a fresh clone reuses earlier builds.
 export CCACHE_BASEDIR="$PWD" CCACHE_NOHASHDIR=1
 cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=${BUILD_TYPE:-RelWithDebInfo} >/dev/null
-cmake --build "$BUILD_DIR" -j"$(nproc)"
+targets=()
+for t in ${BUILD_TARGETS:-}; do targets+=(--target "$t"); done
+cmake --build "$BUILD_DIR" -j"$(nproc)" "${targets[@]}"
