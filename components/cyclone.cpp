@@ -20,8 +20,12 @@ std::string cyclone_xml(const config::DdsConfig& dds) {
   } else {
     for (const auto& i : dds.interfaces()) x << "<NetworkInterface name=\"" << i << "\"/>";
   }
+  // Loopback carries 64 kB datagrams: with Cyclone's defaults (14720 B messages, 1344 B fragments)
+  // a 6.4 kB Reference went out as 5 fragments to every reader, each a datagram and a wakeup.
   x << "</Interfaces><AllowMulticast>" << (dds.multicast() ? "true" : "false") << "</AllowMulticast>"
-    << "</General><Discovery><ParticipantIndex>auto</ParticipantIndex>"
+    << "<MaxMessageSize>65500B</MaxMessageSize><MaxRexmitMessageSize>65500B</MaxRexmitMessageSize>"
+    << "<FragmentSize>65000B</FragmentSize></General>"
+    << "<Discovery><ParticipantIndex>auto</ParticipantIndex>"
     << "<MaxAutoParticipantIndex>40</MaxAutoParticipantIndex><Peers>";
   if (dds.peers().empty()) {
     x << "<Peer Address=\"127.0.0.1\"/>";
