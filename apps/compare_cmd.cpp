@@ -1,6 +1,6 @@
 // `foresight compare`: the thesis scenario in lockstep once per controller (every component its own
 // process, apps/run.h), then with the wall off and the contact stiffness changed; writes
-// DIR/compare.md (every measure of DESIGN.md §6 per controller and variant),
+// DIR/compare.md (every measure of docs/design.md §6 per controller and variant),
 // DIR/<controller>[-variant]/measures.json, and for the nominal runs their recordings
 // (DIR/<controller>/run.mcap), each run's plots (DIR/<controller>/plots/) and figures comparing the
 // controllers like thesis figs 6.9-6.10 (DIR/plots/). `--grid` adds the robustness grid of issue 13:
@@ -226,7 +226,7 @@ int compare(int argc, char** argv) {
   md << "# Controllers compared on the `" << scenario << "` scenario\n\n"
      << "Lockstep runs, every component its own process, force estimator on (`foresight run --estimators`); "
         "sim plant with the nominal parameters, controllers with the identified ones, every sensor and "
-        "actuator effect on. Measures of DESIGN.md §6 from plant truth.\n";
+        "actuator effect on. Measures of docs/design.md §6 from plant truth.\n";
   int failures = 0;
   uint32_t dom = domain;
   for (const auto& v : variants) {

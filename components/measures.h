@@ -1,4 +1,4 @@
-// The measures of a run (DESIGN.md §6), computed by one pure function of the run's time series, so
+// The measures of a run (docs/design.md §6), computed by one pure function of the run's time series, so
 // that a live run and a replayed recording are judged the same way.
 #pragma once
 
@@ -45,7 +45,7 @@ struct Measures {
   double t_level_s;  // the force reference first at its hold level (NaN if none is requested)
 };
 
-// Computes the measures of DESIGN.md §6 from a run's series.
+// Computes the measures of docs/design.md §6 from a run's series.
 Measures compute_measures(const RunSeries& s);
 
 // measures.json text: the keys of the foundation issue, NaN written as null.

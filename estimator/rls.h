@@ -1,5 +1,5 @@
 // Recursive least-squares identification of the arm (thesis §6.2.2-6.2.3): the regressor of eq
-// 6.11-6.13 (plant::regressor, corrected as in DESIGN.md §3), five parameters θ1..θ5, joint velocity
+// 6.11-6.13 (plant::regressor, corrected as in docs/design.md §3), five parameters θ1..θ5, joint velocity
 // and acceleration from the encoder positions by a state-variable filter, the torque through the
 // same filter, exponential forgetting, covariance bounds against wind-up, and updates only where the
 // regressor holds (free motion, every joint moving). Pure: no DDS, no clock; no allocation in step.

@@ -494,7 +494,7 @@ void EmpiController::step(const ControllerInput& in, ControllerOutput* out) {
     c = lambda * p;
   }
   if (!std::isfinite(c[0]) || !std::isfinite(c[1])) c.setZero();  // a failed search commands nothing
-  // τ = τ̂f + Ĵᵀ(N̂x + M̂x c), computed in joint space (DESIGN.md §4).
+  // τ = τ̂f + Ĵᵀ(N̂x + M̂x c), computed in joint space (docs/design.md §4).
   Vec2 tau = tau0 + b * c;
   if (predictive_friction_) {
     // The predictor assumes the joint friction compensated; a joint at rest that the command is

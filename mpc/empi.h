@@ -1,5 +1,5 @@
 // The extended model predictive impedance family (§5.2.4-5.2.6): `empi-thesis` (the literal law of
-// DESIGN.md §4), `pi` (predictive impedance, M_x(q) re-evaluated along the prediction) and `empi`
+// docs/design.md §4), `pi` (predictive impedance, M_x(q) re-evaluated along the prediction) and `empi`
 // (the improved law: errors on the predicted response, capped reference, wall re-estimation,
 // disturbance observer, two search directions solved by projected Gauss-Newton).
 #pragma once
@@ -12,7 +12,7 @@
 
 namespace foresight::mpc {
 
-// The reference the improved law tracks (DESIGN.md §4): past the wall the position is capped at the
+// The reference the improved law tracks (docs/design.md §4): past the wall the position is capped at the
 // depth the requested force needs, x_d ≤ x_wall − R + f/K (normal speed no longer into the wall),
 // where a reference that runs into the wall asks at least `preload_n`; `force_bias_n` (integral
 // action) shifts a positive force request.

@@ -124,7 +124,7 @@ S smooth_load(const NlpModel& m, const S& x, const S& vx) {
   return k * d * fac;
 }
 
-// Tip position and velocity (DESIGN.md §3) of the joint state w = (q1, q2, q̇1, q̇2); j = J(q).
+// Tip position and velocity (docs/design.md §3) of the joint state w = (q1, q2, q̇1, q̇2); j = J(q).
 template <typename S>
 void tip(const NlpModel& m, const S* w, S* x, S* v, S* j) {
   const S c1 = cos(w[0]), s1 = sin(w[0]), c12 = cos(w[0] + w[1]), s12 = sin(w[0] + w[1]);

@@ -14,7 +14,7 @@
 namespace foresight::mpc {
 
 // Phase of the task at a step, from the contact state and the reference's force and tangential
-// speed (the phases of DESIGN.md §5-6).
+// speed (the phases of docs/design.md §5-6).
 enum class TaskPhase : uint8_t {
   kFree = 0,    // no contact
   kImpact = 1,  // in contact, no force requested yet (the touch before the force reference rises)

@@ -1,4 +1,4 @@
-// The Cartesian predictor of the EMPI family (§5.2.5-5.2.6, eq 5.58-5.61 corrected as in DESIGN.md
+// The Cartesian predictor of the EMPI family (§5.2.5-5.2.6, eq 5.58-5.61 corrected as in docs/design.md
 // §4): ẍ = c + M_x⁻¹ f_tip(x, ẋ) + d̂ over the horizon, c constant (mean level), with the wall's
 // restitution contact law and surface friction inside. Fixed-size storage; no allocation.
 #pragma once

@@ -7,7 +7,7 @@
 
 namespace foresight {
 
-config::Scenario thesis_scenario() {  // DESIGN.md §5 (figure 6.7)
+config::Scenario thesis_scenario() {  // docs/design.md §5 (figure 6.7)
   config::Scenario s;
   s.set_name("thesis");
   s.add_start_m(0.30);

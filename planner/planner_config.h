@@ -7,7 +7,7 @@
 
 namespace foresight {
 
-// The scenario of figure 6.7 (DESIGN.md §5): hold, approach, 10 N hold with a force step, slide, retreat.
+// The scenario of figure 6.7 (docs/design.md §5): hold, approach, 10 N hold with a force step, slide, retreat.
 config::Scenario thesis_scenario();
 // The full default of the planner: the thesis scenario, 161 samples of 0.5 ms ahead.
 config::PlannerConfig default_planner();

@@ -1,4 +1,4 @@
-// Reference trajectories made of constant-velocity segments (thesis figure 6.7, DESIGN.md §5).
+// Reference trajectories made of constant-velocity segments (thesis figure 6.7, docs/design.md §5).
 // Pure: no DDS, no clock.
 #pragma once
 

@@ -1,5 +1,5 @@
 // Rigid two-link planar arm, horizontal (G = 0): kinematics and dynamics of eq 6.1 with the
-// thesis's misprints corrected (DESIGN.md §3). Pure functions; no allocation.
+// thesis's misprints corrected (docs/design.md §3). Pure functions; no allocation.
 #pragma once
 
 #include <Eigen/Core>

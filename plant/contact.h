@@ -1,6 +1,6 @@
 // Frictional unilateral contact of the ball tip with the flat wall x = wall_x_m, normal n = (-1, 0)
 // (eq 6.5-6.10, 2.26, 2.31, 2.32). Pure functions shared by the sim plant and the controllers'
-// predictors. Sign convention (DESIGN.md §3): d > 0 is penetration; P >= 0 is the normal load; the
+// predictors. Sign convention (docs/design.md §3): d > 0 is penetration; P >= 0 is the normal load; the
 // force the tip applies TO the wall is (+P, F_t) with +x pushing into the wall.
 #pragma once
 

@@ -1,4 +1,4 @@
-// The sim plant (DESIGN.md §3): rigid two-link arm (eq 6.1) with joint friction (eq 6.2-6.4, or
+// The sim plant (docs/design.md §3): rigid two-link arm (eq 6.1) with joint friction (eq 6.2-6.4, or
 // Stribeck eq 2.13, LuGre eq 2.14-2.15, viscous), frictional unilateral contact with a flat wall
 // (eq 2.31/5.15, 2.32, 2.26, 6.9-6.10), Runge-Kutta-Nyström integration, and the thesis set-up's
 // actuators and sensors. Pure: no I/O, no clock, no heap allocation after reset().

@@ -18,7 +18,7 @@ config::ArmConfig default_arm() {  // Table 6.1
   return a;
 }
 
-config::EnvironmentConfig default_environment() {  // DESIGN.md §5
+config::EnvironmentConfig default_environment() {  // docs/design.md §5
   config::EnvironmentConfig e;
   e.set_wall_x_m(0.40);
   e.set_tip_radius_m(0.01);
@@ -42,7 +42,7 @@ config::PlantConfig default_plant() {
   auto* f = p.mutable_friction();
   f->set_model(config::COULOMB_STICTION);
   set2(f->mutable_kinetic_nm(), 4.386, 0.01492);               // Table 6.2
-  set2(f->mutable_static_nm(), 1.1 * 4.386, 1.1 * 0.01492);   // DESIGN.md §5
+  set2(f->mutable_static_nm(), 1.1 * 4.386, 1.1 * 0.01492);   // docs/design.md §5
   set2(f->mutable_viscous_nm_s_rad(), 0.0, 0.0);
   f->set_stick_band_rad_s(1.0e-4);
   f->set_stribeck_speed_rad_s(0.01);

@@ -11,7 +11,7 @@ namespace foresight {
 
 // The arm of Table 6.1 (lengths m, centres of mass m, masses kg, inertias kg·m²).
 config::ArmConfig default_arm();
-// The wall of DESIGN.md §5 (x 0.40 m, 5e4 N/m, restitution 0.5, μ 0.2).
+// The wall of docs/design.md §5 (x 0.40 m, 5e4 N/m, restitution 0.5, μ 0.2).
 config::EnvironmentConfig default_environment();
 // The full default of the sim plant (thesis arm, friction of Table 6.2, sensors and actuators on).
 config::PlantConfig default_plant();

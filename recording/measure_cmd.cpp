@@ -1,4 +1,4 @@
-// `foresight measure FILE [--out measures.json]`: the measures of DESIGN.md §6 computed from a
+// `foresight measure FILE [--out measures.json]`: the measures of docs/design.md §6 computed from a
 // recording by the same function as the live run.
 #include <CLI/CLI.hpp>
 

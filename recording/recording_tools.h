@@ -13,7 +13,7 @@
 
 namespace foresight::rec {
 
-// The measures of DESIGN.md §6 from a recording's PlantTruth, Reference and ControllerStatus
+// The measures of docs/design.md §6 from a recording's PlantTruth, Reference and ControllerStatus
 // (lost samples counted by sequence number over every step stream).
 Measures measure_recording(const Recording& r);
 

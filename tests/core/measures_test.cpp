@@ -1,4 +1,4 @@
-// The measures of DESIGN.md §6 on synthetic series whose answers are known.
+// The measures of docs/design.md §6 on synthetic series whose answers are known.
 #include <gtest/gtest.h>
 
 #include <cmath>

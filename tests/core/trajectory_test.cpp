@@ -1,4 +1,4 @@
-// The thesis scenario's reference (DESIGN.md §5).
+// The thesis scenario's reference (docs/design.md §5).
 #include <gtest/gtest.h>
 
 #include "planner/planner_config.h"

@@ -1,4 +1,4 @@
-// Closed-loop facts against the measures of DESIGN.md §6, on the in-process loop
+// Closed-loop facts against the measures of docs/design.md §6, on the in-process loop
 // (tests/fixtures/closed_loop.h): sim plant with nominal parameters and every sensor and actuator
 // effect, force estimator, controllers with the identified parameters.
 //
@@ -176,7 +176,7 @@ TEST(EmpiClosedLoop, StiffWallWithinTodaysBounds) {
   EXPECT_LT(mean(ms, &Measures::hold_force_rms_n), 1.5);
 }
 
-// The literal thesis law is weaker in contact, as DESIGN.md §4 predicts: it slips along the wall,
+// The literal thesis law is weaker in contact, as docs/design.md §4 predicts: it slips along the wall,
 // past the 3 mm goal (4.2 mm on seed 21), ten times as far as `empi` at least.
 TEST(EmpiThesisClosedLoop, SlipsAlongTheWallAtTheImpact) {
   const Measures& t = run("empi-thesis").measures;

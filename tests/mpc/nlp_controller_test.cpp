@@ -135,7 +135,7 @@ TEST(NlpController, ThesisScenarioClosedLoop) {
   // The wall is found (onset, then the estimator): its belief ends within 0.5 mm of the true 0.40 m.
   EXPECT_NEAR(r.wall_x_m.back(), 0.40, 5e-4);
   // The predicted impact is met: the peak stays below what an unexpected one at the approach speed
-  // would give (v·√(K·m_eff) ≈ 50 N, DESIGN.md §4).
+  // would give (v·√(K·m_eff) ≈ 50 N, docs/design.md §4).
   EXPECT_LT(m.impact_peak_n, 50.0);
 }
 
