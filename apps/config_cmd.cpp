@@ -3,6 +3,7 @@
 
 #include <cstdio>
 
+#include "cli.h"
 #include "commands.h"
 #include "config.h"
 #include "config_kinds.h"
@@ -30,14 +31,7 @@ int config(int argc, char** argv) {
   }
   if (!check_file.empty()) {
     if (check_kind.empty()) throw ConfigError("--check needs --kind (one of: " + kinds + ")");
-    auto m = default_for(check_kind);
-    auto src = merge_file(check_file, m.get());
-    if (auto* p = dynamic_cast<config::PlantConfig*>(m.get())) validate(*p, src.get());
-    if (auto* p = dynamic_cast<config::PlannerConfig*>(m.get())) validate(*p, src.get());
-    if (auto* p = dynamic_cast<config::ControllerConfig*>(m.get())) validate(*p, src.get());
-    if (auto* p = dynamic_cast<config::Scenario*>(m.get())) validate(*p, src.get());
-    if (auto* p = dynamic_cast<config::RecorderConfig*>(m.get())) validate(*p, src.get());
-    if (auto* p = dynamic_cast<config::LaunchFile*>(m.get())) validate(*p, src.get());
+    foresight::check_file(check_kind, check_file);
     std::printf("%s: ok\n", check_file.c_str());
     return 0;
   }

@@ -3,6 +3,7 @@
 
 #include "cli.h"
 #include "commands.h"
+#include "config_kinds.h"
 #include "launch_config.h"
 #include "launcher.h"
 
@@ -15,6 +16,7 @@ int launch(int argc, char** argv) {
   app.add_option("file", file, "LaunchFile textproto")->required();
   CLI11_PARSE(app, argc, argv);
   const auto l = load_config(file, default_launch());
+  check_launch(l, config_dir(file));  // every component's configuration, before any starts
   return run_launch(l, config_dir(file));
 }
 

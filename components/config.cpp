@@ -4,6 +4,7 @@
 #include <google/protobuf/io/tokenizer.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -153,10 +154,13 @@ void merge_text(const std::string& file, const std::string& text, pb::Message* m
 }
 
 std::unique_ptr<ConfigSource> merge_file(const std::string& path, pb::Message* msg) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw ConfigError(path + ": is a directory, not a configuration file");
   std::ifstream in(path);
   if (!in) throw ConfigError(path + ": cannot be read");
   std::stringstream ss;
   ss << in.rdbuf();
+  if (in.bad()) throw ConfigError(path + ": cannot be read");
   auto src = std::make_unique<ConfigSource>(path, ss.str());
   merge_text(path, src->text(), msg, src.get());
   return src;
@@ -222,17 +226,46 @@ Checker& Checker::each(const std::string& path, Pred pred, const std::string& wh
   return *this;
 }
 
+// A bound is meaningless for NaN or ±inf: those are refused as "must be finite" first.
 Checker& Checker::positive(const std::string& p) {
-  return each(p, [](double v) { return std::isfinite(v) && v > 0; }, "must be > 0");
+  finite(p);
+  return each(p, [](double v) { return !std::isfinite(v) || v > 0; }, "must be > 0");
 }
 Checker& Checker::non_negative(const std::string& p) {
-  return each(p, [](double v) { return std::isfinite(v) && v >= 0; }, "must be >= 0");
+  finite(p);
+  return each(p, [](double v) { return !std::isfinite(v) || v >= 0; }, "must be >= 0");
 }
 Checker& Checker::finite(const std::string& p) {
   return each(p, [](double v) { return std::isfinite(v); }, "must be finite");
 }
+Checker& Checker::all_finite() {
+  all_finite_under(root_, "");
+  return *this;
+}
+void Checker::all_finite_under(const pb::Message& m, const std::string& prefix) {
+  using F = pb::FieldDescriptor;
+  const pb::Descriptor* d = m.GetDescriptor();
+  for (int i = 0; i < d->field_count(); ++i) {
+    const F* f = d->field(i);
+    if (f->cpp_type() == F::CPPTYPE_MESSAGE) {
+      if (!f->is_repeated()) all_finite_under(m.GetReflection()->GetMessage(m, f), prefix + f->name() + ".");
+    } else if (f->cpp_type() == F::CPPTYPE_DOUBLE || f->cpp_type() == F::CPPTYPE_FLOAT) {
+      const std::string path = prefix + f->name();
+      // Each field reported once, even where a range check already refused it as not finite.
+      bool bad = false;
+      const int n = f->is_repeated() ? m.GetReflection()->FieldSize(m, f) : 1;
+      for (int k = 0; k < n; ++k) bad |= !std::isfinite(number(m, f, f->is_repeated() ? k : -1));
+      if (!bad) continue;
+      const std::string already = ": field '" + path;
+      bool reported = false;
+      for (const auto& e : errors_) reported |= e.find(already + "'") != std::string::npos || e.find(already + "[") != std::string::npos;
+      if (!reported) finite(path);
+    }
+  }
+}
 Checker& Checker::in_range(const std::string& p, double lo, double hi) {
-  return each(p, [=](double v) { return v >= lo && v <= hi; },
+  finite(p);
+  return each(p, [=](double v) { return !std::isfinite(v) || (v >= lo && v <= hi); },
               "must be in [" + fmt(lo) + ", " + fmt(hi) + "]");
 }
 Checker& Checker::count(const std::string& path, int lo, int hi) {

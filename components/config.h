@@ -70,6 +70,9 @@ class Checker {
   Checker& in_range(const std::string& path, double lo, double hi);
   Checker& count(const std::string& path, int lo, int hi);  // repeated field size in [lo, hi]
   Checker& finite(const std::string& path);
+  // Every double and float field of the root message, nested ones and lists too (not those inside
+  // repeated messages, which their own checks cover), must be finite: no NaN or ±inf anywhere.
+  Checker& all_finite();
   Checker& one_of(const std::string& path, const std::vector<std::string>& allowed);
   Checker& fail(const std::string& path, const std::string& why);
   void throw_if_any() const;
@@ -78,6 +81,7 @@ class Checker {
  private:
   template <typename Pred>
   Checker& each(const std::string& path, Pred pred, const std::string& what);
+  void all_finite_under(const google::protobuf::Message& m, const std::string& prefix);
   const google::protobuf::Message& root_;
   const ConfigSource* source_;
   std::vector<std::string> errors_;

@@ -1,5 +1,6 @@
 #include "launch_config.h"
 
+#include <map>
 #include <string>
 
 namespace foresight {
@@ -16,7 +17,17 @@ void validate(const config::LaunchFile& l, const ConfigSource* src) {
   c.in_range("dds.domain_id", 0, 230).positive("timeout_s").count("component", 1, 64);
   for (int i = 0; i < l.component_size(); ++i)
     if (l.component(i).kind().empty()) c.fail("component", "number " + std::to_string(i) + " has no kind");
-  c.throw_if_any();
+  // Names are Health keys and log prefixes: two components of one name would be taken for one.
+  std::map<std::string, int> first;
+  for (int i = 0; i < l.component_size(); ++i) {
+    const auto& k = l.component(i);
+    const std::string name = !k.name().empty() ? k.name() : (k.kind() == "gateway" ? std::string("plant") : k.kind());
+    auto [it, fresh] = first.emplace(name, i);
+    if (!fresh)
+      c.fail("component", "numbers " + std::to_string(it->second) + " and " + std::to_string(i) +
+                              " are both named '" + name + "' (names must be unique)");
+  }
+  c.all_finite().throw_if_any();
 }
 
 }  // namespace foresight

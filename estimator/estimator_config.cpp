@@ -51,7 +51,7 @@ void validate(const config::ForceEstimatorConfig& f, const ConfigSource* src) {
       .finite("contact_on_n").finite("contact_off_n").in_range("onset_lookback_s", 0.0, 0.5);
   check_arm(c, "arm");
   if (!(f.contact_off_n() < f.contact_on_n())) c.fail("contact_off_n", "must be below contact_on_n (hysteresis)");
-  c.throw_if_any();
+  c.all_finite().throw_if_any();
 }
 
 void validate(const config::RlsConfig& r, const ConfigSource* src) {
@@ -63,7 +63,7 @@ void validate(const config::RlsConfig& r, const ConfigSource* src) {
       .count("torque_noise_nm", 2, 2).positive("torque_noise_nm").non_negative("actuator_bandwidth_hz")
       .in_range("holdoff_s", 0.0, 10.0).non_negative("covariance_min_eig")
       .non_negative("min_accel_rad_s2");
-  c.throw_if_any();
+  c.all_finite().throw_if_any();
 }
 
 }  // namespace foresight

@@ -113,6 +113,23 @@ void validate(const config::ControllerConfig& k, const ConfigSource* src) {
     c.fail("nlp.resolve_steps", "must be at most the horizon's steps (nlp.horizon_s / nlp.step_s)");
   if (k.nlp().step_s() > 0 && k.nlp().horizon_s() / k.nlp().step_s() > 400.5)
     c.fail("nlp.horizon_s", "is more than 400 steps of nlp.step_s (NlpSolution's bound)");
+  // Gains and tolerances: a negative gain drives away from the target, NaN or inf poisons the loop.
+  c.non_negative("stiffness.force_gain")
+      .non_negative("impedance.kp_n_m").non_negative("impedance.kd_n_s_m").non_negative("impedance.mass_kg")
+      .non_negative("impedance.force_kp").non_negative("impedance.force_ki")
+      .non_negative("hybrid.kp_n_m").non_negative("hybrid.kd_n_s_m").non_negative("hybrid.force_kp")
+      .non_negative("hybrid.force_ki")
+      .non_negative("empi.gamma_x").non_negative("empi.gamma_v").non_negative("empi.gamma_f")
+      .non_negative("empi.tolerance").non_negative("empi.wall_gain").non_negative("empi.disturbance_gain")
+      .non_negative("empi.friction_band_rad_s").non_negative("empi.contact_preload_n").non_negative("empi.force_ki")
+      .non_negative("empi.predicted_band_rad_s").non_negative("empi.static_friction_ratio")
+      .non_negative("empi.stick_band_rad_s").non_negative("empi.surface_band_m_s")
+      .non_negative("empi.stiffness_delay_s").in_range("empi.stiffness_forgetting", 0.0, 1.0)
+      .non_negative("empi.wall_sigma_m").non_negative("empi.stiffness_sigma")
+      .non_negative("empi.contact_preload_depth_m").non_negative("empi.gap_cost_n")
+      .count("bfgs.q2", 0, 2).non_negative("bfgs.q2").non_negative("bfgs.tolerance")
+      .in_range("bfgs.max_iterations", 0, 100000);
+  c.all_finite();
   c.throw_if_any();
 }
 

@@ -1,8 +1,12 @@
 #include "planner_config.h"
 
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <string>
+#include <vector>
 
+#include "cli.h"
 #include "plant/plant_config.h"
 
 namespace foresight {
@@ -52,22 +56,115 @@ void validate(const config::Scenario& s, const ConfigSource* src) {
   for (int i = 0; i < s.segment_size(); ++i) {
     const auto& g = s.segment(i);
     const std::string at = "segment";
-    if (!(g.t_end_s() > prev))
+    if (!std::isfinite(g.t_end_s()))
+      c.fail(at, "number " + std::to_string(i) + ": t_end_s must be finite (got " + std::to_string(g.t_end_s()) + ")");
+    else if (!(g.t_end_s() > prev))
       c.fail(at, "number " + std::to_string(i) + " ends at " + std::to_string(g.t_end_s()) +
                      " s, not after the previous end " + std::to_string(prev) + " s");
     if (g.to_m_size() != 0 && g.to_m_size() != 2) c.fail(at, "number " + std::to_string(i) + ": to_m needs 0 or 2 values");
-    if (!std::isfinite(g.force_n()) || g.force_n() < 0) c.fail(at, "number " + std::to_string(i) + ": force_n must be >= 0");
-    prev = g.t_end_s();
+    if (!std::isfinite(g.force_n()) || g.force_n() < 0) c.fail(at, "number " + std::to_string(i) + ": force_n must be finite and >= 0");
+    for (int k = 0; k < g.to_m_size(); ++k)
+      if (!std::isfinite(g.to_m(k))) c.fail(at, "number " + std::to_string(i) + ": to_m must be finite");
+    if (!std::isfinite(g.force_step_s()) || g.force_step_s() < 0)
+      c.fail(at, "number " + std::to_string(i) + ": force_step_s must be finite and >= 0");
+    if (std::isfinite(g.t_end_s())) prev = g.t_end_s();
   }
-  c.throw_if_any();
+  c.all_finite().throw_if_any();
 }
 
 void validate(const config::PlannerConfig& p, const ConfigSource* src) {
   Checker c(p, src);
   check_runtime(c, "");
   c.in_range("horizon_samples", 1, 1024).positive("sample_period_s");
-  c.throw_if_any();
+  c.all_finite().throw_if_any();
   if (p.scenario_file().empty()) validate(p.scenario(), src);
+}
+
+namespace {
+std::string mm(double v_m) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.1f mm", v_m * 1e3);
+  return b;
+}
+}  // namespace
+
+void validate(const config::Scenario& s, const config::ArmConfig& arm, const ConfigSource* src) {
+  validate(s, src);
+  const double reach = arm.l1_m() + arm.l2_m();
+  const double inner = std::abs(arm.l1_m() - arm.l2_m());
+  const double wall = s.environment().wall_x_m();
+  const double r = s.environment().tip_radius_m();
+  std::vector<std::string> errors;
+  auto where = [&](const char* field, int i) { return src ? src->where(s, field, i) : std::string("<scenario>"); };
+  // A pose the arm can take: within the annulus of its two links (a margin of 1 µm for rounding).
+  auto reachable = [&](double x, double y, const std::string& at, const std::string& what) {
+    const double d = std::hypot(x, y);
+    if (d > reach + 1e-6)
+      errors.push_back(at + ": " + what + " (" + std::to_string(x) + ", " + std::to_string(y) + ") m is " +
+                       mm(d - reach) + " beyond the arm's reach l1 + l2 = " + std::to_string(reach) + " m");
+    else if (d < inner - 1e-6)
+      errors.push_back(at + ": " + what + " (" + std::to_string(x) + ", " + std::to_string(y) + ") m is inside the " +
+                       "arm's inner limit |l1 - l2| = " + std::to_string(inner) + " m");
+  };
+  const double x0 = s.start_m(0), y0 = s.start_m(1);
+  reachable(x0, y0, where("start_m", 0), "start_m");
+  if (!(x0 + r < wall))
+    errors.push_back(where("start_m", 0) + ": start_m x + tip_radius_m = " + std::to_string(x0 + r) +
+                     " m is not clear of the wall at environment.wall_x_m = " + std::to_string(wall) +
+                     " m: the run would start inside the wall");
+  double x = x0, y = y0;
+  for (int i = 0; i < s.segment_size(); ++i) {
+    const auto& g = s.segment(i);
+    if (g.to_m_size() == 2) {
+      x = g.to_m(0);
+      y = g.to_m(1);
+    }
+    const std::string at = where("segment", i);
+    const std::string name = "segment " + std::to_string(i) + " target";
+    reachable(x, y, at, name);
+    // A segment that neither asks for force nor expects contact must stay off the wall; one that
+    // presses may aim a little past the contact point (the thesis aims 5 mm past it).
+    const bool presses = g.force_n() > 0 || g.contact_expected();
+    if (!presses && !(x + r < wall))
+      errors.push_back(at + ": " + name + " x + tip_radius_m = " + std::to_string(x + r) +
+                       " m touches the wall at " + std::to_string(wall) +
+                       " m but the segment requests no force and expects no contact");
+    if (presses && x + r > wall + kMaxPressDepthM)
+      errors.push_back(at + ": " + name + " is " + mm(x + r - wall) + " past the contact point (at most " +
+                       mm(kMaxPressDepthM) + ")");
+  }
+  if (errors.empty()) return;
+  std::string all;
+  for (const auto& e : errors) all += e + "\n";
+  throw ConfigError(all);
+}
+
+config::Scenario load_scenario(const std::string& path, const config::ArmConfig& arm) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw ConfigError(path + ": is a directory, not a Scenario file");
+  // The segments come from the file alone: a file without any is refused, not filled in.
+  config::Scenario s = thesis_scenario();
+  s.clear_segment();
+  auto src = merge_file(path, &s);
+  if (src->text().find_first_not_of(" \t\r\n") == std::string::npos)
+    throw ConfigError(path + ": is empty (a Scenario needs at least one segment)");
+  validate(s, arm, src.get());
+  return s;
+}
+
+config::Scenario planner_scenario(const config::PlannerConfig& p, const std::string& config_path,
+                                  const ConfigSource* src, const config::ArmConfig& arm) {
+  if (p.scenario_file().empty()) {
+    validate(p.scenario(), arm, src);
+    return p.scenario();
+  }
+  const std::string file = resolve_path(config_dir(config_path), p.scenario_file());
+  try {
+    return load_scenario(file, arm);
+  } catch (const ConfigError& e) {
+    const std::string at = src ? src->where(p, "scenario_file") : (config_path.empty() ? "<planner>" : config_path);
+    throw ConfigError(at + ": field 'scenario_file' is refused:\n" + e.what());
+  }
 }
 
 }  // namespace foresight

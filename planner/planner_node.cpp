@@ -6,6 +6,7 @@
 #include "cli.h"
 #include "config.h"
 #include "planner_config.h"
+#include "plant/plant_config.h"
 #include "driver.h"
 #include "planner_component.h"
 
@@ -18,10 +19,11 @@ int planner(int argc, char** argv) {
   app.add_option("--name", name, "component name (Health key, log prefix)");
   CLI11_PARSE(app, argc, argv);
 
-  auto cfg = load_config(config_path, default_planner());
-  config::Scenario scenario = cfg.scenario();
-  if (!cfg.scenario_file().empty())
-    scenario = load_config(resolve_path(config_dir(config_path), cfg.scenario_file()), thesis_scenario());
+  config::PlannerConfig cfg = default_planner();
+  std::unique_ptr<ConfigSource> src;
+  if (!config_path.empty()) src = merge_file(config_path, &cfg);
+  validate(cfg, src.get());
+  const config::Scenario scenario = planner_scenario(cfg, config_path, src.get(), default_arm());
   planner::PlannerComponent c(name, cfg, scenario);
   return run_component(c, cfg.runtime(), cfg.dds());
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 namespace foresight {
 
@@ -112,13 +113,21 @@ void validate(const config::PlantConfig& p, const ConfigSource* src) {
       .count("q0_rad", 0, 2).finite("q0_rad").count("start_tip_m", 0, 2).finite("start_tip_m");
   if (p.q0_rad_size() == 1) c.fail("q0_rad", "needs 2 values");
   if (p.q0_rad_size() == 0 && p.start_tip_m_size() != 2) c.fail("start_tip_m", "needs 2 values when q0_rad is empty");
+  if (p.q0_rad_size() == 0 && p.start_tip_m_size() == 2) {
+    // The arm reaches the annulus |l1 - l2| <= |p| <= l1 + l2 only.
+    const double d = std::hypot(p.start_tip_m(0), p.start_tip_m(1));
+    const double reach = p.arm().l1_m() + p.arm().l2_m(), inner = std::abs(p.arm().l1_m() - p.arm().l2_m());
+    if (std::isfinite(d) && (d > reach + 1e-6 || d < inner - 1e-6))
+      c.fail("start_tip_m", "is " + std::to_string(d) + " m from the base, outside the arm's reach [" +
+                                std::to_string(inner) + ", " + std::to_string(reach) + "] m");
+  }
   for (int i = 0; i < std::min(p.friction().kinetic_nm_size(), p.friction().static_nm_size()); ++i)
     if (p.friction().static_nm(i) < p.friction().kinetic_nm(i))
       c.fail("friction.static_nm", "must be >= friction.kinetic_nm joint by joint");
   const double ratio = p.runtime().control_period_s() / p.integrator().step_s();
   if (std::abs(ratio - std::round(ratio)) > 1e-9 || ratio < 1)
     c.fail("integrator.step_s", "must divide runtime.control_period_s into a whole number of steps");
-  c.throw_if_any();
+  c.all_finite().throw_if_any();
 }
 
 }  // namespace foresight

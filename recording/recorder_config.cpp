@@ -16,7 +16,7 @@ void validate(const config::RecorderConfig& r, const ConfigSource* src) {
   Checker c(r, src);
   check_runtime(c, "");
   c.positive("chunk_period_s").one_of("compression", {"zstd", "lz4", "none"});
-  c.throw_if_any();
+  c.all_finite().throw_if_any();
 }
 
 }  // namespace foresight
