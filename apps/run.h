@@ -16,6 +16,7 @@ struct RunOptions {
   std::string controller = "stiffness";
   std::string out_dir = "runs/thesis";
   uint32_t domain_id = 0;              // DDS domain (tests running in parallel use distinct ones)
+  bool auto_domain = false;            // ignore domain_id: take a free domain (one lock file per id)
   std::string plant_overrides;         // PlantConfig text merged over the generated one
   std::string controller_overrides;    // ControllerConfig text merged over the generated one
   std::string planner_overrides;       // PlannerConfig text merged over the generated one
@@ -34,6 +35,7 @@ struct RunOptions {
 struct RunResult {
   bool ok = false;
   std::string error;
+  uint32_t domain_id = 0;              // the DDS domain the run used
   Measures measures{};
   RunSeries series;
   uint64_t commands = 0;               // commands seen
@@ -45,7 +47,8 @@ struct RunResult {
 };
 
 // Runs the scenario; writes out_dir/{launch.textproto, *.textproto, measures.json, commands.csv,
-// series.csv, run_stats.json}. Never throws for a failed run: ok=false with error.
+// series.csv, run_stats.json}. Never throws for a failed run: ok=false with error, and a
+// measures.json that started is marked "complete": false with the reason.
 RunResult run_scenario(const RunOptions& o);
 
 }  // namespace foresight

@@ -4,10 +4,16 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <thread>
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/file.h>
 #include <unistd.h>
+
+#include <nlohmann/json.hpp>
 
 #include "commands.h"
 #include "config.h"
@@ -37,9 +43,86 @@ void write_file(const fs::path& p, const std::string& text) {
   f << text;
 }
 
-config::Scenario scenario_named(const std::string& s) {
+config::Scenario scenario_named(const std::string& s, const config::ArmConfig& arm) {
   if (s == "thesis") return thesis_scenario();
-  return load_config(s, thesis_scenario());
+  return load_scenario(s, arm);
+}
+
+// Holds an exclusive lock on one DDS domain id for the life of a run, so that runs on one machine
+// never share a domain: one lock file per id, under $XDG_RUNTIME_DIR or /tmp. The kernel drops the
+// lock when the process dies, however it dies.
+class DomainLock {
+ public:
+  DomainLock() = default;
+  DomainLock(const DomainLock&) = delete;
+  DomainLock& operator=(const DomainLock&) = delete;
+  ~DomainLock() {
+    if (fd_ >= 0) close(fd_);
+  }
+  // Takes id if free; false if another run holds it.
+  bool take(uint32_t id) {
+    const int fd = open(path(id).c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+    if (fd < 0) return false;
+    if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      close(fd);
+      return false;
+    }
+    if (fd_ >= 0) close(fd_);
+    fd_ = fd;
+    return true;
+  }
+  // The first free id of [lo, hi], starting from a point that depends on the pid (fewer collisions
+  // between runs started together); throws when every one is taken.
+  uint32_t take_free(uint32_t lo, uint32_t hi) {
+    const uint32_t n = hi - lo + 1;
+    const uint32_t start = static_cast<uint32_t>(getpid()) % n;
+    for (uint32_t k = 0; k < n; ++k) {
+      const uint32_t id = lo + (start + k) % n;
+      if (take(id)) return id;
+    }
+    throw std::runtime_error("no free DDS domain: every id in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                             "] is held by another run (lock files " + path(lo) + " ...); pass --domain N");
+  }
+  static std::string path(uint32_t id) {
+    const char* x = std::getenv("XDG_RUNTIME_DIR");
+    const std::string dir = (x && *x && fs::is_directory(x)) ? std::string(x) : std::string("/tmp");
+    return dir + "/foresight-dds-domain-" + std::to_string(id) + ".lock";
+  }
+
+ private:
+  int fd_ = -1;
+};
+
+// If more than one writer is matched on `r` for a topic the run expects one writer of, says so with
+// the participant of each (GUID prefix); "" otherwise.
+template <typename T>
+std::string extra_writers(const dds::Reader<T>& r, const std::string& topic, const std::string& owner) {
+  dds_instance_handle_t hs[16];
+  const int32_t n = dds_get_matched_publications(r.get(), hs, 16);
+  if (n <= 1) return "";
+  std::string who;
+  for (int32_t i = 0; i < std::min<int32_t>(n, 16); ++i) {
+    dds_builtintopic_endpoint_t* e = dds_get_matched_publication_data(r.get(), hs[i]);
+    if (!e) continue;
+    char id[40];
+    const unsigned char* v = e->participant_key.v;
+    std::snprintf(id, sizeof id, "%02x%02x%02x%02x:%02x%02x%02x%02x:%02x%02x%02x%02x", v[0], v[1], v[2], v[3], v[4],
+                  v[5], v[6], v[7], v[8], v[9], v[10], v[11]);
+    who += std::string(who.empty() ? "" : " and ") + "participant " + id;
+    dds_builtintopic_free_endpoint(e);
+  }
+  return topic + " has " + std::to_string(n) + " writers on this domain, where only the run's " + owner +
+         " may write it: " + who + " (another run or component on the same DDS domain)";
+}
+
+// measures.json with whether the run is complete and, if not, why.
+std::string measures_file(const Measures& m, bool complete, const std::string& reason) {
+  nlohmann::ordered_json j;
+  j["complete"] = complete;
+  if (!complete) j["reason"] = reason;
+  const auto parsed = nlohmann::ordered_json::parse(measures_json(m));
+  for (auto it = parsed.begin(); it != parsed.end(); ++it) j[it.key()] = it.value();
+  return j.dump(2) + "\n";
 }
 
 bool has_command(const std::string& name);
@@ -48,16 +131,27 @@ bool has_command(const std::string& name);
 
 RunResult run_scenario(const RunOptions& o) {
   RunResult res;
+  fs::path dir;
+  bool started = false;  // components were started: a measures.json is written whatever happens
+  DomainLock domain_lock;
   try {
     install_stop_handlers();
-    const fs::path dir(o.out_dir);
+    dir = fs::path(o.out_dir);
     fs::create_directories(dir);
-    const config::Scenario sc = scenario_named(o.scenario);
-    validate(sc, nullptr);
+    const config::Scenario sc = scenario_named(o.scenario, default_arm());
+    validate(sc, default_arm(), nullptr);
     double duration = sc.segment(sc.segment_size() - 1).t_end_s();
 
     config::DdsConfig dds;
-    dds.set_domain_id(o.domain_id);
+    if (o.auto_domain) {
+      res.domain_id = domain_lock.take_free(1, 230);
+    } else {
+      res.domain_id = o.domain_id;
+      if (!domain_lock.take(o.domain_id))
+        std::fprintf(stderr, "foresight run: warning: DDS domain %u is in use by another run (--domain forces it)\n",
+                     o.domain_id);
+    }
+    dds.set_domain_id(res.domain_id);
 
     // Plant: the scenario's environment, made "true" by the offsets under test.
     config::PlantConfig plant = default_plant();
@@ -83,8 +177,10 @@ RunResult run_scenario(const RunOptions& o) {
     const bool with_rls = o.with_rls || o.with_estimators;  // both estimators run beside the loop
     if (with_rls) plant.add_wait_for("rls");
     if (o.with_nlp) plant.add_wait_for("nlp");
-    if (!o.plant_overrides.empty()) merge_text("--plant-set", o.plant_overrides, &plant);
-    validate(plant, nullptr);
+    ConfigSource plant_src("--plant-set", o.plant_overrides);
+    if (!o.plant_overrides.empty()) merge_text("--plant-set", o.plant_overrides, &plant, &plant_src);
+    validate(plant, o.plant_overrides.empty() ? nullptr : &plant_src);
+    validate(sc, plant.arm(), nullptr);  // the arm a --plant-set gives must reach the scenario too
     duration = plant.runtime().duration_s();  // a --plant-set may change the run's length
     // Every component knows the run's length: the RLS leaves the plant's final state out.
     auto same_run = [&](config::RuntimeConfig* rt) {
@@ -98,8 +194,9 @@ RunResult run_scenario(const RunOptions& o) {
     if (o.realtime) planner.mutable_runtime()->set_clock(config::REALTIME);
     planner.clear_scenario();
     planner.set_scenario_file("scenario.textproto");
-    if (!o.planner_overrides.empty()) merge_text("--planner-set", o.planner_overrides, &planner);
-    validate(planner, nullptr);
+    ConfigSource planner_src("--planner-set", o.planner_overrides);
+    if (!o.planner_overrides.empty()) merge_text("--planner-set", o.planner_overrides, &planner, &planner_src);
+    validate(planner, o.planner_overrides.empty() ? nullptr : &planner_src);
 
     config::ControllerConfig ctrl = default_controller(o.controller);
     *ctrl.mutable_dds() = dds;
@@ -107,8 +204,9 @@ RunResult run_scenario(const RunOptions& o) {
     ctrl.mutable_runtime()->set_duration_s(duration);
     *ctrl.mutable_model_environment() = sc.environment();
     ctrl.set_use_filtered_force(o.with_estimators);
-    if (!o.controller_overrides.empty()) merge_text("--controller-set", o.controller_overrides, &ctrl);
-    validate(ctrl, nullptr);
+    ConfigSource ctrl_src("--controller-set", o.controller_overrides);
+    if (!o.controller_overrides.empty()) merge_text("--controller-set", o.controller_overrides, &ctrl, &ctrl_src);
+    validate(ctrl, o.controller_overrides.empty() ? nullptr : &ctrl_src);
 
     config::LaunchFile launch = default_launch();
     *launch.mutable_dds() = dds;
@@ -145,7 +243,9 @@ RunResult run_scenario(const RunOptions& o) {
     }
     if (with_rls) {
       config::RlsConfig rls = default_rls();
-      if (!o.rls_overrides.empty()) merge_text("rls settings", o.rls_overrides, &rls);
+      ConfigSource rls_src("rls settings", o.rls_overrides);
+      if (!o.rls_overrides.empty()) merge_text("rls settings", o.rls_overrides, &rls, &rls_src);
+      validate(rls, o.rls_overrides.empty() ? nullptr : &rls_src);
       *rls.mutable_dds() = dds;
       same_run(rls.mutable_runtime());
       write_file(dir / "rls.textproto", to_text(rls));
@@ -184,6 +284,9 @@ RunResult run_scenario(const RunOptions& o) {
 
     mon.publish_health(LifeState::kReady);
     ProcessGroup group(launch_env(dds));
+    started = true;
+    // Until the run ends and says otherwise, the folder says it is not complete (even if killed).
+    write_file(dir / "measures.json", "{\n  \"complete\": false,\n  \"reason\": \"the run was killed before it ended\"\n}\n");
     for (const auto& c : launch.component()) {
       ChildSpec spec = child_for(c, dir.string());
       if (c.kind() == "plant") spec.argv.insert(spec.argv.end(), {"--wait-for", "monitor"});  // discovery of the monitor
@@ -193,6 +296,7 @@ RunResult run_scenario(const RunOptions& o) {
     SeriesBuilder sb;
     std::ofstream cmds(dir / "commands.csv");
     cmds << "seq,tau1_nm,tau2_nm\n";
+    std::string conflict;  // set by the watcher: a second writer of a single-writer topic
     std::atomic<bool> group_done{false};
     std::atomic<bool> monitor_done{false};
     const uint64_t total = static_cast<uint64_t>(std::llround(duration / plant.runtime().control_period_s()));
@@ -230,6 +334,16 @@ RunResult run_scenario(const RunOptions& o) {
         cmd_r.take_each(on_command);
         est_r.take_each(on_estimate);
         mon.drain_health();
+        // A second controller, plant or planner on the domain corrupts the run: stop it at once.
+        for (const std::string& why : {extra_writers(cmd_r, "JointTorqueCommand", "controller"),
+                                       extra_writers(tr_r, "PlantTruth", "plant"),
+                                       extra_writers(ref_r, "Reference", "planner")}) {
+          if (why.empty() || !conflict.empty()) continue;
+          conflict = why;
+          std::fprintf(stderr, "foresight run: %s; stopping the run\n", why.c_str());
+          kill(getpid(), SIGTERM);  // the launcher stops every component on a stop request
+        }
+        if (!conflict.empty()) break;
         bar.update(static_cast<double>(truth_seen));
         const LifeState ps = mon.state_of("plant");
         if (ps == LifeState::kFailed) break;
@@ -266,7 +380,6 @@ RunResult run_scenario(const RunOptions& o) {
     write_file(dir / "run_stats.json", "{\n  \"steps\": " + std::to_string(res.series.size()) +
                                          ",\n  \"lockstep_steps_per_s\": " + std::to_string(res.steps_per_s) + "\n}\n");
     res.measures = compute_measures(res.series);
-    write_file(dir / "measures.json", measures_json(res.measures));
     {
       std::ofstream f(dir / "series.csv");
       f << "t_s,x_m,y_m,fn_n,xd_m,yd_m,fd_n,step_us\n";
@@ -278,11 +391,22 @@ RunResult run_scenario(const RunOptions& o) {
     }
     // Real time may drop steps that no controller answered in time; lockstep must have them all.
     res.ok = ok && (o.realtime ? res.series.size() > 0 : res.series.size() >= total);
-    if (!ok) res.error = "a component failed or the run was stopped (see the log above)";
+    if (!conflict.empty()) {
+      res.ok = false;
+      res.error = conflict;
+    } else if (!ok) res.error = stop_requested() ? "the run was stopped" : "a component failed or the run timed out (see the log above)";
     else if (!res.ok) res.error = "the run ended with " + std::to_string(res.series.size()) + " of " + std::to_string(total) + " steps";
+    write_file(dir / "measures.json", measures_file(res.measures, res.ok, res.error));
   } catch (const std::exception& e) {
     res.ok = false;
     res.error = e.what();
+    // A run that got as far as starting components leaves a record saying it is not complete.
+    if (started) {
+      try {
+        write_file(dir / "measures.json", measures_file(res.measures, false, res.error));
+      } catch (const std::exception&) {
+      }
+    }
   }
   return res;
 }
@@ -299,7 +423,8 @@ int run(int argc, char** argv) {
   app.add_option("--controller", o.controller, "controller kind: " + kinds)->capture_default_str();
   app.footer("Controller kinds:\n" + mpc::controller_kinds_help());
   app.add_option("--out", o.out_dir, "output folder")->required();
-  app.add_option("--domain", o.domain_id, "DDS domain id (0-230)")->capture_default_str();
+  auto* domain = app.add_option("--domain", o.domain_id, "DDS domain id (0-230); default: a free one, held by a lock file")
+                     ->check(CLI::Range(0, 230));
   app.add_option("--wall-offset", o.wall_offset_m, "true wall this far beyond the controller's belief, m");
   app.add_option("--stiffness-scale", o.stiffness_scale, "true contact stiffness as a multiple of the scenario's");
   app.add_option("--plant-set", o.plant_overrides, "PlantConfig text merged over the generated plant config");
@@ -314,8 +439,9 @@ int run(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   o.record = !no_record;
   o.progress = !quiet;
+  o.auto_domain = domain->count() == 0;
   const RunResult r = run_scenario(o);
-  std::printf("%s", measures_json(r.measures).c_str());
+  std::printf("%s", measures_file(r.measures, r.ok, r.error).c_str());
   if (!r.ok) {
     std::fprintf(stderr, "foresight run: %s\n", r.error.c_str());
     return 1;

@@ -97,6 +97,10 @@ int sim(int argc, char** argv) {
   app.add_option("--q0", q0_text, "initial joint angles Q1,Q2 in rad (default: the configuration's)");
   app.add_flag("--ideal", ideal, "switch off friction, contact and every sensor and actuator effect");
   app.add_option("--config", config_path, "plant configuration (textproto), merged over the default");
+  double max_duration_s = 600.0;
+  app.add_option("--max-duration", max_duration_s,
+                 "longest simulated time accepted, s: a longer torque file is refused before it runs")
+      ->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -122,6 +126,12 @@ int sim(int argc, char** argv) {
       cfg.add_q0_rad(q[1]);
     }
     const std::vector<TorqueRow> rows = read_torques(torques);
+    if (!(std::isfinite(max_duration_s) && max_duration_s > 0))
+      throw std::runtime_error("--max-duration must be a finite number of seconds > 0");
+    if (!(rows.back().t_s <= max_duration_s))
+      throw std::runtime_error(torques + ": the last row's time " + std::to_string(rows.back().t_s) +
+                               " s exceeds --max-duration " + std::to_string(max_duration_s) +
+                               " s of simulated time (raise --max-duration to run it)");
     const plant::PlantModel model = plant::make_plant_model(cfg);
     plant::PlantData data;
     plant::reset(model, &data);
