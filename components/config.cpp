@@ -97,6 +97,7 @@ std::string ConfigSource::where(const pb::Message& root, const std::string& path
     if (i + 1 == parts.size()) {
       const int idx = f->is_repeated() ? (index < 0 ? 0 : index) : -1;
       auto loc = tree->GetLocation(f, idx);
+      if (loc.line < 0 && idx > 0) loc = tree->GetLocation(f, 0);  // a list's elements may share one location
       if (loc.line >= 0) return file_ + ":" + std::to_string(loc.line + 1) + ":" + std::to_string(loc.column + 1);
       break;
     }

@@ -65,6 +65,19 @@ TEST(RunSafety, TwoDefaultRunsAtOnceEachGetTheirOwnDomainAndSucceed) {
   }
 }
 
+TEST(RunSafety, TwoRunsForcedOntoOneDomainFailAtOnceNamingTheSecondWriter) {
+  const fs::path a = tmpdir("same_a"), b = tmpdir("same_b");
+  const std::string s = " run --scenario thesis --quiet --no-record --domain 77 --plant-set 'runtime { duration_s: 3 }' --out ";
+  sh("(" + kBin + s + a.string() + " > " + (a / "log").string() + " 2>&1; echo $? > " + (a / "rc").string() + ") & " +
+     kBin + s + b.string() + " > " + (b / "log").string() + " 2>&1; echo $? > " + (b / "rc").string() + "; wait");
+  for (const fs::path& d : {a, b}) {
+    EXPECT_EQ(slurp(d / "rc"), "1\n") << slurp(d / "log");
+    const std::string m = slurp(d / "measures.json");
+    EXPECT_NE(m.find("\"complete\": false"), std::string::npos) << m;
+    EXPECT_NE(m.find("2 writers on this domain"), std::string::npos) << m;
+  }
+}
+
 TEST(RunSafety, KillingTheRunLeavesNoChildAndAStoppedRunIsMarkedIncomplete) {
   const fs::path d = tmpdir("kill");
   // Real time, 60 s: the run is still going when it is killed.
