@@ -63,16 +63,27 @@ TEST(EndToEnd, BadConfigurationIsRefusedBeforeAnythingStarts) {
 
 TEST(EndToEnd, LaunchFailsWhenARequiredComponentFails) {
   const fs::path d = tmpdir("launch");
-  { std::ofstream(d / "bad_controller.textproto") << "kind: \"no-such-controller\"\n"; }
+  // A component that fails once started (an option it does not know): the launch fails with it,
+  // its log lines prefixed with its name.
   {
     std::ofstream(d / "launch.textproto") << "dds { domain_id: 43 }\ntimeout_s: 60\n"
                                              "component { kind: \"planner\" }\n"
-                                             "component { kind: \"controller\" config: \"bad_controller.textproto\" }\n";
+                                             "component { kind: \"controller\" args: \"--no-such-option\" }\n";
   }
   std::string log;
   EXPECT_NE(sh(kBin + " launch " + (d / "launch.textproto").string(), &log), 0) << log;
   EXPECT_NE(log.find("[controller]"), std::string::npos) << "logs are not prefixed: " << log;
-  EXPECT_NE(log.find("no-such-controller"), std::string::npos) << log;
+  EXPECT_NE(log.find("no-such-option"), std::string::npos) << log;
+  // A bad configuration is refused before any component starts, at its file:line:col.
+  { std::ofstream(d / "bad_controller.textproto") << "kind: \"no-such-controller\"\n"; }
+  {
+    std::ofstream(d / "bad_launch.textproto") << "dds { domain_id: 43 }\ntimeout_s: 60\n"
+                                                 "component { kind: \"planner\" }\n"
+                                                 "component { kind: \"controller\" config: \"bad_controller.textproto\" }\n";
+  }
+  EXPECT_NE(sh(kBin + " launch " + (d / "bad_launch.textproto").string(), &log), 0) << log;
+  EXPECT_NE(log.find("bad_controller.textproto:1:1: field 'kind'"), std::string::npos) << log;
+  EXPECT_EQ(log.find("launch: starting"), std::string::npos) << "a component started: " << log;
 }
 
 TEST(EndToEnd, IdentifyOverProcessesMatchesTheInProcessExperimentExactly) {
