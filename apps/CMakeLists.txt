@@ -18,4 +18,4 @@ target_include_directories(foresight PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(foresight PRIVATE FORESIGHT_VERSION_STRING="${FORESIGHT_VERSION}-${FORESIGHT_GIT}")
 target_link_libraries(foresight PRIVATE foresight_warnings foresight_core foresight_dds foresight_launcher CLI11::CLI11
   foresight_planner_node foresight_mpc_node foresight_plant_node foresight_sim_cli foresight_estimator_node
-  foresight_config_kinds foresight_identify foresight_recorder_config foresight_recorder)
+  foresight_config_kinds foresight_identify foresight_recorder_config foresight_recorder foresight_gateway_node)

@@ -14,7 +14,7 @@ namespace foresight {
 namespace pb = google::protobuf;
 
 std::vector<std::string> config_kinds() {
-  return {"plant", "planner", "controller", "force", "rls", "recorder", "gateway", "scenario", "launch"};
+  return {"plant", "planner", "controller", "force", "rls", "recorder", "gateway", "emulator", "scenario", "launch"};
 }
 
 std::unique_ptr<pb::Message> default_for(const std::string& kind) {
@@ -25,6 +25,7 @@ std::unique_ptr<pb::Message> default_for(const std::string& kind) {
   if (kind == "rls") return std::make_unique<config::RlsConfig>(default_rls());
   if (kind == "recorder") return std::make_unique<config::RecorderConfig>(default_recorder());
   if (kind == "gateway") return std::make_unique<config::GatewayConfig>(default_gateway());
+  if (kind == "emulator") return std::make_unique<config::EmulatorConfig>(default_emulator());
   if (kind == "scenario") return std::make_unique<config::Scenario>(thesis_scenario());
   if (kind == "launch") return std::make_unique<config::LaunchFile>(default_launch());
   std::string all;

@@ -6,6 +6,7 @@
 
 #include "commands.h"
 #include "estimator/commands.h"
+#include "gateway/commands.h"
 #include "mpc/commands.h"
 #include "planner/commands.h"
 #include "plant/commands.h"
@@ -25,6 +26,8 @@ const Command kCommands[] = {
     {"compare", foresight::cmd::compare, "run a scenario once per controller (and with the wall off); writes compare.md"},
     {"launch", foresight::cmd::launch, "start the components of a launch file as separate processes"},
     {"plant", foresight::cmd::plant, "the sim plant process (arm, friction, contact, sensors, actuators)"},
+    {"gateway", foresight::cmd::gateway, "the hardware gateway process: the robot over UDP as the plant, with safety rules"},
+    {"emulator", foresight::cmd::emulator, "the hardware emulator: the plant model behind the gateway's UDP protocol, with faults"},
     {"planner", foresight::cmd::planner, "the reference trajectory process (scenario segments)"},
     {"controller", foresight::cmd::controller, "the controller process (stiffness, EMPI, ...)"},
     {"nlp", foresight::cmd::nlp, "the full-horizon NLP process (eq 5.34-5.36, Ipopt), out of the loop: NlpSolution"},

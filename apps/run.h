@@ -28,6 +28,7 @@ struct RunOptions {
   bool progress = true;                // progress bar on stderr
   bool realtime = false;               // steady-clock real time instead of lockstep
   bool with_nlp = false;               // run the full-horizon NLP beside the loop (foresight nlp)
+  std::string plant_kind = "plant";    // plant: the sim plant; gateway: the emulator behind the gateway
 };
 
 // How it went.

@@ -13,6 +13,7 @@
 #include "config.h"
 #include "cyclone.h"
 #include "estimator/estimator_config.h"
+#include "gateway/gateway_config.h"
 #include "launch_config.h"
 #include "launcher.h"
 #include "mpc/controller.h"
@@ -118,7 +119,30 @@ RunResult run_scenario(const RunOptions& o) {
       c->set_kind(kind);
       c->set_config(file);
     };
-    add("plant", "plant.textproto");
+    const bool gateway = o.plant_kind == "gateway";
+    if (o.plant_kind != "plant" && !gateway) throw std::invalid_argument("--plant must be plant or gateway (got '" + o.plant_kind + "')");
+    if (gateway) {
+      // The emulated robot runs the plant's physics behind the wire protocol; the gateway is the plant.
+      const uint32_t port = 20000 + 2 * o.domain_id;
+      config::EmulatorConfig emu = default_emulator();
+      *emu.mutable_plant() = plant;
+      emu.mutable_plant()->clear_wait_for();
+      emu.set_listen_port(port);
+      emu.set_lockstep(!o.realtime);
+      emu.set_idle_exit_s(1.0);
+      config::GatewayConfig gw = default_gateway();
+      *gw.mutable_runtime() = plant.runtime();
+      *gw.mutable_dds() = dds;
+      gw.set_robot_address("127.0.0.1:" + std::to_string(port));
+      gw.set_listen_port(port + 1);
+      *gw.mutable_wait_for() = plant.wait_for();
+      write_file(dir / "emulator.textproto", to_text(emu));
+      write_file(dir / "gateway.textproto", to_text(gw));
+      add("emulator", "emulator.textproto");
+      add("gateway", "gateway.textproto");
+    } else {
+      add("plant", "plant.textproto");
+    }
     add("planner", "planner.textproto");
     add("controller", "controller.textproto");
     if (record) {
@@ -186,7 +210,7 @@ RunResult run_scenario(const RunOptions& o) {
     ProcessGroup group(launch_env(dds));
     for (const auto& c : launch.component()) {
       ChildSpec spec = child_for(c, dir.string());
-      if (c.kind() == "plant") spec.argv.insert(spec.argv.end(), {"--wait-for", "monitor"});  // discovery of the monitor
+      if (c.kind() == "plant" || c.kind() == "gateway") spec.argv.insert(spec.argv.end(), {"--wait-for", "monitor"});  // discovery of the monitor
       group.start(spec);
     }
 
@@ -308,6 +332,8 @@ int run(int argc, char** argv) {
   app.add_flag("--estimators", o.with_estimators,
                "run the force and RLS estimators; the controller reads the filtered force");
   app.add_flag("--nlp", o.with_nlp, "run the full-horizon NLP (foresight nlp) beside the loop; it publishes NlpSolution");
+  app.add_option("--plant", o.plant_kind, "plant: the sim plant; gateway: the emulated robot behind the gateway")
+      ->capture_default_str();
   bool no_record = false, quiet = false;
   app.add_flag("--no-record", no_record, "do not record the topics to DIR/run.mcap");
   app.add_flag("--quiet", quiet, "no progress bar");

@@ -1,0 +1,301 @@
+#include "gateway.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <numbers>
+#include <stdexcept>
+#include <unistd.h>
+
+#include "plant/plant_config.h"
+#include "runtime.h"
+
+namespace foresight::gateway {
+
+namespace {
+
+std::atomic<bool> g_estop_signal{false};
+extern "C" void on_estop_signal(int) { g_estop_signal.store(true); }
+
+double at(const google::protobuf::RepeatedField<double>& f, int i, double dflt) {
+  return f.size() > i ? f.Get(i) : dflt;
+}
+
+}  // namespace
+
+void install_estop_signal() { std::signal(SIGUSR1, on_estop_signal); }
+
+config::GatewayCalibration default_calibration() {
+  const config::PlantConfig p = default_plant();
+  config::GatewayCalibration c;
+  for (int i = 0; i < 2; ++i) {
+    c.add_counts_per_rad(p.encoders().counts_per_rev(i) / (2.0 * std::numbers::pi));
+    c.add_encoder_offset_counts(0.0);
+    c.add_force_n_per_count(p.force_sensor().range_n() / std::ldexp(1.0, static_cast<int>(p.force_sensor().resolution_bits()) - 1));
+    c.add_force_offset_n(0.0);
+    c.add_torque_nm_per_count(p.actuators().limit_nm(i) / 127.0);
+  }
+  c.set_velocity_filter_hz(p.encoders().velocity_filter_hz());
+  c.set_torque_max_count(127);
+  return c;
+}
+
+Gateway::Gateway(const config::GatewayConfig& cfg, bool realtime)
+    : cfg_(cfg),
+      cal_(cfg.has_calibration() ? cfg.calibration() : default_calibration()),
+      realtime_(realtime),
+      period_s_(cfg.runtime().control_period_s()),
+      sock_(static_cast<uint16_t>(cfg.listen_port())) {
+  if (!(period_s_ > 0)) throw std::invalid_argument("gateway: runtime.control_period_s must be > 0");
+  if (cal_.counts_per_rad_size() != 2 || cal_.force_n_per_count_size() != 2 || cal_.torque_nm_per_count_size() != 2)
+    throw std::invalid_argument("gateway calibration: counts_per_rad, force_n_per_count and torque_nm_per_count need 2 values each");
+  for (int i = 0; i < 2; ++i)
+    if (!(cal_.counts_per_rad(i) > 0) || !(cal_.torque_nm_per_count(i) > 0))
+      throw std::invalid_argument("gateway calibration: counts_per_rad and torque_nm_per_count must be > 0");
+  if (cal_.torque_max_count() <= 0 || cal_.torque_max_count() > 127)
+    throw std::invalid_argument("gateway calibration: torque_max_count must be in [1, 127] (8-bit DAC)");
+  sock_.set_peer(cfg.robot_address());
+  vel_filter_ = plant::low_pass1(cal_.velocity_filter_hz(), period_s_);
+  latency_ns_.reserve(static_cast<size_t>(std::max(0.0, cfg.runtime().duration_s() / period_s_)) + 16);
+}
+
+void Gateway::send_command(const double tau_nm[2], bool enable) {
+  CommandFrame c;
+  c.seq = ++cmd_seq_;
+  for (int i = 0; i < 2; ++i) {
+    const double n = enable ? std::nearbyint(tau_nm[i] / cal_.torque_nm_per_count(i)) : 0.0;
+    c.torque_dac_counts[i] = static_cast<int16_t>(std::clamp(n, -double(cal_.torque_max_count()), double(cal_.torque_max_count())));
+    last_tau_nm_[i] = c.torque_dac_counts[i] * cal_.torque_nm_per_count(i);
+  }
+  c.flags = enable ? kCommandEnable : 0;
+  if (!enable) ++n_.safe_commands;
+  uint8_t b[kCommandFrameSize];
+  encode(c, b);
+  sock_.send(b, sizeof b);
+  last_cmd_ = c;
+}
+
+void Gateway::reset() {
+  armed_ = false;
+  wd_latched_ = false;
+  estop_latched_ = false;
+  g_estop_signal.store(false);
+  link_dead_ = false;
+  missing_run_ = 0;
+  reads_since_valid_ = 0;
+  last_valid_ns_ = 0;
+  last_tau_nm_[0] = last_tau_nm_[1] = 0.0;
+  const int64_t deadline = steady_now_ns() + static_cast<int64_t>(std::max(1.0, cfg_.runtime().start_timeout_s()) * 1e9);
+  uint8_t buf[256];
+  while (!stop_requested()) {
+    CommandFrame c;
+    c.seq = ++cmd_seq_;
+    c.flags = kCommandReset;
+    uint8_t b[kCommandFrameSize];
+    encode(c, b);
+    sock_.send(b, sizeof b);
+    const int64_t until = steady_now_ns() + 20'000'000;
+    for (int64_t left; (left = until - steady_now_ns()) > 0;) {
+      const long n = sock_.recv(buf, sizeof buf, left, false);
+      StateFrame f;
+      if (n >= 0 && decode(buf, static_cast<size_t>(n), &f) == ParseStatus::kOk && f.seq == 0) {
+        armed_ = true;
+        st_ = f;
+        accept(f, steady_now_ns());
+        return;
+      }
+    }
+    if (steady_now_ns() > deadline)
+      throw std::runtime_error("gateway: the robot at " + cfg_.robot_address() + " did not answer a reset within " +
+                               std::to_string(cfg_.runtime().start_timeout_s()) + " s");
+  }
+}
+
+void Gateway::accept(const StateFrame& f, int64_t rx_ns) {
+  const bool first = f.seq == 0;
+  const uint32_t gap = first ? 1 : f.seq - st_.seq;
+  bool same = true;
+  for (int i = 0; i < 2; ++i) {
+    const double q = (f.encoder_counts[i] - at(cal_.encoder_offset_counts(), i, 0.0)) / cal_.counts_per_rad(i);
+    if (first) {
+      qd_rad_s_[i] = 0.0;
+    } else {
+      // The robot's velocity estimate (plant/plant.h): filtered difference of the quantized angle.
+      const double raw = (q - q_rad_[i]) / (gap * period_s_);
+      qd_rad_s_[i] = vel_filter_.step(qd_rad_s_[i], raw);
+    }
+    q_prev_rad_[i] = q_rad_[i];
+    q_rad_[i] = q;
+    force_n_[i] = f.force_adc_counts[i] * cal_.force_n_per_count(i) - at(cal_.force_offset_n(), i, 0.0);
+    same = same && f.encoder_counts[i] == st_.encoder_counts[i] && f.force_adc_counts[i] == st_.force_adc_counts[i];
+  }
+  // A frozen sensor repeats its counts bit for bit; a live force sensor's noise never does for long.
+  if (!first && same && (f.status & kStatusForceFresh)) ++n_.frozen;
+  force_fresh_ = (f.status & kStatusForceFresh) != 0;
+  st_ = f;
+  st_rx_ns_ = rx_ns;
+  fresh_ = true;
+  ++n_.state_frames;
+}
+
+bool Gateway::receive(int64_t timeout_ns) {
+  uint8_t buf[256];
+  const int64_t until = steady_now_ns() + timeout_ns;
+  bool got = false;
+  for (;;) {
+    const int64_t left = got ? 0 : std::max<int64_t>(0, until - steady_now_ns());
+    const long n = sock_.recv(buf, sizeof buf, left, false);
+    if (n < 0) {
+      if (got || steady_now_ns() >= until) return got;
+      continue;
+    }
+    StateFrame f;
+    switch (decode(buf, static_cast<size_t>(n), &f)) {
+      case ParseStatus::kOk:
+        if (f.seq <= st_.seq) {
+          ++n_.out_of_order;  // stale, duplicated or reordered: never acted on
+        } else {
+          accept(f, steady_now_ns());
+          got = true;
+        }
+        break;
+      case ParseStatus::kBadChecksum: ++n_.bad_checksum; break;
+      case ParseStatus::kUnknownVersion: ++n_.bad_version; break;
+      default: ++n_.bad_frame; break;
+    }
+  }
+}
+
+void Gateway::read(PlantReading* r) {
+  if (!armed_) reset();
+  ++reads_;
+  const uint32_t wd = cfg_.watchdog_periods() > 0 ? cfg_.watchdog_periods() : 2;
+  if (reads_since_valid_ >= wd && !wd_latched_) {
+    wd_latched_ = true;
+    ++n_.watchdog_trips;
+  }
+  ++reads_since_valid_;
+  if (reads_ > 1) {
+    // Real time: the robot's frame of this period, waited for a fraction of the period only.
+    const double wait_s = realtime_ ? std::min(cfg_.reply_timeout_s(), 0.5 * period_s_) : cfg_.reply_timeout_s();
+    const bool got = receive(0) || (!fresh_ && receive(static_cast<int64_t>(wait_s * 1e9)));
+    if (!fresh_ && !got) {
+      ++n_.missing;
+      const uint32_t dead = cfg_.dead_link_frames() > 0 ? cfg_.dead_link_frames() : 50;
+      if (++missing_run_ >= dead && !link_dead_) link_dead_ = true;
+    } else {
+      missing_run_ = 0;
+    }
+  }
+  auto& js = r->joint_state;
+  auto& raw = r->raw_wrench;
+  for (int i = 0; i < 2; ++i) {
+    js.q_rad[i] = q_rad_[i];
+    js.qd_rad_s[i] = qd_rad_s_[i];
+    raw.force_n[i] = force_n_[i];
+  }
+  raw.fresh = fresh_ && force_fresh_;
+  fresh_ = false;
+}
+
+bool Gateway::estop_engaged() {
+  if (g_estop_signal.load()) estop_latched_ = true;
+  if (!cfg_.estop_file().empty() && ::access(cfg_.estop_file().c_str(), F_OK) == 0) estop_latched_ = true;
+  return estop_latched_;
+}
+
+void Gateway::write(const double tau_in_nm[2]) {
+  const int64_t now = steady_now_ns();
+  double tau[2] = {tau_in_nm[0], tau_in_nm[1]};
+  bool valid = true;
+  for (double& t : tau)
+    if (!std::isfinite(t)) {
+      t = 0.0;
+      valid = false;
+    }
+  if (!valid) ++n_.nonfinite;
+  // Real time: a driver that stalls longer than watchdog_timeout_s has lost the loop.
+  if (realtime_ && last_valid_ns_ != 0 && cfg_.watchdog_timeout_s() > 0 &&
+      now - last_valid_ns_ > static_cast<int64_t>(cfg_.watchdog_timeout_s() * 1e9) && !wd_latched_) {
+    wd_latched_ = true;
+    ++n_.watchdog_trips;
+  }
+  if (valid) {
+    reads_since_valid_ = 0;
+    last_valid_ns_ = now;
+  }
+  const bool estop = estop_engaged();
+  if (estop) ++n_.estop;
+  if (estop || wd_latched_ || link_dead_) {
+    const double zero[2] = {0.0, 0.0};
+    send_command(zero, false);
+  } else {
+    bool clamped = false, rate = false, joint = false;
+    const double max_step = cfg_.torque_rate_limit_nm_s() > 0 ? cfg_.torque_rate_limit_nm_s() * period_s_ : INFINITY;
+    for (int i = 0; i < 2; ++i) {
+      const double lim = at(cfg_.torque_limit_nm(), i, INFINITY);
+      if (std::abs(tau[i]) > lim) {
+        tau[i] = std::copysign(lim, tau[i]);
+        clamped = true;
+      }
+      const double d = tau[i] - last_tau_nm_[i];
+      if (std::abs(d) > max_step) {
+        tau[i] = last_tau_nm_[i] + std::copysign(max_step, d);
+        rate = true;
+      }
+      // Beyond a joint limit, torque may only drive the joint back.
+      if ((q_rad_[i] < at(cfg_.joint_min_rad(), i, -INFINITY) && tau[i] < 0) ||
+          (q_rad_[i] > at(cfg_.joint_max_rad(), i, INFINITY) && tau[i] > 0)) {
+        tau[i] = 0.0;
+        joint = true;
+      }
+    }
+    n_.torque_clamped += clamped;
+    n_.rate_clamped += rate;
+    n_.joint_limited += joint;
+    send_command(tau, true);
+  }
+  if (st_rx_ns_ != 0) {
+    if (latency_ns_.size() < latency_ns_.capacity()) latency_ns_.push_back(steady_now_ns() - st_rx_ns_);
+    st_rx_ns_ = 0;
+  }
+  // Lockstep: the robot answers this command with the next state frame.
+  if (!realtime_) receive(static_cast<int64_t>(cfg_.reply_timeout_s() * 1e9));
+}
+
+PlantHealth Gateway::health() const {
+  PlantHealth h;
+  h.clamped = n_.torque_clamped + n_.rate_clamped + n_.joint_limited + n_.nonfinite;
+  h.faults = n_.bad_checksum + n_.bad_version + n_.bad_frame + n_.out_of_order + n_.missing + n_.watchdog_trips +
+             (n_.estop > 0 ? 1 : 0);
+  h.failed = link_dead_;
+  char b[512];
+  std::snprintf(b, sizeof b,
+                "%slink: frames %llu, bad checksum %llu, bad version %llu, bad frame %llu, out of order %llu, missing %llu, "
+                "frozen %llu; safety: non-finite %llu, torque clamped %llu, rate clamped %llu, joint limited %llu, "
+                "watchdog trips %llu, estop steps %llu, safe commands %llu",
+                link_dead_ ? "link dead (no state frame) - " : "", (unsigned long long)n_.state_frames,
+                (unsigned long long)n_.bad_checksum, (unsigned long long)n_.bad_version,
+                (unsigned long long)n_.bad_frame, (unsigned long long)n_.out_of_order, (unsigned long long)n_.missing,
+                (unsigned long long)n_.frozen, (unsigned long long)n_.nonfinite,
+                (unsigned long long)n_.torque_clamped, (unsigned long long)n_.rate_clamped,
+                (unsigned long long)n_.joint_limited, (unsigned long long)n_.watchdog_trips,
+                (unsigned long long)n_.estop, (unsigned long long)n_.safe_commands);
+  h.message = b;
+  return h;
+}
+
+std::string Gateway::latency_summary() const {
+  if (latency_ns_.empty()) return "no latency samples";
+  std::vector<int64_t> v = latency_ns_;
+  std::sort(v.begin(), v.end());
+  auto pct = [&](double p) { return static_cast<double>(v[std::min(v.size() - 1, static_cast<size_t>(p * static_cast<double>(v.size())))]) * 1e-3; };
+  char b[160];
+  std::snprintf(b, sizeof b, "state frame -> command frame latency over %zu steps: p50 %.1f us, p99 %.1f us, max %.1f us",
+                v.size(), pct(0.5), pct(0.99), static_cast<double>(v.back()) * 1e-3);
+  return b;
+}
+
+}  // namespace foresight::gateway

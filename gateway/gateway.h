@@ -1,0 +1,99 @@
+// The hardware gateway behind the plant seam (components/plant_interface.h): command frames out,
+// state frames in (gateway/PROTOCOL.md), counts converted to SI with a calibration, and the safety
+// rules between the stack and the robot. has_truth() is false: hardware cannot know its true state.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "config.pb.h"
+#include "plant/sensors.h"
+#include "plant_interface.h"
+#include "protocol.h"
+#include "udp.h"
+
+namespace foresight::gateway {
+
+// Every rule's and the link's counters (reported in Health's message and by the gateway process).
+struct GatewayCounters {
+  uint64_t state_frames = 0;      // accepted state frames
+  uint64_t bad_checksum = 0;      // dropped: CRC mismatch
+  uint64_t bad_version = 0;       // dropped: unknown protocol version
+  uint64_t bad_frame = 0;         // dropped: short, long, wrong type, malformed
+  uint64_t out_of_order = 0;      // dropped: seq <= the newest accepted (stale, duplicated, reordered)
+  uint64_t missing = 0;           // steps with no new state frame (lost, delayed, dead link)
+  uint64_t frozen = 0;            // steps whose counts equal the previous frame's bit for bit while torque is on
+  uint64_t nonfinite = 0;         // commands with a NaN or Inf (replaced by 0)
+  uint64_t torque_clamped = 0;    // commands limited to torque_limit_nm
+  uint64_t rate_clamped = 0;      // commands limited by torque_rate_limit_nm_s
+  uint64_t joint_limited = 0;     // commands cut because they drove a joint beyond its limit
+  uint64_t watchdog_trips = 0;    // watchdog latched (no valid command for watchdog_periods)
+  uint64_t estop = 0;             // steps with the emergency stop engaged
+  uint64_t safe_commands = 0;     // commands sent as torque 0, disabled
+};
+
+// The gateway: a PlantInterface talking to the robot over UDP.
+class Gateway final : public PlantInterface {
+ public:
+  // Binds listen_port (0: ephemeral) and aims at robot_address. `realtime`: reads wait at most a
+  // fraction of a period and the wall-clock watchdog is armed.
+  Gateway(const config::GatewayConfig& cfg, bool realtime);
+  Gateway(const Gateway&) = delete;
+  Gateway& operator=(const Gateway&) = delete;
+  // Re-arms the link: sends reset frames until the robot answers; clears the latches.
+  void reset() override;
+  void read(PlantReading* r) override;
+  void write(const double tau_nm[2]) override;
+  bool has_truth() const override { return false; }
+  PlantHealth health() const override;
+  const GatewayCounters& counters() const { return n_; }
+  bool watchdog_latched() const { return wd_latched_; }
+  // The last command frame sent (what the robot was told).
+  const CommandFrame& last_command() const { return last_cmd_; }
+  // State frame receipt → command frame sent, ns, one per answered frame.
+  const std::vector<int64_t>& latencies_ns() const { return latency_ns_; }
+  // "p50 … p99 … max …" of latencies_ns(), µs.
+  std::string latency_summary() const;
+  // Engages the emergency stop (as the estop file or SIGUSR1 do); cleared only by reset().
+  void emergency_stop() { estop_latched_ = true; }
+
+ private:
+  bool receive(int64_t timeout_ns);  // takes every waiting frame; true if a new one was accepted
+  void accept(const StateFrame& f, int64_t rx_ns);
+  void send_command(const double tau_nm[2], bool enable);
+  bool estop_engaged();
+  config::GatewayConfig cfg_;
+  config::GatewayCalibration cal_;
+  bool realtime_;
+  double period_s_;
+  UdpSocket sock_;
+  plant::LowPass1 vel_filter_;
+  GatewayCounters n_;
+  bool armed_ = false;
+  StateFrame st_{};                // newest accepted state frame
+  bool fresh_ = false;             // st_ not yet read
+  int64_t st_rx_ns_ = 0;
+  double q_rad_[2] = {0, 0}, qd_rad_s_[2] = {0, 0}, q_prev_rad_[2] = {0, 0}, force_n_[2] = {0, 0};
+  bool force_fresh_ = false;
+  uint32_t missing_run_ = 0;       // consecutive steps without a new frame
+  bool link_dead_ = false;
+  uint32_t cmd_seq_ = 0;
+  CommandFrame last_cmd_{};
+  double last_tau_nm_[2] = {0, 0}; // last torque sent (rate limit)
+  uint32_t reads_since_valid_ = 0; // watchdog, in periods
+  int64_t last_valid_ns_ = 0;
+  bool wd_latched_ = false;
+  bool estop_latched_ = false;
+  uint64_t reads_ = 0;
+  std::vector<int64_t> latency_ns_;
+};
+
+// The calibration of the default robot (the emulator of the default plant): counts per rad from the
+// encoders' counts per revolution, the force ADC's and the torque DAC's steps.
+config::GatewayCalibration default_calibration();
+
+// Raised by SIGUSR1: the emergency stop of the gateway process.
+void install_estop_signal();
+
+}  // namespace foresight::gateway

@@ -1,0 +1,85 @@
+#include "udp.h"
+
+#include <arpa/inet.h>
+#include <cerrno>
+#include <cstring>
+#include <poll.h>
+#include <ctime>
+#include <stdexcept>
+#include <sys/socket.h>
+#include <unistd.h>
+
+namespace foresight::gateway {
+
+namespace {
+[[noreturn]] void fail(const char* call) { throw std::runtime_error(std::string(call) + ": " + std::strerror(errno)); }
+}  // namespace
+
+UdpSocket::UdpSocket(uint16_t port) {
+  fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  if (fd_ < 0) fail("socket");
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(port);
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) < 0) {
+    const int e = errno;
+    ::close(fd_);
+    errno = e;
+    fail(("bind 127.0.0.1:" + std::to_string(port)).c_str());
+  }
+  socklen_t len = sizeof a;
+  if (::getsockname(fd_, reinterpret_cast<sockaddr*>(&a), &len) < 0) fail("getsockname");
+  port_ = ntohs(a.sin_port);
+}
+
+UdpSocket::~UdpSocket() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void UdpSocket::set_peer(const std::string& host_port) {
+  const auto colon = host_port.rfind(':');
+  if (colon == std::string::npos) throw std::invalid_argument("address '" + host_port + "' is not host:port");
+  peer_ = {};
+  peer_.sin_family = AF_INET;
+  peer_.sin_port = htons(static_cast<uint16_t>(std::stoul(host_port.substr(colon + 1))));
+  if (::inet_pton(AF_INET, host_port.substr(0, colon).c_str(), &peer_.sin_addr) != 1)
+    throw std::invalid_argument("address '" + host_port + "': not an IPv4 address");
+  has_peer_ = true;
+}
+
+void UdpSocket::send(const uint8_t* p, size_t n) {
+  if (!has_peer_) return;
+  // A full buffer or an absent peer loses the frame, as a wire would; the receiver counts it.
+  if (::sendto(fd_, p, n, 0, reinterpret_cast<const sockaddr*>(&peer_), sizeof peer_) < 0 && errno != EAGAIN &&
+      errno != ECONNREFUSED && errno != ENOBUFS)
+    fail("sendto");
+}
+
+long UdpSocket::recv(uint8_t* p, size_t cap, int64_t timeout_ns, bool remember_sender) {
+  pollfd pf{fd_, POLLIN, 0};
+  const int64_t t = timeout_ns < 0 ? 0 : timeout_ns;
+  const timespec ts{static_cast<time_t>(t / 1000000000), static_cast<long>(t % 1000000000)};
+  for (;;) {
+    const int r = ::ppoll(&pf, 1, &ts, nullptr);
+    if (r < 0) {
+      if (errno == EINTR) return -1;
+      fail("poll");
+    }
+    if (r == 0) return -1;
+    sockaddr_in from{};
+    socklen_t len = sizeof from;
+    const ssize_t n = ::recvfrom(fd_, p, cap, MSG_DONTWAIT | MSG_TRUNC, reinterpret_cast<sockaddr*>(&from), &len);
+    if (n < 0) {
+      if (errno == EAGAIN || errno == ECONNREFUSED || errno == EINTR) return -1;
+      fail("recvfrom");
+    }
+    if (remember_sender) {
+      peer_ = from;
+      has_peer_ = true;
+    }
+    return static_cast<long>(n);
+  }
+}
+
+}  // namespace foresight::gateway
