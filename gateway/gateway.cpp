@@ -131,8 +131,8 @@ void Gateway::accept(const StateFrame& f, int64_t rx_ns) {
     force_n_[i] = f.force_adc_counts[i] * cal_.force_n_per_count(i) - at(cal_.force_offset_n(), i, 0.0);
     same = same && f.encoder_counts[i] == st_.encoder_counts[i] && f.force_adc_counts[i] == st_.force_adc_counts[i];
   }
-  // A frozen sensor repeats its counts bit for bit; a live force sensor's noise never does for long.
-  if (!first && same && (f.status & kStatusForceFresh)) ++n_.frozen;
+  // A frozen sensor repeats every count bit for bit (counted only: a stuck joint at rest does too).
+  if (!first && same) ++n_.frozen;
   force_fresh_ = (f.status & kStatusForceFresh) != 0;
   st_ = f;
   st_rx_ns_ = rx_ns;
@@ -172,11 +172,11 @@ void Gateway::read(PlantReading* r) {
   if (!armed_) reset();
   ++reads_;
   const uint32_t wd = cfg_.watchdog_periods() > 0 ? cfg_.watchdog_periods() : 2;
-  if (reads_since_valid_ >= wd && !wd_latched_) {
+  // The previous period's command never came when this is the wd-th read without one.
+  if (++reads_since_valid_ >= wd && !wd_latched_) {
     wd_latched_ = true;
     ++n_.watchdog_trips;
   }
-  ++reads_since_valid_;
   if (reads_ > 1) {
     // Real time: the robot's frame of this period, waited for a fraction of the period only.
     const double wait_s = realtime_ ? std::min(cfg_.reply_timeout_s(), 0.5 * period_s_) : cfg_.reply_timeout_s();
@@ -228,7 +228,7 @@ void Gateway::write(const double tau_in_nm[2]) {
   }
   const bool estop = estop_engaged();
   if (estop) ++n_.estop;
-  if (estop || wd_latched_ || link_dead_) {
+  if (estop || wd_latched_ || link_dead_ || !valid) {
     const double zero[2] = {0.0, 0.0};
     send_command(zero, false);
   } else {
@@ -268,7 +268,7 @@ void Gateway::write(const double tau_in_nm[2]) {
 PlantHealth Gateway::health() const {
   PlantHealth h;
   h.clamped = n_.torque_clamped + n_.rate_clamped + n_.joint_limited + n_.nonfinite;
-  h.faults = n_.bad_checksum + n_.bad_version + n_.bad_frame + n_.out_of_order + n_.missing + n_.watchdog_trips +
+  h.faults = n_.bad_checksum + n_.bad_version + n_.bad_frame + n_.out_of_order + n_.missing + n_.frozen + n_.watchdog_trips +
              (n_.estop > 0 ? 1 : 0);
   h.failed = link_dead_;
   char b[512];
