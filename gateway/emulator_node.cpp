@@ -18,6 +18,8 @@ int emulator(int argc, char** argv) {
   CLI::App app{"Hardware emulator: the plant model behind the gateway's UDP protocol, with injectable faults."};
   std::string config_path;
   app.add_option("--config", config_path, "EmulatorConfig textproto (default: the thesis plant on port 15000)");
+  std::string name = "emulator";
+  app.add_option("--name", name, "component name (log prefix)");
   bool lockstep = false;
   app.add_flag("--lockstep", lockstep, "one physics step per command frame");
   CLI11_PARSE(app, argc, argv);

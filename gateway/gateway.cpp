@@ -44,7 +44,7 @@ config::GatewayCalibration default_calibration() {
 
 Gateway::Gateway(const config::GatewayConfig& cfg, bool realtime)
     : cfg_(cfg),
-      cal_(cfg.has_calibration() ? cfg.calibration() : default_calibration()),
+      cal_(cfg.calibration().counts_per_rad_size() > 0 ? cfg.calibration() : default_calibration()),
       realtime_(realtime),
       period_s_(cfg.runtime().control_period_s()),
       sock_(static_cast<uint16_t>(cfg.listen_port())) {
