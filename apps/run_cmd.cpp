@@ -19,6 +19,7 @@
 #include "mpc/controller.h"
 #include "mpc/controller_config.h"
 #include "planner/planner_config.h"
+#include "plant/arm.h"
 #include "plant/plant_config.h"
 #include "progress.h"
 #include "recorder_config.h"
@@ -214,7 +215,15 @@ RunResult run_scenario(const RunOptions& o) {
       group.start(spec);
     }
 
-    SeriesBuilder sb;
+    // Without truth (the gateway), the series comes from the measured joints and force.
+    const plant::ArmParams arm = plant::arm_params(plant.arm());
+    SeriesBuilder sb([arm](const double q[2], double tip[2]) {
+      const plant::Vec2 x = plant::forward_kinematics(arm, plant::Vec2(q[0], q[1]));
+      tip[0] = x[0];
+      tip[1] = x[1];
+    });
+    dds::Reader<foresight_msg_RawWrench> raw_r(p);
+    ws.attach(raw_r);
     std::ofstream cmds(dir / "commands.csv");
     cmds << "seq,tau1_nm,tau2_nm\n";
     std::atomic<bool> group_done{false};
@@ -251,6 +260,7 @@ RunResult run_scenario(const RunOptions& o) {
         ref_r.take_each([&](const foresight_msg_Reference& s) { sb.on_reference(s); });
         st_r.take_each([&](const foresight_msg_ControllerStatus& s) { sb.on_status(s); });
         js_r.take_each([&](const foresight_msg_JointState& s) { sb.on_joint_state(s); });
+        raw_r.take_each([&](const foresight_msg_RawWrench& s) { sb.on_raw_wrench(s); });
         cmd_r.take_each(on_command);
         est_r.take_each(on_estimate);
         mon.drain_health();

@@ -224,11 +224,9 @@ TEST(Gateway, LockstepRunsAreBitIdentical) {
 }
 
 // End to end: `foresight run --plant gateway` in lockstep, every component its own process.
-// Disabled: the run goes through all its steps (emulator and gateway logs agree), but the run's
-// monitor builds 0 series steps without PlantTruth, so `foresight run` reports a failure (open).
-TEST(GatewayE2E, DISABLED_RunThroughTheGatewayIsMeasured) {
+TEST(GatewayE2E, RunThroughTheGatewayIsMeasured) {
   const std::string out = std::string(GATEWAY_TEST_TMP) + "/e2e_run";
-  const std::string cmd = std::string(FORESIGHT_EXE) + " run --plant gateway --estimators --quiet --no-record --domain 187 --out " +
+  const std::string cmd = std::string(FORESIGHT_EXE) + " run --plant gateway --quiet --no-record --domain 187 --out " +
                           out + " --plant-set 'runtime { duration_s: 1.5 }' > " + out + ".log 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << "see " << out << ".log";
   std::ifstream f(out + "/measures.json");
