@@ -19,11 +19,13 @@
 #include "config.h"
 #include "cyclone.h"
 #include "estimator/estimator_config.h"
+#include "gateway/gateway_config.h"
 #include "launch_config.h"
 #include "launcher.h"
 #include "mpc/controller.h"
 #include "mpc/controller_config.h"
 #include "planner/planner_config.h"
+#include "plant/arm.h"
 #include "plant/plant_config.h"
 #include "progress.h"
 #include "recorder_config.h"
@@ -216,7 +218,30 @@ RunResult run_scenario(const RunOptions& o) {
       c->set_kind(kind);
       c->set_config(file);
     };
-    add("plant", "plant.textproto");
+    const bool gateway = o.plant_kind == "gateway";
+    if (o.plant_kind != "plant" && !gateway) throw std::invalid_argument("--plant must be plant or gateway (got '" + o.plant_kind + "')");
+    if (gateway) {
+      // The emulated robot runs the plant's physics behind the wire protocol; the gateway is the plant.
+      const uint32_t port = 20000 + 2 * o.domain_id;
+      config::EmulatorConfig emu = default_emulator();
+      *emu.mutable_plant() = plant;
+      emu.mutable_plant()->clear_wait_for();
+      emu.set_listen_port(port);
+      emu.set_lockstep(!o.realtime);
+      emu.set_idle_exit_s(1.0);
+      config::GatewayConfig gw = default_gateway();
+      *gw.mutable_runtime() = plant.runtime();
+      *gw.mutable_dds() = dds;
+      gw.set_robot_address("127.0.0.1:" + std::to_string(port));
+      gw.set_listen_port(port + 1);
+      *gw.mutable_wait_for() = plant.wait_for();
+      write_file(dir / "emulator.textproto", to_text(emu));
+      write_file(dir / "gateway.textproto", to_text(gw));
+      add("emulator", "emulator.textproto");
+      add("gateway", "gateway.textproto");
+    } else {
+      add("plant", "plant.textproto");
+    }
     add("planner", "planner.textproto");
     add("controller", "controller.textproto");
     if (record) {
@@ -289,11 +314,19 @@ RunResult run_scenario(const RunOptions& o) {
     write_file(dir / "measures.json", "{\n  \"complete\": false,\n  \"reason\": \"the run was killed before it ended\"\n}\n");
     for (const auto& c : launch.component()) {
       ChildSpec spec = child_for(c, dir.string());
-      if (c.kind() == "plant") spec.argv.insert(spec.argv.end(), {"--wait-for", "monitor"});  // discovery of the monitor
+      if (c.kind() == "plant" || c.kind() == "gateway") spec.argv.insert(spec.argv.end(), {"--wait-for", "monitor"});  // discovery of the monitor
       group.start(spec);
     }
 
-    SeriesBuilder sb;
+    // Without truth (the gateway), the series comes from the measured joints and force.
+    const plant::ArmParams arm = plant::arm_params(plant.arm());
+    SeriesBuilder sb([arm](const double q[2], double tip[2]) {
+      const plant::Vec2 x = plant::forward_kinematics(arm, plant::Vec2(q[0], q[1]));
+      tip[0] = x[0];
+      tip[1] = x[1];
+    });
+    dds::Reader<foresight_msg_RawWrench> raw_r(p);
+    ws.attach(raw_r);
     std::ofstream cmds(dir / "commands.csv");
     cmds << "seq,tau1_nm,tau2_nm\n";
     std::string conflict;  // set by the watcher: a second writer of a single-writer topic
@@ -331,6 +364,7 @@ RunResult run_scenario(const RunOptions& o) {
         ref_r.take_each([&](const foresight_msg_Reference& s) { sb.on_reference(s); });
         st_r.take_each([&](const foresight_msg_ControllerStatus& s) { sb.on_status(s); });
         js_r.take_each([&](const foresight_msg_JointState& s) { sb.on_joint_state(s); });
+        raw_r.take_each([&](const foresight_msg_RawWrench& s) { sb.on_raw_wrench(s); });
         cmd_r.take_each(on_command);
         est_r.take_each(on_estimate);
         mon.drain_health();
@@ -435,6 +469,8 @@ int run(int argc, char** argv) {
   app.add_flag("--no-estimators", no_estimators,
                "no force or RLS estimator: the controller reads the raw, biased force (empi refuses it)");
   app.add_flag("--nlp", o.with_nlp, "run the full-horizon NLP (foresight nlp) beside the loop; it publishes NlpSolution");
+  app.add_option("--plant", o.plant_kind, "plant: the sim plant; gateway: the emulated robot behind the gateway")
+      ->capture_default_str();
   bool no_record = false, quiet = false;
   app.add_flag("--no-record", no_record, "do not record the topics to DIR/run.mcap");
   app.add_flag("--quiet", quiet, "no progress bar");
