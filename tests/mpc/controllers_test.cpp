@@ -41,7 +41,7 @@ TEST(Controllers, TheCheckAcceptsExactlyTheKindsTheFactoryBuilds) {
     ASSERT_TRUE(ctrl) << k.name;
     EXPECT_STREQ(ctrl->name(), k.name);
   }
-  for (const char* k : {"nlp", "no-such-kind"}) {
+  for (const char* k : {"no-such-kind", "empi2"}) {
     const config::ControllerConfig c = default_controller(k);
     EXPECT_THROW(validate(c, nullptr), ConfigError) << k;
     EXPECT_THROW(make_controller(c), std::invalid_argument) << k;
