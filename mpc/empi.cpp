@@ -53,6 +53,9 @@ Vec2 box_qp(const Mat2& h, const Vec2& g, const Vec2& lo, const Vec2& hi) {
   return best;
 }
 
+
+}  // namespace
+
 WallEstimatorParams wall_estimator_params(const config::ControllerConfig& c, const WallModel& w) {
   WallEstimatorParams p;
   p.prior_stiffness_n_m = w.stiffness_n_m;
@@ -64,8 +67,6 @@ WallEstimatorParams wall_estimator_params(const config::ControllerConfig& c, con
   if (c.empi().stiffness_sigma() > 0) p.stiffness_sigma = c.empi().stiffness_sigma();
   return p;
 }
-
-}  // namespace
 
 void check_inputs(const config::ControllerConfig& c, bool has_filtered_force) {
   if (c.kind() != "empi" || has_filtered_force) return;

@@ -12,6 +12,10 @@
 
 namespace foresight::mpc {
 
+// The wall estimator settings of a configuration (empi.stiffness_*, empi.wall_sigma_m,
+// runtime.control_period_s) for the model's wall; empi and the NLP controller learn the wall alike.
+WallEstimatorParams wall_estimator_params(const config::ControllerConfig& c, const WallModel& w);
+
 // The reference the improved law tracks (docs/design.md §4): past the wall the position is capped at the
 // depth the requested force needs, x_d ≤ x_wall − R + f/K (normal speed no longer into the wall),
 // where a reference that runs into the wall asks at least `preload_n`; `force_bias_n` (integral

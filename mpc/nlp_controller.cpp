@@ -19,21 +19,8 @@ NlpControllerParams nlp_controller_params(const config::ControllerConfig& c) {
   return p;
 }
 
-WallEstimatorParams nlp_wall_estimator_params(const config::ControllerConfig& c, const WallModel& w) {
-  // The mapping of empi.cpp's wall_estimator_params: the NLP learns the wall exactly as empi does.
-  WallEstimatorParams p;
-  p.prior_stiffness_n_m = w.stiffness_n_m;
-  p.radius_m = w.radius_m;
-  if (c.empi().stiffness_delay_s() > 0) p.delay_s = c.empi().stiffness_delay_s();
-  if (c.runtime().control_period_s() > 0) p.period_s = c.runtime().control_period_s();
-  if (c.empi().stiffness_forgetting() > 0) p.forgetting = c.empi().stiffness_forgetting();
-  if (c.empi().wall_sigma_m() > 0) p.wall_sigma_m = c.empi().wall_sigma_m();
-  if (c.empi().stiffness_sigma() > 0) p.stiffness_sigma = c.empi().stiffness_sigma();
-  return p;
-}
-
 NlpController::NlpController(const config::ControllerConfig& c)
-    : NlpController(nlp_model(c), nlp_controller_params(c), nlp_wall_estimator_params(c, nlp_model(c).wall)) {}
+    : NlpController(nlp_model(c), nlp_controller_params(c), wall_estimator_params(c, nlp_model(c).wall)) {}
 
 NlpController::NlpController(const NlpModel& m, const NlpControllerParams& p, const WallEstimatorParams& w)
     : model0_(m), params_(p), solver_(m), wall_est_(w) {

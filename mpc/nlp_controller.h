@@ -77,8 +77,5 @@ std::unique_ptr<Controller> make_nlp_controller(const config::ControllerConfig& 
 // periods.
 NlpControllerParams nlp_controller_params(const config::ControllerConfig& c);
 
-// The wall estimator settings `empi` derives from the same configuration (empi.stiffness_*,
-// empi.wall_sigma_m, runtime.control_period_s) for the model's wall.
-WallEstimatorParams nlp_wall_estimator_params(const config::ControllerConfig& c, const WallModel& w);
 
 }  // namespace foresight::mpc
