@@ -95,28 +95,6 @@ class DomainLock {
   int fd_ = -1;
 };
 
-// If more than one writer is matched on `r` for a topic the run expects one writer of, says so with
-// the participant of each (GUID prefix); "" otherwise.
-template <typename T>
-std::string extra_writers(const dds::Reader<T>& r, const std::string& topic, const std::string& owner) {
-  dds_instance_handle_t hs[16];
-  const int32_t n = dds_get_matched_publications(r.get(), hs, 16);
-  if (n <= 1) return "";
-  std::string who;
-  for (int32_t i = 0; i < std::min<int32_t>(n, 16); ++i) {
-    dds_builtintopic_endpoint_t* e = dds_get_matched_publication_data(r.get(), hs[i]);
-    if (!e) continue;
-    char id[40];
-    const unsigned char* v = e->participant_key.v;
-    std::snprintf(id, sizeof id, "%02x%02x%02x%02x:%02x%02x%02x%02x:%02x%02x%02x%02x", v[0], v[1], v[2], v[3], v[4],
-                  v[5], v[6], v[7], v[8], v[9], v[10], v[11]);
-    who += std::string(who.empty() ? "" : " and ") + "participant " + id;
-    dds_builtintopic_free_endpoint(e);
-  }
-  return topic + " has " + std::to_string(n) + " writers on this domain, where only the run's " + owner +
-         " may write it: " + who + " (another run or component on the same DDS domain)";
-}
-
 // measures.json with whether the run is complete and, if not, why.
 std::string measures_file(const Measures& m, bool complete, const std::string& reason) {
   nlohmann::ordered_json j;
@@ -369,9 +347,11 @@ RunResult run_scenario(const RunOptions& o) {
         est_r.take_each(on_estimate);
         mon.drain_health();
         // A second controller, plant or planner on the domain corrupts the run: stop it at once.
-        for (const std::string& why : {extra_writers(cmd_r, "JointTorqueCommand", "controller"),
-                                       extra_writers(tr_r, "PlantTruth", "plant"),
-                                       extra_writers(ref_r, "Reference", "planner")}) {
+        // (The components check their own inputs too; this covers the topics the monitor reads.)
+        const uint32_t robot = plant.runtime().robot_id();
+        for (const std::string& why : {dds::second_writer(cmd_r.get(), "foresight/joint_torque_command", robot),
+                                       dds::second_writer(tr_r.get(), "foresight/plant_truth", robot),
+                                       dds::second_writer(ref_r.get(), "foresight/reference", robot)}) {
           if (why.empty() || !conflict.empty()) continue;
           conflict = why;
           std::fprintf(stderr, "foresight run: %s; stopping the run\n", why.c_str());
@@ -428,7 +408,12 @@ RunResult run_scenario(const RunOptions& o) {
     if (!conflict.empty()) {
       res.ok = false;
       res.error = conflict;
-    } else if (!ok) res.error = stop_requested() ? "the run was stopped" : "a component failed or the run timed out (see the log above)";
+    } else if (!ok) {
+      const std::string failed = mon.first_failure();
+      res.error = stop_requested()   ? "the run was stopped"
+                  : !failed.empty() ? failed
+                                    : "a component failed or the run timed out (see the log above)";
+    }
     else if (!res.ok) res.error = "the run ended with " + std::to_string(res.series.size()) + " of " + std::to_string(total) + " steps";
     write_file(dir / "measures.json", measures_file(res.measures, res.ok, res.error));
   } catch (const std::exception& e) {

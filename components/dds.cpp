@@ -1,5 +1,7 @@
 #include "dds.h"
 
+#include <cstdio>
+#include <cstdlib>
 #include <string>
 
 namespace foresight::dds {
@@ -46,7 +48,8 @@ void apply_profile(Profile p, dds_qos_t* qos, bool is_writer, bool flow_control)
   }
 }
 
-Participant::Participant(uint32_t domain_id, const std::string& cyclone_xml) {
+Participant::Participant(uint32_t domain_id, const std::string& cyclone_xml, std::string identity)
+    : identity_(std::move(identity)) {
   if (!cyclone_xml.empty()) {
     domain_ = Entity(check(dds_create_domain(domain_id, cyclone_xml.c_str()), "dds_create_domain"));
   }
@@ -57,6 +60,86 @@ WaitSet::WaitSet(const Participant& p)
     : ws_(check(dds_create_waitset(p.get()), "dds_create_waitset")),
       guard_(check(dds_create_guardcondition(p.get()), "dds_create_guardcondition")) {
   check(dds_waitset_attach(ws_.get(), guard_.get(), 0), "dds_waitset_attach");
+}
+
+std::string encode_identity(const WriterIdentity& w) {
+  return "component=" + w.component + ";robot=" + std::to_string(w.robot_id) + ";pid=" + std::to_string(w.pid) +
+         ";host=" + w.host;
+}
+
+WriterIdentity decode_identity(std::string_view text) {
+  WriterIdentity w;
+  while (!text.empty()) {
+    const size_t semi = text.find(';');
+    const std::string_view field = text.substr(0, semi);
+    text = semi == std::string_view::npos ? std::string_view() : text.substr(semi + 1);
+    const size_t eq = field.find('=');
+    if (eq == std::string_view::npos) continue;
+    const std::string_view key = field.substr(0, eq), value = field.substr(eq + 1);
+    const std::string v(value);
+    if (key == "component") w.component = v;
+    if (key == "host") w.host = v;
+    if (key == "robot") w.robot_id = static_cast<uint32_t>(std::strtoul(v.c_str(), nullptr, 10));
+    if (key == "pid") w.pid = std::strtol(v.c_str(), nullptr, 10);
+  }
+  return w;
+}
+
+std::string describe(const WriterIdentity& w) {
+  if (w.component.empty()) return "a writer without a Foresight identity (participant " + w.participant + ")";
+  return "'" + w.component + "' (pid " + std::to_string(w.pid) + " on host " + w.host + ")";
+}
+
+std::vector<WriterIdentity> matched_writers(dds_entity_t reader) {
+  std::vector<WriterIdentity> out;
+  dds_instance_handle_t hs[64];
+  const int32_t n = dds_get_matched_publications(reader, hs, 64);
+  for (int32_t i = 0; i < std::min<int32_t>(n, 64); ++i) {
+    dds_builtintopic_endpoint_t* e = dds_get_matched_publication_data(reader, hs[i]);
+    if (!e) continue;  // unmatched meanwhile
+    void* data = nullptr;
+    size_t size = 0;
+    WriterIdentity w;
+    if (e->qos && dds_qget_userdata(e->qos, &data, &size) && data) {
+      w = decode_identity(std::string_view(static_cast<const char*>(data), size));
+      dds_free(data);
+    }
+    char id[40];
+    const unsigned char* v = e->participant_key.v;
+    std::snprintf(id, sizeof id, "%02x%02x%02x%02x:%02x%02x%02x%02x:%02x%02x%02x%02x", v[0], v[1], v[2], v[3], v[4],
+                  v[5], v[6], v[7], v[8], v[9], v[10], v[11]);
+    w.participant = id;
+    dds_builtintopic_free_endpoint(e);
+    out.push_back(std::move(w));
+  }
+  return out;
+}
+
+std::string second_writer(dds_entity_t reader, const std::string& topic, uint32_t robot_id) {
+  std::vector<WriterIdentity> same;
+  for (auto& w : matched_writers(reader))
+    if (w.component.empty() || w.robot_id == robot_id) same.push_back(std::move(w));
+  if (same.size() <= 1) return "";
+  std::string who;
+  for (size_t i = 0; i < same.size(); ++i)
+    who += (i == 0 ? "" : i + 1 == same.size() ? " and " : ", ") + describe(same[i]);
+  return topic + " has " + std::to_string(same.size()) + " writers for robot " + std::to_string(robot_id) +
+         " on this domain, where one is expected: " + who;
+}
+
+namespace {
+void on_matched(dds_entity_t, dds_subscription_matched_status_t, void* arg) {
+  static_cast<std::atomic<bool>*>(arg)->store(true, std::memory_order_release);
+}
+}  // namespace
+
+void watch_matched_writers(dds_entity_t reader, std::atomic<bool>* changed) {
+  dds_listener_t* l = dds_create_listener(changed);
+  dds_lset_subscription_matched(l, on_matched);
+  const dds_return_t rc = dds_set_listener(reader, l);
+  dds_delete_listener(l);
+  check(rc, "dds_set_listener");
+  changed->store(true, std::memory_order_release);
 }
 
 int WaitSet::wait(int64_t timeout_ns) const {

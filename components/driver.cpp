@@ -17,6 +17,7 @@ class TypedFeed final : public DdsBinder::Feed {
         in_(in),
         component_(component) {
     ws.attach(r_);
+    r_.watch_writers(&writers_changed);
   }
   int poll(int chunk) override {
     return r_.take_each(
@@ -31,6 +32,7 @@ class TypedFeed final : public DdsBinder::Feed {
         chunk);
   }
   const InputBase& port() const override { return *in_; }
+  dds_entity_t reader() const override { return r_.get(); }
 
  private:
   dds::Reader<T> r_;
@@ -50,8 +52,18 @@ class TypedWriter final : public DdsBinder::Writer, public Sink<T> {
 
 }  // namespace
 
-DdsBinder::DdsBinder(const dds::Participant& p, dds::WaitSet& ws, std::string component)
-    : p_(p), ws_(ws), component_(std::move(component)) {}
+DdsBinder::DdsBinder(const dds::Participant& p, dds::WaitSet& ws, std::string component, uint32_t robot_id)
+    : p_(p), ws_(ws), component_(std::move(component)), robot_id_(robot_id) {}
+
+std::string DdsBinder::writer_conflict() {
+  for (auto& f : feeds_) {
+    if (!f->writers_changed.load(std::memory_order_acquire)) continue;
+    f->writers_changed.store(false, std::memory_order_relaxed);
+    std::string why = dds::second_writer(f->reader(), "foresight/" + f->port().topic(), robot_id_);
+    if (!why.empty()) return why;
+  }
+  return "";
+}
 
 DdsBinder::~DdsBinder() = default;
 
@@ -70,7 +82,7 @@ FORESIGHT_TOPICS(FORESIGHT_DDS_BIND_IMPL)
 int run_component(Component& c, const config::RuntimeConfig& rt, const config::DdsConfig& dds) {
   Node node(c.name(), rt, dds);
   dds::WaitSet ws(node.participant());
-  DdsBinder binder(node.participant(), ws, c.name());
+  DdsBinder binder(node.participant(), ws, c.name(), c.robot_id());
   for (OutputBase* o : c.outputs()) o->bind_to(binder);
   for (InputBase* i : c.inputs()) i->bind_to(binder);
   ws.attach(node.health_reader());
@@ -90,6 +102,12 @@ int run_component(Component& c, const config::RuntimeConfig& rt, const config::D
   std::string end_note;
   while (!stop_requested()) {
     ws.wait(DDS_MSECS(500));
+    if (const std::string why = binder.writer_conflict(); !why.empty()) {
+      // Obeying either writer would corrupt the run: fail it at once, naming both.
+      std::fprintf(stderr, "%s: %s\n", c.name().c_str(), why.c_str());
+      node.publish_health(LifeState::kFailed, why, engine.last_done());
+      return 1;
+    }
     int taken = 0;
     do {
       taken = binder.poll([&](const InputBase& in) { return engine.may_take(in); }, chunk);

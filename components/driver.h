@@ -17,7 +17,8 @@ int run_component(Component& c, const config::RuntimeConfig& rt, const config::D
 // Connects ports to DDS readers and writers on one participant; readers are attached to `ws`.
 class DdsBinder final : public Binder {
  public:
-  DdsBinder(const dds::Participant& p, dds::WaitSet& ws, std::string component);
+  // `robot_id`: the robot whose writers count for the one-writer check (writer_conflict).
+  DdsBinder(const dds::Participant& p, dds::WaitSet& ws, std::string component, uint32_t robot_id);
   ~DdsBinder() override;
 #define FORESIGHT_DDS_BIND(Type, Short, Prof)                   \
   void bind(In<foresight_msg_##Type>* in) override;             \
@@ -34,12 +35,20 @@ class DdsBinder final : public Binder {
     return n;
   }
 
+  // Every input's topic has one writer per robot (the one producer of docs/design.md §1.3): if an
+  // input's reader has matched a second writer for this robot since the last call, a message naming
+  // the topic and both writers' components; "" otherwise. Cheap when nothing changed (one atomic
+  // load per input), so drivers call it every step.
+  std::string writer_conflict();
+
   // One input's reader.
   class Feed {
    public:
     virtual ~Feed() = default;
     virtual int poll(int chunk) = 0;
     virtual const InputBase& port() const = 0;
+    virtual dds_entity_t reader() const = 0;
+    std::atomic<bool> writers_changed{false};  // set by the reader's matched listener
   };
   // One output's writer.
   class Writer {
@@ -51,6 +60,7 @@ class DdsBinder final : public Binder {
   const dds::Participant& p_;
   dds::WaitSet& ws_;
   std::string component_;
+  uint32_t robot_id_;
   std::vector<std::unique_ptr<Feed>> feeds_;
   std::vector<std::unique_ptr<Writer>> writers_;
 };

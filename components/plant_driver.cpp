@@ -14,7 +14,7 @@ int run_plant(PlantInterface& plant, const config::RuntimeConfig& rt, const conf
   Node node(o.name, rt, dds);
   dds::WaitSet ws(node.participant());
   PlantPorts ports(o.name, rt.robot_id(), plant.has_truth());
-  DdsBinder binder(node.participant(), ws, o.name);
+  DdsBinder binder(node.participant(), ws, o.name, rt.robot_id());
   for (OutputBase* out : ports.outputs()) out->bind_to(binder);
   for (InputBase* in : ports.inputs()) in->bind_to(binder);
   StopWake wake(&ws);
@@ -44,6 +44,11 @@ int run_plant(PlantInterface& plant, const config::RuntimeConfig& rt, const conf
   auto take = [&] { return binder.poll([](const InputBase&) { return true; }, 64); };
 
   for (; k <= steps && !stop_requested(); ++k) {
+    // A second controller (or any second writer of an input) would move the arm too: stop.
+    if (std::string conflict = binder.writer_conflict(); !conflict.empty()) {
+      why = std::move(conflict);
+      break;
+    }
     plant.read(&reading);
     ports.publish(reading, k, step_stamp_ns(k, period_s));
     if (k == steps) break;

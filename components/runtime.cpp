@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <map>
+#include <unistd.h>
 #include <vector>
 
 #include "cyclone.h"
@@ -73,6 +74,17 @@ bool accept_joint_state(Node& node, const foresight_msg_JointState& s) {
 }
 
 namespace {
+// This process's writer identity (dds::WriterIdentity).
+std::string node_identity(const std::string& component, uint32_t robot_id) {
+  dds::WriterIdentity w;
+  w.component = component;
+  w.robot_id = robot_id;
+  w.pid = static_cast<long>(getpid());
+  char host[256] = {0};
+  if (gethostname(host, sizeof host - 1) == 0) w.host = host;
+  return dds::encode_identity(w);
+}
+
 // Under a launcher, its launch file's DDS settings (CYCLONEDDS_URI, FORESIGHT_DOMAIN_ID) rule every
 // component, so that a launch file alone decides interfaces and peers.
 uint32_t launch_domain(const config::DdsConfig& dds) {
@@ -88,7 +100,7 @@ std::string launch_xml(const config::DdsConfig& dds) {
 Node::Node(std::string component, const config::RuntimeConfig& rt, const config::DdsConfig& dds)
     : component_(std::move(component)),
       rt_(rt),
-      participant_(launch_domain(dds), launch_xml(dds)),
+      participant_(launch_domain(dds), launch_xml(dds), node_identity(component_, rt.robot_id())),
       health_t_(participant_),
       health_w_(participant_, health_t_),
       health_r_(participant_, health_t_) {
@@ -115,7 +127,7 @@ void Node::publish_health(LifeState s, const std::string& message, uint64_t last
 void Node::drain_health() {
   health_r_.take_each([this](const foresight_msg_Health& h) {
     if (h.robot_id != rt_.robot_id()) return;
-    seen_[h.component] = {static_cast<LifeState>(h.state), h.last_seq, h.deadline_misses};
+    seen_[h.component] = {static_cast<LifeState>(h.state), h.last_seq, h.deadline_misses, std::string(h.message)};
   });
 }
 
@@ -129,6 +141,13 @@ uint64_t Node::last_seq_of(const std::string& c) {
   drain_health();
   auto it = seen_.find(c);
   return it == seen_.end() ? 0 : it->second.last_seq;
+}
+
+std::string Node::first_failure() {
+  drain_health();
+  for (const auto& [c, s] : seen_)
+    if (s.state == LifeState::kFailed) return c + " failed" + (s.message.empty() ? "" : ": " + s.message);
+  return "";
 }
 
 uint64_t Node::deadline_misses_seen() {

@@ -62,6 +62,8 @@ class Node {
   LifeState state_of(const std::string& component);
   // last_seq the component published with its latest Health.
   uint64_t last_seq_of(const std::string& component);
+  // "<component> failed: <its message>" for a component whose latest Health is FAILED; "" if none.
+  std::string first_failure();
   // Sum of deadline_misses over every component's latest Health.
   uint64_t deadline_misses_seen();
   // Reader of every component's Health, to attach to a waitset.
@@ -82,6 +84,7 @@ class Node {
     LifeState state;
     uint64_t last_seq;
     uint64_t deadline_misses;
+    std::string message;
   };
   std::map<std::string, Seen> seen_;
 };

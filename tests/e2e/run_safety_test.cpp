@@ -65,20 +65,32 @@ TEST(RunSafety, TwoDefaultRunsAtOnceEachGetTheirOwnDomainAndSucceed) {
   }
 }
 
-// Disabled: racy on a loaded machine (the clean-clone CI run saw both runs fail without the
-// "2 writers" reason in measures.json: which run notices the other first, and when, is timing).
-// The second-writer check itself stays in run's monitor; making it deterministic is open (issue 14).
-TEST(RunSafety, DISABLED_TwoRunsForcedOntoOneDomainFailAtOnceNamingTheSecondWriter) {
-  const fs::path a = tmpdir("same_a"), b = tmpdir("same_b");
-  const std::string s = " run --scenario thesis --quiet --no-record --domain 77 --plant-set 'runtime { duration_s: 3 }' --out ";
-  sh("(" + kBin + s + a.string() + " > " + (a / "log").string() + " 2>&1; echo $? > " + (a / "rc").string() + ") & " +
-     kBin + s + b.string() + " > " + (b / "log").string() + " 2>&1; echo $? > " + (b / "rc").string() + "; wait");
-  for (const fs::path& d : {a, b}) {
-    EXPECT_EQ(slurp(d / "rc"), "1\n") << slurp(d / "log");
-    const std::string m = slurp(d / "measures.json");
-    EXPECT_NE(m.find("\"complete\": false"), std::string::npos) << m;
-    EXPECT_NE(m.find("2 writers on this domain"), std::string::npos) << m;
-  }
+// A stray controller already on the run's domain answers every step too: the plant sees a second
+// writer of its command topic and fails the run at once, naming both components (issue 14). The
+// stray starts first, so its writer is discovered before the plant's first step; the outcome does
+// not depend on timing.
+TEST(RunSafety, AStrayControllerOnTheDomainFailsTheRunNamingBothWriters) {
+  const fs::path d = tmpdir("stray");
+  { std::ofstream(d / "stray.textproto") << "kind: \"stiffness\"\ndds { domain_id: 77 }\n"; }
+  // The stray ends when the run's plant fails (it follows the plant's Health); killed anyway at the end.
+  ASSERT_EQ(sh(kBin + " controller --config " + (d / "stray.textproto").string() + " > " +
+               (d / "stray.log").string() + " 2>&1 & echo $! > " + (d / "stray.pid").string()), 0);
+  const std::string stray = std::to_string(std::stoi(slurp(d / "stray.pid")));
+  usleep(500000);  // the stray's participant is up before the run starts
+  std::string log;
+  const int rc = sh(kBin + " run --scenario thesis --quiet --no-record --domain 77 --plant-set 'runtime { duration_s: 3 }' --out " +
+                        d.string() + " 2>&1",
+                    &log);
+  sh("kill " + stray + " 2>/dev/null");
+  EXPECT_NE(rc, 0) << log;
+  const std::string m = slurp(d / "measures.json");
+  EXPECT_NE(m.find("\"complete\": false"), std::string::npos) << m;
+  EXPECT_NE(m.find("joint_torque_command has 2 writers for robot "), std::string::npos) << m << log;
+  // Both writers by name: two 'controller's, the stray with its pid.
+  const size_t first = m.find("'controller' (pid ");
+  ASSERT_NE(first, std::string::npos) << m;
+  EXPECT_NE(m.find("'controller' (pid ", first + 1), std::string::npos) << m;
+  EXPECT_NE(m.find("(pid " + stray + " "), std::string::npos) << "the stray's pid " << stray << " not named: " << m;
 }
 
 TEST(RunSafety, KillingTheRunLeavesNoChildAndAStoppedRunIsMarkedIncomplete) {
