@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <thread>
 #include <fcntl.h>
 #include <signal.h>
@@ -94,6 +95,9 @@ class DomainLock {
  private:
   int fd_ = -1;
 };
+
+// How often run's monitor drains its readers (only Health wakes it sooner).
+constexpr int64_t kDrainPeriod = DDS_MSECS(10);
 
 // measures.json with whether the run is complete and, if not, why.
 std::string measures_file(const Measures& m, bool complete, const std::string& reason) {
@@ -274,14 +278,20 @@ RunResult run_scenario(const RunOptions& o) {
     dds::Reader<foresight_msg_Reference> ref_r(p);
     dds::Reader<foresight_msg_ControllerStatus> st_r(p);
     dds::Reader<foresight_msg_JointTorqueCommand> cmd_r(p);
-    dds::Reader<foresight_msg_JointState> js_r(p);
     dds::Reader<foresight_msg_ParameterEstimate> est_r(p);
+    // Without truth (the gateway), the series comes from the measured joints and force; with it,
+    // those readers would only cost every step two more datagrams and wakeups.
+    const bool truth = o.plant_kind != "gateway";
+    std::optional<dds::Reader<foresight_msg_JointState>> js_r;
+    std::optional<dds::Reader<foresight_msg_RawWrench>> raw_r;
+    if (!truth) {
+      js_r.emplace(p);
+      raw_r.emplace(p);
+    }
+    // Only Health wakes the monitor; it drains its data readers every kDrainPeriod instead of
+    // waking for each of the ~7 samples a step brings (it is off the loop's critical path, and
+    // the readers keep every sample; docs/design.md §1.5).
     dds::WaitSet ws(p);
-    ws.attach(tr_r);
-    ws.attach(ref_r);
-    ws.attach(st_r);
-    ws.attach(cmd_r);
-    ws.attach(js_r);
     ws.attach(mon.health_reader());
     StopWake wake(&ws);
 
@@ -296,15 +306,12 @@ RunResult run_scenario(const RunOptions& o) {
       group.start(spec);
     }
 
-    // Without truth (the gateway), the series comes from the measured joints and force.
     const plant::ArmParams arm = plant::arm_params(plant.arm());
     SeriesBuilder sb([arm](const double q[2], double tip[2]) {
       const plant::Vec2 x = plant::forward_kinematics(arm, plant::Vec2(q[0], q[1]));
       tip[0] = x[0];
       tip[1] = x[1];
     });
-    dds::Reader<foresight_msg_RawWrench> raw_r(p);
-    ws.attach(raw_r);
     std::ofstream cmds(dir / "commands.csv");
     cmds << "seq,tau1_nm,tau2_nm\n";
     std::string conflict;  // set by the watcher: a second writer of a single-writer topic
@@ -332,7 +339,7 @@ RunResult run_scenario(const RunOptions& o) {
     std::thread watcher([&] {
       Progress bar("run " + o.controller, static_cast<double>(total), o.progress);
       while (!group_done.load() && !stop_requested()) {
-        ws.wait(DDS_MSECS(200));
+        ws.wait(kDrainPeriod);
         tr_r.take_each([&](const foresight_msg_PlantTruth& s) {
           sb.on_truth(s);
           truth_seen = std::max(truth_seen, s.seq);
@@ -341,8 +348,8 @@ RunResult run_scenario(const RunOptions& o) {
         });
         ref_r.take_each([&](const foresight_msg_Reference& s) { sb.on_reference(s); });
         st_r.take_each([&](const foresight_msg_ControllerStatus& s) { sb.on_status(s); });
-        js_r.take_each([&](const foresight_msg_JointState& s) { sb.on_joint_state(s); });
-        raw_r.take_each([&](const foresight_msg_RawWrench& s) { sb.on_raw_wrench(s); });
+        if (js_r) js_r->take_each([&](const foresight_msg_JointState& s) { sb.on_joint_state(s); });
+        if (raw_r) raw_r->take_each([&](const foresight_msg_RawWrench& s) { sb.on_raw_wrench(s); });
         cmd_r.take_each(on_command);
         est_r.take_each(on_estimate);
         mon.drain_health();
@@ -374,7 +381,8 @@ RunResult run_scenario(const RunOptions& o) {
         st_r.take_each([&](const foresight_msg_ControllerStatus& s) { sb.on_status(s); });
         tr_r.take_each([&](const foresight_msg_PlantTruth& s) { sb.on_truth(s); });
         ref_r.take_each([&](const foresight_msg_Reference& s) { sb.on_reference(s); });
-        js_r.take_each([&](const foresight_msg_JointState& s) { sb.on_joint_state(s); });
+        if (js_r) js_r->take_each([&](const foresight_msg_JointState& s) { sb.on_joint_state(s); });
+        if (raw_r) raw_r->take_each([&](const foresight_msg_RawWrench& s) { sb.on_raw_wrench(s); });
         cmd_r.take_each(on_command);
         est_r.take_each(on_estimate);
       }
