@@ -14,7 +14,8 @@ int config(int argc, char** argv);      // print default configurations, check f
 int launch(int argc, char** argv);      // start the components of a launch file (apps/launch_cmd.cpp)
 int run(int argc, char** argv);         // run a scenario in lockstep and measure it (apps/run_cmd.cpp)
 int compare(int argc, char** argv);     // every controller on a scenario, tabulated (apps/compare_cmd.cpp)
-int identify(int argc, char** argv);    // identification experiment, in-process (apps/identify/identify_cmd.cpp)
+int identify(int argc, char** argv);
+int security(int argc, char** argv);    // DDS Security files for a domain (apps/security_cmd.cpp)    // identification experiment, in-process (apps/identify/identify_cmd.cpp)
 // Recordings: recording/commands.h.
 
 }  // namespace foresight::cmd

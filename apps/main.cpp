@@ -25,6 +25,7 @@ const Command kCommands[] = {
     {"run", foresight::cmd::run, "run a scenario in lockstep, every component its own process; writes measures"},
     {"compare", foresight::cmd::compare, "run a scenario once per controller (and with the wall off); writes compare.md"},
     {"launch", foresight::cmd::launch, "start the components of a launch file as separate processes"},
+    {"security", foresight::cmd::security, "DDS Security: make a domain's authority, identities, governance and permissions"},
     {"plant", foresight::cmd::plant, "the sim plant process (arm, friction, contact, sensors, actuators)"},
     {"gateway", foresight::cmd::gateway, "the hardware gateway process: the robot over UDP as the plant, with safety rules"},
     {"emulator", foresight::cmd::emulator, "the hardware emulator: the plant model behind the gateway's UDP protocol, with faults"},

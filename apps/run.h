@@ -30,6 +30,7 @@ struct RunOptions {
   bool realtime = false;               // steady-clock real time instead of lockstep
   bool with_nlp = false;               // run the full-horizon NLP beside the loop (foresight nlp)
   std::string plant_kind = "plant";    // plant: the sim plant; gateway: the emulator behind the gateway
+  std::string security_dir;            // DDS Security on with this `foresight security init` folder; empty: off
 };
 
 // How it went.

@@ -32,6 +32,7 @@
 #include "recorder_config.h"
 #include "run.h"
 #include "runtime.h"
+#include "security.h"
 #include "series.h"
 
 namespace foresight {
@@ -136,6 +137,10 @@ RunResult run_scenario(const RunOptions& o) {
                      o.domain_id);
     }
     dds.set_domain_id(res.domain_id);
+    if (!o.security_dir.empty()) {
+      dds.set_security_dir(fs::absolute(o.security_dir).string());
+      security::cyclone_security_element(dds.security_dir(), "plant");  // refuses a folder init did not make, now
+    }
 
     // Plant: the scenario's environment, made "true" by the offsets under test.
     config::PlantConfig plant = default_plant();
@@ -461,6 +466,7 @@ int run(int argc, char** argv) {
   app.add_flag("--estimators", estimators, "run the force and RLS estimators (the default); the controller reads the filtered force");
   app.add_flag("--no-estimators", no_estimators,
                "no force or RLS estimator: the controller reads the raw, biased force (empi refuses it)");
+  app.add_option("--security", o.security_dir, "DDS Security on, with the folder `foresight security init` made");
   app.add_flag("--nlp", o.with_nlp, "run the full-horizon NLP (foresight nlp) beside the loop; it publishes NlpSolution");
   app.add_option("--plant", o.plant_kind, "plant: the sim plant; gateway: the emulated robot behind the gateway")
       ->capture_default_str();

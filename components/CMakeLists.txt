@@ -16,7 +16,14 @@ target_link_libraries(foresight_component PUBLIC foresight_topics foresight_core
 add_library(foresight_dds STATIC dds.cpp runtime.cpp driver.cpp plant_driver.cpp)
 target_include_directories(foresight_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(foresight_dds PUBLIC foresight_component foresight_topics CycloneDDS::ddsc foresight_core
-  PRIVATE foresight_warnings)
+  foresight_security PRIVATE foresight_warnings)
+
+# DDS Security: the authority, identities, governance and permissions (OpenSSL), and the Cyclone
+# <Security> element that loads Cyclone's plugins with them.
+find_package(OpenSSL REQUIRED)
+add_library(foresight_security STATIC security.cpp)
+target_include_directories(foresight_security PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(foresight_security PUBLIC CycloneDDS::ddsc PRIVATE OpenSSL::Crypto ${CMAKE_DL_LIBS} foresight_warnings)
 
 # The launcher: components as separate processes.
 add_library(foresight_launcher STATIC launcher.cpp launch_config.cpp)

@@ -1,5 +1,7 @@
 #include "launcher.h"
 
+#include <filesystem>
+
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -193,12 +195,20 @@ ChildSpec child_for(const config::ComponentLaunch& c, const std::string& launch_
 }
 
 std::map<std::string, std::string> launch_env(const config::DdsConfig& dds) {
-  return {{"CYCLONEDDS_URI", cyclone_xml(dds)}, {"FORESIGHT_DOMAIN_ID", std::to_string(dds.domain_id())}};
+  std::map<std::string, std::string> env = {{"CYCLONEDDS_URI", cyclone_xml(dds)},
+                                            {"FORESIGHT_DOMAIN_ID", std::to_string(dds.domain_id())}};
+  // Each child adds its own identity's <Security> element (runtime.cpp).
+  if (!dds.security_dir().empty()) env["FORESIGHT_SECURITY_DIR"] = std::filesystem::absolute(dds.security_dir()).string();
+  return env;
 }
 
 int run_launch(const config::LaunchFile& launch, const std::string& launch_dir) {
   install_stop_handlers();
-  ProcessGroup group(launch_env(launch.dds()));
+  // A relative security folder is the launch file's, as its other paths are.
+  config::DdsConfig dds = launch.dds();
+  if (!dds.security_dir().empty() && std::filesystem::path(dds.security_dir()).is_relative())
+    dds.set_security_dir((std::filesystem::path(launch_dir) / dds.security_dir()).string());
+  ProcessGroup group(launch_env(dds));
   for (const auto& c : launch.component()) {
     const ChildSpec s = child_for(c, launch_dir);
     std::fprintf(stderr, "launch: starting %s:", s.name.c_str());

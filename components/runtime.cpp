@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "cyclone.h"
+#include "security.h"
 
 namespace foresight {
 
@@ -91,16 +92,20 @@ uint32_t launch_domain(const config::DdsConfig& dds) {
   const char* d = std::getenv("FORESIGHT_DOMAIN_ID");
   return d ? static_cast<uint32_t>(std::strtoul(d, nullptr, 10)) : dds.domain_id();
 }
-std::string launch_xml(const config::DdsConfig& dds) {
-  if (std::getenv("FORESIGHT_DOMAIN_ID") && std::getenv("CYCLONEDDS_URI")) return std::getenv("CYCLONEDDS_URI");
-  return cyclone_xml(dds);
+// ... and its security folder (FORESIGHT_SECURITY_DIR), to which this process adds its own identity.
+std::string launch_xml(const config::DdsConfig& dds, const std::string& component) {
+  const bool launched = std::getenv("FORESIGHT_DOMAIN_ID") && std::getenv("CYCLONEDDS_URI");
+  const std::string xml = launched ? std::string(std::getenv("CYCLONEDDS_URI")) : cyclone_xml(dds);
+  const char* env_dir = launched ? std::getenv("FORESIGHT_SECURITY_DIR") : nullptr;
+  const std::string dir = env_dir ? std::string(env_dir) : dds.security_dir();
+  return dir.empty() ? xml : security::with_security(xml, dir, component);
 }
 }  // namespace
 
 Node::Node(std::string component, const config::RuntimeConfig& rt, const config::DdsConfig& dds)
     : component_(std::move(component)),
       rt_(rt),
-      participant_(launch_domain(dds), launch_xml(dds), node_identity(component_, rt.robot_id())),
+      participant_(launch_domain(dds), launch_xml(dds, component_), node_identity(component_, rt.robot_id())),
       health_t_(participant_),
       health_w_(participant_, health_t_),
       health_r_(participant_, health_t_) {

@@ -10,6 +10,7 @@ PACKAGES=(
   build-essential cmake pkg-config ccache git
   cyclonedds-dev cyclonedds-tools libeigen3-dev coinor-libipopt-dev libprotobuf-dev protobuf-compiler
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev libzstd-dev liblz4-dev zlib1g-dev
+  libssl-dev
   gnuplot-nox chromium
 )
 

@@ -1,0 +1,48 @@
+// DDS Security for a Foresight domain (docs/design.md §1.4): a certificate authority, one identity per
+// component, a governance document (every topic encrypted and access-controlled, no unauthenticated
+// participant) and permissions that say which component may write and read which topic, all signed
+// by the authority. Cyclone's own security plugins (authentication, access control, cryptography)
+// enforce them; OpenSSL makes the keys, certificates and S/MIME signatures.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace foresight::security {
+
+// What one identity may do besides Health (which every identity writes and reads): topic short
+// names ("joint_state") it may publish and subscribe.
+struct Grant {
+  std::string identity;
+  std::vector<std::string> publish, subscribe;
+};
+
+// The policy: one grant per component kind. Only the controller writes joint torque commands, only
+// the plant or gateway joint state; the recorder and run's monitor read everything.
+std::vector<Grant> default_grants();
+
+// What `foresight security init` makes.
+struct InitOptions {
+  std::string dir;                            // output folder (created; must not hold an authority yet)
+  std::vector<std::string> extra_identities;  // further identities, allowed Health only
+  uint32_t domain_max = 230;                  // the grants cover domains 0..domain_max (Cyclone: at most 230)
+  int validity_days = 3650;                   // certificates and grants, days from now
+};
+
+// Writes DIR/ca_cert.pem, DIR/ca_key.pem, DIR/governance.{xml,p7s}, DIR/permissions.{xml,p7s} and
+// DIR/identities/<name>/{cert,key}.pem. Throws std::runtime_error naming the file or step that failed.
+void init(const InitOptions& o);
+
+// The Cyclone <Security> element that makes participant `identity` use the files of `dir`; throws
+// std::runtime_error naming the missing file (an identity init did not make, say).
+std::string cyclone_security_element(const std::string& dir, const std::string& identity);
+
+// `xml` (a Cyclone configuration with one <Domain>) with that <Security> element inside its Domain.
+std::string with_security(const std::string& xml, const std::string& dir, const std::string& identity);
+
+// Folder holding Cyclone's security plugins (libdds_security_auth.so, ...), found beside the
+// libddsc this program runs with; throws if they are not installed.
+std::string plugin_dir();
+
+}  // namespace foresight::security

@@ -1,0 +1,81 @@
+// DDS Security on (issue 11): the loop runs and records with every component authenticated and
+// every topic encrypted, and gives the unsecured run's commands bit for bit; a participant without
+// a valid identity, or with one not permitted, can neither read the joint state nor command torque.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <string>
+
+#include "fixtures/shell.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using foresight::fixtures::sh;
+using foresight::fixtures::slurp;
+
+const std::string kBin = FORESIGHT_BIN;
+const std::string kProbe = SECURITY_PROBE_BIN;
+
+TEST(Security, TheLoopRunsSecuredAndNoOutsiderReadsStateOrCommandsTorque) {
+  const fs::path d = fs::temp_directory_path() / ("foresight_security_" + std::to_string(getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  ASSERT_EQ(sh(kBin + " security init " + (d / "keys").string() + " --identity intruder"), 0);
+  // A second init into the same folder is refused (it would replace the authority under running components).
+  std::string log;
+  EXPECT_NE(sh(kBin + " security init " + (d / "keys").string(), &log), 0);
+  EXPECT_NE(log.find("already there"), std::string::npos) << log;
+
+  // Four seconds of the thesis scenario, secured, recorded, on a domain the probes can name.
+  const std::string opts = " --scenario thesis --quiet --plant-set 'runtime { duration_s: 4 }'";
+  ASSERT_EQ(sh(kBin + " run" + opts + " --domain 78 --security " + (d / "keys").string() + " --out " + (d / "sec").string() +
+               " > " + (d / "sec.log").string() + " 2>&1 & echo $! > " + (d / "pid").string()),
+            0);
+  usleep(1500000);  // the run's participants are up
+  std::string plain, intruder, planner;
+  sh(kProbe + " --domain 78 --seconds 3", &plain);
+  sh(kProbe + " --domain 78 --seconds 2 --security " + (d / "keys").string() + " --identity intruder", &intruder);
+  sh(kProbe + " --domain 78 --seconds 1 --security " + (d / "keys").string() + " --identity planner", &planner);
+  const std::string pid = std::to_string(std::stoi(slurp(d / "pid")));
+  for (int i = 0; i < 600 && sh("kill -0 " + pid + " 2>/dev/null") == 0; ++i) usleep(100000);
+
+  // No identity: it joins nothing, sees no state, and no reader matches its commands.
+  EXPECT_NE(plain.find("reader: 0 samples"), std::string::npos) << plain;
+  EXPECT_NE(plain.find("writer: matched 0 readers"), std::string::npos) << plain;
+  // A valid identity granted nothing but Health: neither endpoint may be made.
+  EXPECT_NE(intruder.find("reader: refused"), std::string::npos) << intruder;
+  EXPECT_NE(intruder.find("writer: refused"), std::string::npos) << intruder;
+  // The planner reads the state, but only the controller may write torque commands.
+  EXPECT_EQ(planner.find("reader: refused"), std::string::npos) << planner;
+  EXPECT_NE(planner.find("writer: refused"), std::string::npos) << planner;
+
+  const std::string m = slurp(d / "sec" / "measures.json");
+  EXPECT_NE(m.find("\"complete\": true"), std::string::npos) << m << slurp(d / "sec.log");
+  ASSERT_TRUE(fs::exists(d / "sec" / "run.mcap")) << slurp(d / "sec.log");
+  std::string info;
+  EXPECT_EQ(sh(kBin + " info " + (d / "sec" / "run.mcap").string(), &info), 0) << info;
+  EXPECT_NE(info.find("joint_torque_command"), std::string::npos) << info;
+
+  // Security changes who may talk, never what is said: the unsecured run's commands, bit for bit.
+  // Beside that run the same probe does read the state (the control of the "0 samples" above).
+  ASSERT_EQ(sh(kBin + " run" + opts + " --no-record --domain 78 --out " + (d / "plain").string() + " > " +
+               (d / "plain.log").string() + " 2>&1 & echo $! > " + (d / "pid").string()),
+            0);
+  usleep(1500000);
+  std::string control;
+  sh(kProbe + " --domain 78 --seconds 1 --read-only", &control);
+  const std::string pid2 = std::to_string(std::stoi(slurp(d / "pid")));
+  for (int i = 0; i < 600 && sh("kill -0 " + pid2 + " 2>/dev/null") == 0; ++i) usleep(100000);
+  EXPECT_EQ(control.find("reader: 0 samples"), std::string::npos) << control;
+  EXPECT_NE(control.find("samples"), std::string::npos) << control;
+  EXPECT_NE(slurp(d / "plain" / "measures.json").find("\"complete\": true"), std::string::npos) << slurp(d / "plain.log");
+  const std::string a = slurp(d / "sec" / "commands.csv"), b = slurp(d / "plain" / "commands.csv");
+  EXPECT_GT(a.size(), 1000u);
+  EXPECT_TRUE(a == b) << "secured and unsecured commands differ";
+  fs::remove_all(d);
+}
+
+}  // namespace
