@@ -13,7 +13,8 @@ add_library(foresight_identify STATIC identify/identify.cpp)
 target_link_libraries(foresight_identify PUBLIC foresight_estimator foresight_plant foresight_planner foresight_mpc
   foresight_core PRIVATE foresight_warnings)
 
-add_executable(foresight main.cpp compare_cmd.cpp config_cmd.cpp run_cmd.cpp launch_cmd.cpp identify/identify_cmd.cpp)
+add_executable(foresight main.cpp compare_cmd.cpp config_cmd.cpp run_cmd.cpp launch_cmd.cpp optimality_cmd.cpp
+  identify/identify_cmd.cpp)
 target_include_directories(foresight PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(foresight PRIVATE FORESIGHT_VERSION_STRING="${FORESIGHT_VERSION}-${FORESIGHT_GIT}")
 target_link_libraries(foresight PRIVATE foresight_warnings foresight_core foresight_dds foresight_launcher CLI11::CLI11

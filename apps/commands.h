@@ -15,6 +15,7 @@ int launch(int argc, char** argv);      // start the components of a launch file
 int run(int argc, char** argv);         // run a scenario in lockstep and measure it (apps/run_cmd.cpp)
 int compare(int argc, char** argv);     // every controller on a scenario, tabulated (apps/compare_cmd.cpp)
 int identify(int argc, char** argv);    // identification experiment, in-process (apps/identify/identify_cmd.cpp)
+int optimality(int argc, char** argv);  // the optimality gap of a recorded run's controller (apps/optimality_cmd.cpp)
 // Recordings: recording/commands.h.
 
 }  // namespace foresight::cmd

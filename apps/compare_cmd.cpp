@@ -186,7 +186,9 @@ int compare(int argc, char** argv) {
   CLI::App app{"Run a scenario once per controller (lockstep, separate processes) and tabulate the measures."};
   std::string scenario = "thesis", out;
   uint32_t domain = 40;
-  std::vector<std::string> kinds = {"empi", "empi-thesis", "pi", "joint-sd", "bfgs", "stiffness", "impedance", "hybrid", "reduced"};
+  // nlp: the full-horizon NLP (eq 5.34-5.36, Ipopt) in the loop, re-solved every NLP step (2 control
+  // periods, mpc/nlp_controller.h); lockstep waits for it, so the slowest row.
+  std::vector<std::string> kinds = {"empi", "empi-thesis", "pi", "joint-sd", "bfgs", "nlp", "stiffness", "impedance", "hybrid", "reduced"};
   bool no_variants = false, quiet = false, no_plots = false;
   std::string gnuplot = "gnuplot";
   app.add_option("--scenario", scenario, "built-in scenario name (thesis) or a Scenario textproto")->capture_default_str();

@@ -43,6 +43,7 @@ const Command kCommands[] = {
     {"export", foresight::cmd::export_csv, "export a recording as one CSV file per topic"},
     {"replay", foresight::cmd::replay, "publish a recording's samples, at a rate or in lockstep with a component"},
     {"plot", foresight::cmd::plot, "PNG figures of a recording (tracking, force, torques, compute time) via gnuplot"},
+    {"optimality", foresight::cmd::optimality, "the optimality gap of a recorded run: its commands against the full-horizon NLP, per phase"},
     {"view", foresight::cmd::view, "HTML page animating a recorded run (arm, wall, reference, contact force)"},
 };
 

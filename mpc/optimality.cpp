@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "measures.h"
+
 namespace foresight::mpc {
 
 const char* task_phase_name(TaskPhase p) {
@@ -65,6 +67,33 @@ OptimalityGap OptimalityGapSolver::evaluate(const OptimalityStep& s) {
   g.ratio = g.optimal_cost > 0 ? g.controller_cost / g.optimal_cost
                                : (g.controller_cost > 0 ? std::numeric_limits<double>::infinity() : 1.0);
   return g;
+}
+
+std::array<PhaseGapSummary, 4> summarize_gaps(const std::vector<OptimalityGap>& gaps) {
+  std::array<PhaseGapSummary, 4> out;
+  std::array<std::vector<double>, 4> ratio, diff;
+  for (size_t i = 0; i < out.size(); ++i) out[i].phase = static_cast<TaskPhase>(i);
+  for (const OptimalityGap& g : gaps) {
+    const size_t i = static_cast<size_t>(g.phase);
+    ++out[i].steps;
+    if (g.status == NlpStatus::kFailure) {
+      ++out[i].failures;
+      continue;
+    }
+    if (g.status == NlpStatus::kMaxIterations) ++out[i].max_iterations;
+    ratio[i].push_back(g.ratio);
+    diff[i].push_back(g.difference);
+  }
+  for (size_t i = 0; i < out.size(); ++i) {
+    if (ratio[i].empty()) continue;
+    out[i].ratio_p50 = percentile(ratio[i], 50);
+    out[i].ratio_p90 = percentile(ratio[i], 90);
+    out[i].ratio_max = percentile(ratio[i], 100);
+    out[i].difference_p50 = percentile(diff[i], 50);
+    out[i].difference_p90 = percentile(diff[i], 90);
+    out[i].difference_max = percentile(diff[i], 100);
+  }
+  return out;
 }
 
 }  // namespace foresight::mpc

@@ -6,7 +6,11 @@
 // OptimalityGapSolver per run, evaluate() on every N-th recorded step.
 #pragma once
 
+#include <array>
+#include <cstddef>
 #include <cstdint>
+#include <limits>
+#include <vector>
 
 #include "controller.h"
 #include "nlp.h"
@@ -67,6 +71,25 @@ class OptimalityGapSolver {
   NlpProblem problem_;
   std::vector<double> held_;
 };
+
+// The gap over the judged steps of one phase: nearest-rank percentiles (components/measures.h) of
+// the steps whose NLP did not fail; a failed solve is counted, not summarized (its "optimum" is the
+// held command).
+struct PhaseGapSummary {
+  TaskPhase phase = TaskPhase::kFree;
+  size_t steps = 0;           // steps of this phase judged
+  size_t failures = 0;        // of which Ipopt failed (left out of the percentiles)
+  size_t max_iterations = 0;  // of which Ipopt stopped at max_iterations (kept: the gap is then a lower bound)
+  double ratio_p50 = std::numeric_limits<double>::quiet_NaN();  // NaN when no step was summarized
+  double ratio_p90 = std::numeric_limits<double>::quiet_NaN();
+  double ratio_max = std::numeric_limits<double>::quiet_NaN();
+  double difference_p50 = std::numeric_limits<double>::quiet_NaN();
+  double difference_p90 = std::numeric_limits<double>::quiet_NaN();
+  double difference_max = std::numeric_limits<double>::quiet_NaN();
+};
+
+// One summary per phase, in the order free, impact, hold, slide.
+std::array<PhaseGapSummary, 4> summarize_gaps(const std::vector<OptimalityGap>& gaps);
 
 // eq 5.35 of the constant torque tau_nm held over the whole horizon of problem p (clipped into the
 // model's bounds).
