@@ -9,3 +9,12 @@ add_executable(config_check_tests config_check_test.cpp)
 target_link_libraries(config_check_tests PRIVATE foresight_config_kinds GTest::gtest_main foresight_warnings)
 target_compile_definitions(config_check_tests PRIVATE FORESIGHT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(config_check_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
+# `foresight optimality` on a short recorded run (made once: a single ctest entry).
+add_executable(optimality_tests optimality_test.cpp)
+target_link_libraries(optimality_tests PRIVATE GTest::gtest_main foresight_warnings)
+target_include_directories(optimality_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+target_compile_definitions(optimality_tests PRIVATE FORESIGHT_BIN="$<TARGET_FILE:foresight>")
+add_dependencies(optimality_tests foresight)
+add_test(NAME optimality_tests COMMAND optimality_tests)
+set_tests_properties(optimality_tests PROPERTIES TIMEOUT 120)
