@@ -9,6 +9,7 @@
 // own table in compare.md, DIR/grid.csv and a figure (DIR/plots/grid.png).
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <iterator>
@@ -210,13 +211,15 @@ int compare(int argc, char** argv) {
   app.add_option("--grid-forces", grid_forces, "force levels empi runs the grid at, N")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   if (grid_only) grid = true;
+  const bool nlp_variants = app.count("--controllers") > 0;
 
   struct Variant {
     const char* suffix;
     const char* title;
     double wall_offset_m, stiffness_scale;
+    bool nominal = false;
   };
-  std::vector<Variant> variants = {{"", "nominal", 0.0, 1.0}};
+  std::vector<Variant> variants = {{"", "nominal", 0.0, 1.0, true}};
   if (!no_variants) {
     variants.push_back({"-wall+0.5mm", "wall 0.5 mm beyond the controller's belief", 0.0005, 1.0});
     variants.push_back({"-wall+1mm", "wall 1 mm beyond the controller's belief", 0.001, 1.0});
@@ -233,8 +236,14 @@ int compare(int argc, char** argv) {
   uint32_t dom = domain;
   for (const auto& v : variants) {
     if (grid_only) break;
-    md << "\n## " << v.title << "\n\n" << kHeader;
+    md << "\n## " << v.title << "\n\n";
+    if (!v.nominal && !nlp_variants && std::count(kinds.begin(), kinds.end(), "nlp"))
+      md << "`nlp` runs the nominal scenario only unless named in `--controllers` (a run takes minutes).\n\n";
+    md << kHeader;
     for (const auto& k : kinds) {
+      // One nlp run takes minutes here (its solves in contact, mpc/nlp_controller.h): the default
+      // list runs it on the nominal scenario only; naming it in --controllers runs every variant.
+      if (k == "nlp" && !v.nominal && !nlp_variants) continue;
       RunOptions o;
       o.scenario = scenario;
       o.controller = k;
@@ -253,7 +262,12 @@ int compare(int argc, char** argv) {
       md << row(k, r);
     }
   }
-  if (grid) run_grid(kinds, grid_forces, grid_seed, out, gnuplot, !no_plots, md);
+  if (grid) {
+    std::vector<std::string> grid_kinds;  // nlp only if named (16 cells of minutes each)
+    for (const auto& k : kinds)
+      if (k != "nlp" || nlp_variants) grid_kinds.push_back(k);
+    run_grid(grid_kinds, grid_forces, grid_seed, out, gnuplot, !no_plots, md);
+  }
   if (!no_plots && !grid_only) {
     // Figures: every nominal run's own plots, and the controllers against each other.
     std::vector<std::pair<std::string, rec::Recording>> runs;
