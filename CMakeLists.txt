@@ -48,3 +48,5 @@ add_subdirectory(mpc)
 add_subdirectory(gateway)
 add_subdirectory(apps)
 add_subdirectory(tests)
+
+include(cmake/Packaging.cmake)

@@ -18,6 +18,7 @@
 #include "commands.h"
 #include "config.h"
 #include "cyclone.h"
+#include "data_paths.h"
 #include "estimator/estimator_config.h"
 #include "gateway/gateway_config.h"
 #include "launch_config.h"
@@ -47,7 +48,8 @@ void write_file(const fs::path& p, const std::string& text) {
 
 config::Scenario scenario_named(const std::string& s, const config::ArmConfig& arm) {
   if (s == "thesis") return thesis_scenario();
-  return load_scenario(s, arm);
+  // A path, or a name in the scenarios folder of the installed program (or of the source tree).
+  return load_scenario(require_data_file("scenarios", s), arm);
 }
 
 // Holds an exclusive lock on one DDS domain id for the life of a run, so that runs on one machine
@@ -451,7 +453,8 @@ int run(int argc, char** argv) {
   CLI::App app{"Run a scenario in lockstep with every component its own process; writes DIR/measures.json."};
   RunOptions o;
   o.out_dir = "";
-  app.add_option("--scenario", o.scenario, "built-in scenario name (thesis) or a Scenario textproto")->capture_default_str();
+  app.add_option("--scenario", o.scenario, "built-in scenario name (thesis), or a Scenario textproto: a path, or a file name\n"
+                 "in the program's scenarios folder (<prefix>/share/foresight/scenarios)")->capture_default_str();
   std::string kinds;
   for (const auto& k : mpc::controller_kind_names()) kinds += (kinds.empty() ? "" : ", ") + k;
   app.add_option("--controller", o.controller, "controller kind: " + kinds)->capture_default_str();

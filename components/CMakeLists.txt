@@ -1,9 +1,13 @@
 # What every process shares: the layer over Cyclone, the configuration engine, runtime, measures,
 # launcher. The bottom folder: it includes no other folder of the tree (tests/layering).
 
-# Pure pieces (no DDS): the configuration engine (merge, check, print), measures, progress.
-add_library(foresight_core STATIC config.cpp cyclone.cpp measures.cpp progress.cpp)
+# Pure pieces (no DDS): the configuration engine (merge, check, print), measures, progress, where the
+# program's data files are (data_paths.h).
+add_library(foresight_core STATIC config.cpp cyclone.cpp data_paths.cpp measures.cpp progress.cpp)
 target_include_directories(foresight_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# Data lookup (data_paths.h): the program of this build tree may also read the source tree's data.
+target_compile_definitions(foresight_core PRIVATE FORESIGHT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  FORESIGHT_BUILD_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 target_link_libraries(foresight_core PUBLIC foresight_config_proto nlohmann_json::nlohmann_json
   PRIVATE foresight_warnings)
 

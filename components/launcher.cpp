@@ -20,14 +20,6 @@ extern char** environ;
 
 namespace foresight {
 
-std::string self_exe() {
-  char buf[4096];
-  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
-  if (n <= 0) throw std::runtime_error("readlink /proc/self/exe failed: " + std::string(std::strerror(errno)));
-  buf[n] = 0;
-  return buf;
-}
-
 ProcessGroup::ProcessGroup(std::map<std::string, std::string> env) : env_(std::move(env)) {}
 
 ProcessGroup::~ProcessGroup() {

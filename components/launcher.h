@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "config.pb.h"
+#include "data_paths.h"  // self_exe(): children are started from it
 
 namespace foresight {
 
@@ -64,9 +65,6 @@ class ProcessGroup {
   std::vector<Child> children_;
   std::vector<ChildResult> results_;
 };
-
-// Path of the running `foresight` executable (children are started from it).
-std::string self_exe();
 
 // The argv of a launch file's component: `foresight <kind> --config <config> --name <name> args`.
 ChildSpec child_for(const config::ComponentLaunch& c, const std::string& launch_dir);
