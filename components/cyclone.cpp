@@ -1,14 +1,27 @@
 #include "cyclone.h"
 
+#include <arpa/inet.h>
+
 #include <sstream>
 
 namespace foresight {
 
+namespace {
+
+bool is_loopback_address(const std::string& a) { return a.rfind("127.", 0) == 0 || a == "localhost" || a == "::1"; }
+
+}  // namespace
+
+bool is_ip_address(const std::string& s) {
+  unsigned char buf[sizeof(in6_addr)];
+  return inet_pton(AF_INET, s.c_str(), buf) == 1 || inet_pton(AF_INET6, s.c_str(), buf) == 1;
+}
+
 bool is_loopback_only(const config::DdsConfig& dds) {
   for (const auto& i : dds.interfaces())
-    if (i != "lo") return false;
+    if (i != "lo" && !is_loopback_address(i)) return false;
   for (const auto& p : dds.peers())
-    if (p.rfind("127.", 0) != 0 && p != "localhost" && p != "::1") return false;
+    if (!is_loopback_address(p)) return false;
   return !dds.multicast();
 }
 
@@ -18,7 +31,9 @@ std::string cyclone_xml(const config::DdsConfig& dds) {
   if (dds.interfaces().empty()) {
     x << "<NetworkInterface name=\"lo\"/>";
   } else {
-    for (const auto& i : dds.interfaces()) x << "<NetworkInterface name=\"" << i << "\"/>";
+    // An interface is named (eth0) or given by its address (a launch file's host: 10.0.0.2).
+    for (const auto& i : dds.interfaces())
+      x << "<NetworkInterface " << (is_ip_address(i) ? "address" : "name") << "=\"" << i << "\"/>";
   }
   // Loopback carries 64 kB datagrams: with Cyclone's defaults (14720 B messages, 1344 B fragments)
   // a 6.4 kB Reference went out as 5 fragments to every reader, each a datagram and a wakeup.

@@ -14,4 +14,7 @@ std::string cyclone_xml(const config::DdsConfig& dds);
 // True when the configuration keeps all traffic on this machine (loopback, no multicast).
 bool is_loopback_only(const config::DdsConfig& dds);
 
+// True when `s` is an IPv4 or IPv6 address (an interface given by address rather than by name).
+bool is_ip_address(const std::string& s);
+
 }  // namespace foresight

@@ -3,6 +3,8 @@
 #include <map>
 #include <string>
 
+#include "cyclone.h"
+
 namespace foresight {
 
 config::LaunchFile default_launch() {
@@ -21,13 +23,99 @@ void validate(const config::LaunchFile& l, const ConfigSource* src) {
   std::map<std::string, int> first;
   for (int i = 0; i < l.component_size(); ++i) {
     const auto& k = l.component(i);
-    const std::string name = !k.name().empty() ? k.name() : (k.kind() == "gateway" ? std::string("plant") : k.kind());
+    const std::string name = component_name(k);
     auto [it, fresh] = first.emplace(name, i);
     if (!fresh)
       c.fail("component", "numbers " + std::to_string(it->second) + " and " + std::to_string(i) +
                               " are both named '" + name + "' (names must be unique)");
   }
+  validate_hosts(l, c);
   c.all_finite().throw_if_any();
+}
+
+std::string component_name(const config::ComponentLaunch& c) {
+  return !c.name().empty() ? c.name() : (c.kind() == "gateway" ? std::string("plant") : c.kind());
+}
+
+namespace {
+
+const config::LaunchHost* find_host(const config::LaunchFile& l, const std::string& name) {
+  for (const auto& h : l.host())
+    if (h.name() == name) return &h;
+  return nullptr;
+}
+
+}  // namespace
+
+void validate_hosts(const config::LaunchFile& l, Checker& c) {
+  std::map<std::string, int> first;
+  for (int i = 0; i < l.host_size(); ++i) {
+    const auto& h = l.host(i);
+    if (h.name().empty()) c.fail("host", "number " + std::to_string(i) + " has no name");
+    auto [it, fresh] = first.emplace(h.name(), i);
+    if (!fresh && !h.name().empty())
+      c.fail("host", "numbers " + std::to_string(it->second) + " and " + std::to_string(i) + " are both named '" +
+                         h.name() + "' (names must be unique)");
+  }
+  for (int i = 0; i < l.component_size(); ++i) {
+    const auto& k = l.component(i);
+    const std::string who = "'" + component_name(k) + "'";
+    if (l.host_size() == 0 && !k.host().empty())
+      c.fail("component", who + " runs on host '" + k.host() + "', but the file names no host");
+    else if (l.host_size() > 0 && k.host().empty())
+      c.fail("component", who + " names no host (a file with hosts puts every component on one)");
+    else if (l.host_size() > 0 && !find_host(l, k.host()))
+      c.fail("component", who + " runs on host '" + k.host() + "', which the file does not name");
+  }
+  // Without multicast, a host finds the others only at their addresses.
+  for (const auto& h : l.host()) {
+    if (!h.peers().empty() || l.dds().multicast()) continue;
+    for (const auto& o : l.host())
+      if (o.name() != h.name() && !o.interface().empty() && !is_ip_address(o.interface()))
+        c.fail("host", "'" + h.name() + "' has no peers, and host '" + o.name() + "' gives its interface by name ('" +
+                           o.interface() + "'): give its address, or peers for '" + h.name() + "'");
+  }
+}
+
+config::DdsConfig host_dds(const config::LaunchFile& l, const std::string& host) {
+  config::DdsConfig d = l.dds();
+  const config::LaunchHost* h = find_host(l, host);
+  if (!h || h->interface().empty()) return d;
+  d.clear_interfaces();
+  d.add_interfaces(h->interface());
+  d.clear_peers();
+  // Its own address first: the components of one host find each other there (loopback when the
+  // interface is given by name).
+  d.add_peers(is_ip_address(h->interface()) ? h->interface() : std::string("127.0.0.1"));
+  if (!h->peers().empty()) {
+    for (const auto& p : h->peers())
+      if (p != d.peers(0)) d.add_peers(p);
+  } else {
+    for (const auto& o : l.host())
+      if (o.name() != host && is_ip_address(o.interface())) d.add_peers(o.interface());
+  }
+  return d;
+}
+
+config::LaunchFile launch_for_host(const config::LaunchFile& l, const std::string& host) {
+  if (!find_host(l, host)) {
+    std::string names;
+    for (const auto& h : l.host()) names += (names.empty() ? "" : ", ") + h.name();
+    throw ConfigError("--host " + host + ": the launch file names no such host" +
+                      (names.empty() ? std::string(" (it names none)") : " (it names " + names + ")"));
+  }
+  config::LaunchFile mine = l;
+  mine.clear_component();
+  for (const auto& k : l.component())
+    if (k.host() == host) *mine.add_component() = k;
+  *mine.mutable_dds() = host_dds(l, host);
+  return mine;
+}
+
+std::map<std::string, std::string> component_hosts(const config::LaunchFile& l) {
+  std::map<std::string, std::string> m;
+  for (const auto& k : l.component()) m[component_name(k)] = k.host();
+  return m;
 }
 
 }  // namespace foresight

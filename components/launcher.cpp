@@ -14,6 +14,7 @@
 
 #include "cli.h"
 #include "cyclone.h"
+#include "launch_config.h"
 #include "runtime.h"
 
 extern char** environ;
@@ -171,7 +172,7 @@ void ProcessGroup::terminate_all(double grace_s) {
 
 ChildSpec child_for(const config::ComponentLaunch& c, const std::string& launch_dir) {
   ChildSpec s;
-  s.name = !c.name().empty() ? c.name() : (c.kind() == "gateway" ? std::string("plant") : c.kind());
+  s.name = component_name(c);
   s.required = true;
   s.argv = {self_exe(), c.kind()};
   if (!c.config().empty()) {
@@ -188,9 +189,10 @@ std::map<std::string, std::string> launch_env(const config::DdsConfig& dds) {
   return {{"CYCLONEDDS_URI", cyclone_xml(dds)}, {"FORESIGHT_DOMAIN_ID", std::to_string(dds.domain_id())}};
 }
 
-int run_launch(const config::LaunchFile& launch, const std::string& launch_dir) {
-  install_stop_handlers();
-  ProcessGroup group(launch_env(launch.dds()));
+namespace {
+
+// Starts every component of a launch, saying so with its command line.
+void start_components(ProcessGroup& group, const config::LaunchFile& launch, const std::string& launch_dir) {
   for (const auto& c : launch.component()) {
     const ChildSpec s = child_for(c, launch_dir);
     std::fprintf(stderr, "launch: starting %s:", s.name.c_str());
@@ -198,11 +200,106 @@ int run_launch(const config::LaunchFile& launch, const std::string& launch_dir) 
     std::fprintf(stderr, "\n");
     group.start(s);
   }
-  const bool ok = group.wait_all(launch.timeout_s());
+}
+
+// Waits for the group to end and says how each child ended; the launch's exit code.
+int finish_components(ProcessGroup& group, double timeout_s) {
+  const bool ok = group.wait_all(timeout_s);
   for (const auto& r : group.results())
     std::fprintf(stderr, "launch: %s exited %s %d\n", r.name.c_str(), r.signal ? "by signal" : "with code",
                  r.signal ? r.signal : r.exit_code);
   return ok ? 0 : 1;
+}
+
+const char* state_name(int s) {
+  switch (static_cast<LifeState>(s)) {
+    case LifeState::kStarting: return "starting";
+    case LifeState::kReady: return "ready";
+    case LifeState::kRunning: return "running";
+    case LifeState::kFinished: return "finished";
+    case LifeState::kFailed: return "failed";
+  }
+  return "in an unknown state";
+}
+
+}  // namespace
+
+int run_launch(const config::LaunchFile& launch, const std::string& launch_dir) {
+  install_stop_handlers();
+  ProcessGroup group(launch_env(launch.dds()));
+  start_components(group, launch, launch_dir);
+  return finish_components(group, launch.timeout_s());
+}
+
+struct HostWatch::Dds {
+  explicit Dds(const config::DdsConfig& d)
+      : participant(d.domain_id(), cyclone_xml(d)), topic(participant), reader(participant, topic), ws(participant) {
+    ws.attach(reader);
+  }
+  dds::Participant participant;
+  dds::Topic<foresight_msg_Health> topic;
+  dds::Reader<foresight_msg_Health> reader;
+  dds::WaitSet ws;
+};
+
+HostWatch::HostWatch(const config::DdsConfig& dds, std::string host, std::map<std::string, std::string> hosts)
+    : host_(std::move(host)), hosts_(std::move(hosts)), dds_(std::make_unique<Dds>(dds)) {
+  thread_ = std::thread([this] { run(); });
+}
+
+HostWatch::~HostWatch() {
+  done_.store(true);
+  dds_->ws.stop();
+  thread_.join();
+}
+
+void HostWatch::run() {
+  while (!done_.load()) {
+    dds_->ws.wait(DDS_MSECS(200));
+    dds_->reader.take_each([this](const foresight_msg_Health& h) {
+      const std::string name = h.component;
+      const auto it = hosts_.find(name);
+      if (it != hosts_.end() && it->second == host_) return;  // this host's own: its log says enough
+      const std::string where = it == hosts_.end() ? std::string("not in the launch file") : "on host " + it->second;
+      std::lock_guard<std::mutex> lock(mu_);
+      const auto seen = state_.find(name);
+      if (seen != state_.end() && seen->second == h.state) return;
+      if (seen == state_.end())
+        std::fprintf(stderr, "launch[%s]: %s (%s) appeared on DDS domain: %s\n", host_.c_str(), name.c_str(),
+                     where.c_str(), state_name(h.state));
+      else
+        std::fprintf(stderr, "launch[%s]: %s (%s) is %s\n", host_.c_str(), name.c_str(), where.c_str(),
+                     state_name(h.state));
+      state_[name] = h.state;
+    });
+  }
+}
+
+std::string HostWatch::summary() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  std::string out;
+  for (const auto& [name, host] : hosts_) {
+    if (host == host_) continue;
+    const auto it = state_.find(name);
+    out += "launch[" + host_ + "]: " + name + " on host " + host + ": " +
+           (it == state_.end() ? std::string("never seen") : std::string("last seen ") + state_name(it->second)) + "\n";
+  }
+  return out;
+}
+
+int run_launch_host(const config::LaunchFile& launch, const std::string& launch_dir, const std::string& host) {
+  install_stop_handlers();
+  const config::LaunchFile mine = launch_for_host(launch, host);
+  std::fprintf(stderr, "launch[%s]: %d of the file's %d components here; DDS domain %u on %s\n", host.c_str(),
+               mine.component_size(), launch.component_size(), mine.dds().domain_id(),
+               mine.dds().interfaces().empty() ? "lo" : mine.dds().interfaces(0).c_str());
+  ProcessGroup group(launch_env(mine.dds()));
+  start_components(group, mine, launch_dir);
+  // After the children are forked: no DDS threads exist while they are.
+  HostWatch watch(mine.dds(), host, component_hosts(launch));
+  const int rc = finish_components(group, launch.timeout_s());
+  std::fprintf(stderr, "%s", watch.summary().c_str());
+  return rc;
 }
 
 }  // namespace foresight

@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -75,5 +76,36 @@ std::map<std::string, std::string> launch_env(const config::DdsConfig& dds);
 // Runs a launch file to the end; returns the process exit code (0 only if every required child
 // exited 0).
 int run_launch(const config::LaunchFile& launch, const std::string& launch_dir);
+
+// ---- one launch file over several machines
+
+// Reports on this host the other hosts' components as their Health appears on the domain (first
+// seen, then ready, finished, failed): a thread with a participant of its own that only reads Health.
+// Move/copy deleted: it owns a thread.
+class HostWatch {
+ public:
+  // `dds`: this host's settings (host_dds); `hosts`: every component's host (component_hosts).
+  HostWatch(const config::DdsConfig& dds, std::string host, std::map<std::string, std::string> hosts);
+  HostWatch(const HostWatch&) = delete;
+  HostWatch& operator=(const HostWatch&) = delete;
+  ~HostWatch();
+  // One line per component of the other hosts: its host and the last state seen ("never seen").
+  std::string summary() const;
+
+ private:
+  void run();
+  std::string host_;
+  std::map<std::string, std::string> hosts_;
+  mutable std::mutex mu_;
+  std::map<std::string, int> state_;  // component -> latest Health.state seen
+  std::atomic<bool> done_{false};
+  struct Dds;
+  std::unique_ptr<Dds> dds_;
+  std::thread thread_;
+};
+
+// Runs one host's part of a launch file (launch_for_host): its components, with the Cyclone
+// configuration generated for the host, reporting the other hosts' components as they appear.
+int run_launch_host(const config::LaunchFile& launch, const std::string& launch_dir, const std::string& host);
 
 }  // namespace foresight

@@ -12,3 +12,17 @@ target_include_directories(inprocess_identity_tests PRIVATE ${CMAKE_SOURCE_DIR}/
 target_compile_definitions(inprocess_identity_tests PRIVATE FORESIGHT_BIN="$<TARGET_FILE:foresight>")
 add_dependencies(inprocess_identity_tests foresight)
 gtest_discover_tests(inprocess_identity_tests PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+
+# One launch file over two hosts made of network namespaces and a veth pair (root; skipped without).
+add_executable(two_host_tests two_host_test.cpp)
+target_link_libraries(two_host_tests PRIVATE GTest::gtest_main foresight_warnings)
+target_include_directories(two_host_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+target_compile_definitions(two_host_tests PRIVATE FORESIGHT_BIN="$<TARGET_FILE:foresight>"
+  FORESIGHT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_dependencies(two_host_tests foresight)
+gtest_discover_tests(two_host_tests PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE LABELS netns)
+
+# The checks and per-host DDS settings of a launch file over several machines (nothing started).
+add_executable(launch_hosts_tests launch_hosts_test.cpp)
+target_link_libraries(launch_hosts_tests PRIVATE foresight_launcher GTest::gtest_main foresight_warnings)
+gtest_discover_tests(launch_hosts_tests PROPERTIES TIMEOUT 30)

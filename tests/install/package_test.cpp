@@ -56,7 +56,7 @@ TEST_F(Package, ExtractedPackageRunsTheThesisScenarioWithoutTheSourceTree) {
   const fs::path bin = root / "usr/bin/foresight", share = root / "usr/share/foresight";
   ASSERT_TRUE(fs::exists(bin)) << "the package has no usr/bin/foresight";
   for (const char* f : {"scenarios/thesis.textproto", "configs/plant.textproto", "configs/controller.textproto",
-                        "configs/launch.textproto", "idl/foresight.idl", "idl/config.proto"})
+                        "configs/launch.textproto", "launch/two_hosts.textproto", "idl/foresight.idl", "idl/config.proto"})
     EXPECT_TRUE(fs::exists(share / f)) << "the package has no usr/share/foresight/" << f;
   // A shipped default configuration passes the shipped program's own check.
   EXPECT_EQ(sh(bin.string() + " config --check " + (share / "configs/plant.textproto").string() + " --kind plant", &log), 0)
