@@ -35,11 +35,16 @@ std::string cyclone_xml(const config::DdsConfig& dds) {
     for (const auto& i : dds.interfaces())
       x << "<NetworkInterface " << (is_ip_address(i) ? "address" : "name") << "=\"" << i << "\"/>";
   }
+  x << "</Interfaces><AllowMulticast>" << (dds.multicast() ? "true" : "false") << "</AllowMulticast>";
   // Loopback carries 64 kB datagrams: with Cyclone's defaults (14720 B messages, 1344 B fragments)
-  // a 6.4 kB Reference went out as 5 fragments to every reader, each a datagram and a wakeup.
-  x << "</Interfaces><AllowMulticast>" << (dds.multicast() ? "true" : "false") << "</AllowMulticast>"
-    << "<MaxMessageSize>65500B</MaxMessageSize><MaxRexmitMessageSize>65500B</MaxRexmitMessageSize>"
-    << "<FragmentSize>65000B</FragmentSize></General>"
+  // a 6.4 kB Reference went out as 5 fragments to every reader, each a datagram and a wakeup. A real
+  // link keeps the defaults: a datagram above its MTU would travel as IP fragments, all lost with one.
+  bool loopback = true;
+  for (const auto& i : dds.interfaces()) loopback = loopback && (i == "lo" || is_loopback_address(i));
+  if (loopback)
+    x << "<MaxMessageSize>65500B</MaxMessageSize><MaxRexmitMessageSize>65500B</MaxRexmitMessageSize>"
+      << "<FragmentSize>65000B</FragmentSize>";
+  x << "</General>"
     << "<Discovery><ParticipantIndex>auto</ParticipantIndex>"
     << "<MaxAutoParticipantIndex>40</MaxAutoParticipantIndex><Peers>";
   if (dds.peers().empty()) {

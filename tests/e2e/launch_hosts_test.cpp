@@ -58,6 +58,7 @@ TEST(LaunchHosts, EachHostGetsItsInterfaceByAddressAndEveryHostsAddressAsPeers) 
   EXPECT_NE(xml.find("<Peer Address=\"10.211.0.2\"/>"), std::string::npos) << xml;
   EXPECT_NE(xml.find("<AllowMulticast>false</AllowMulticast>"), std::string::npos) << xml;
   EXPECT_EQ(xml.find("name=\"lo\""), std::string::npos) << xml;
+  EXPECT_EQ(xml.find("<FragmentSize>65000B"), std::string::npos) << "loopback's 64 kB datagrams on a real link: " << xml;
 }
 
 TEST(LaunchHosts, AHostRunsOnlyItsComponentsAndAnUnknownHostIsRefusedWithTheKnownOnes) {
@@ -95,7 +96,10 @@ TEST(LaunchHosts, AFileWithoutHostsKeepsItsOwnSettingsOnLoopback) {
   const auto l = parse("component { kind: \"plant\" }\n");
   EXPECT_EQ(refusal("component { kind: \"plant\" }\n"), "");
   EXPECT_TRUE(foresight::is_loopback_only(l.dds()));
-  EXPECT_NE(foresight::cyclone_xml(l.dds()).find("<NetworkInterface name=\"lo\"/>"), std::string::npos);
+  const std::string xml = foresight::cyclone_xml(l.dds());
+  EXPECT_NE(xml.find("<NetworkInterface name=\"lo\"/>"), std::string::npos) << xml;
+  EXPECT_NE(xml.find("<Peer Address=\"127.0.0.1\"/>"), std::string::npos) << xml;
+  EXPECT_NE(xml.find("<FragmentSize>65000B"), std::string::npos) << xml;
 }
 
 TEST(LaunchHosts, BadHostsAreRefusedSayingWhich) {

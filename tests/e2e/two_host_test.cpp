@@ -10,6 +10,8 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -109,8 +111,10 @@ class TwoHosts : public ::testing::Test {
 TEST_F(TwoHosts, ThesisRunOverAVethPairGivesTheOneMachineRunsCommandsBitForBit) {
   // The one-machine run: its configuration files are the ones the two hosts then use.
   std::string log;
+  const auto t0 = std::chrono::steady_clock::now();
   ASSERT_EQ(sh(kBin + " run --scenario thesis --controller empi --quiet --domain 72 --out " + dir_.string(), &log), 0)
       << log;
+  const auto t1 = std::chrono::steady_clock::now();
   fs::rename(dir_ / "run.mcap", dir_ / "one_machine.mcap");
 
   // The shipped example with the pair's addresses (and a timeout that fits the test).
@@ -128,6 +132,10 @@ TEST_F(TwoHosts, ThesisRunOverAVethPairGivesTheOneMachineRunsCommandsBitForBit) 
   const std::string cmd = "(" + host + ns_a_ + " " + kBin + " launch two_hosts.textproto --host robot >robot.log 2>&1; echo $? >robot.rc) & " +
                           "(" + host + ns_b_ + " " + kBin + " launch two_hosts.textproto --host control >control.log 2>&1; echo $? >control.rc) & wait";
   sh(cmd);
+  const auto t2 = std::chrono::steady_clock::now();
+  // For the record, not a check: how long each run took on this machine.
+  std::printf("one machine: %.1f s, two hosts over the veth pair: %.1f s (wall, with process start-up)\n",
+              std::chrono::duration<double>(t1 - t0).count(), std::chrono::duration<double>(t2 - t1).count());
   const std::string robot = slurp(dir_ / "robot.log"), control = slurp(dir_ / "control.log");
   ASSERT_EQ(slurp(dir_ / "robot.rc"), "0\n") << "host robot:\n" << robot << "\nhost control:\n" << control;
   ASSERT_EQ(slurp(dir_ / "control.rc"), "0\n") << "host control:\n" << control << "\nhost robot:\n" << robot;
