@@ -72,7 +72,7 @@ void validate_hosts(const config::LaunchFile& l, Checker& c) {
     if (!h.peers().empty() || l.dds().multicast()) continue;
     for (const auto& o : l.host())
       if (o.name() != h.name() && !o.interface().empty() && !is_ip_address(o.interface()))
-        c.fail("host", "'" + h.name() + "' has no peers, and host '" + o.name() + "' gives its interface by name ('" +
+        c.fail("host", "named '" + h.name() + "' has no peers, and host '" + o.name() + "' gives its interface by name ('" +
                            o.interface() + "'): give its address, or peers for '" + h.name() + "'");
   }
 }
