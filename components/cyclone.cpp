@@ -1,14 +1,27 @@
 #include "cyclone.h"
 
+#include <arpa/inet.h>
+
 #include <sstream>
 
 namespace foresight {
 
+namespace {
+
+bool is_loopback_address(const std::string& a) { return a.rfind("127.", 0) == 0 || a == "localhost" || a == "::1"; }
+
+}  // namespace
+
+bool is_ip_address(const std::string& s) {
+  unsigned char buf[sizeof(in6_addr)];
+  return inet_pton(AF_INET, s.c_str(), buf) == 1 || inet_pton(AF_INET6, s.c_str(), buf) == 1;
+}
+
 bool is_loopback_only(const config::DdsConfig& dds) {
   for (const auto& i : dds.interfaces())
-    if (i != "lo") return false;
+    if (i != "lo" && !is_loopback_address(i)) return false;
   for (const auto& p : dds.peers())
-    if (p.rfind("127.", 0) != 0 && p != "localhost" && p != "::1") return false;
+    if (!is_loopback_address(p)) return false;
   return !dds.multicast();
 }
 
@@ -18,13 +31,20 @@ std::string cyclone_xml(const config::DdsConfig& dds) {
   if (dds.interfaces().empty()) {
     x << "<NetworkInterface name=\"lo\"/>";
   } else {
-    for (const auto& i : dds.interfaces()) x << "<NetworkInterface name=\"" << i << "\"/>";
+    // An interface is named (eth0) or given by its address (a launch file's host: 10.0.0.2).
+    for (const auto& i : dds.interfaces())
+      x << "<NetworkInterface " << (is_ip_address(i) ? "address" : "name") << "=\"" << i << "\"/>";
   }
+  x << "</Interfaces><AllowMulticast>" << (dds.multicast() ? "true" : "false") << "</AllowMulticast>";
   // Loopback carries 64 kB datagrams: with Cyclone's defaults (14720 B messages, 1344 B fragments)
-  // a 6.4 kB Reference went out as 5 fragments to every reader, each a datagram and a wakeup.
-  x << "</Interfaces><AllowMulticast>" << (dds.multicast() ? "true" : "false") << "</AllowMulticast>"
-    << "<MaxMessageSize>65500B</MaxMessageSize><MaxRexmitMessageSize>65500B</MaxRexmitMessageSize>"
-    << "<FragmentSize>65000B</FragmentSize></General>"
+  // a 6.4 kB Reference went out as 5 fragments to every reader, each a datagram and a wakeup. A real
+  // link keeps the defaults: a datagram above its MTU would travel as IP fragments, all lost with one.
+  bool loopback = true;
+  for (const auto& i : dds.interfaces()) loopback = loopback && (i == "lo" || is_loopback_address(i));
+  if (loopback)
+    x << "<MaxMessageSize>65500B</MaxMessageSize><MaxRexmitMessageSize>65500B</MaxRexmitMessageSize>"
+      << "<FragmentSize>65000B</FragmentSize>";
+  x << "</General>"
     << "<Discovery><ParticipantIndex>auto</ParticipantIndex>"
     << "<MaxAutoParticipantIndex>40</MaxAutoParticipantIndex><Peers>";
   if (dds.peers().empty()) {
