@@ -27,6 +27,13 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 
+# AddressSanitizer and UBSan over everything compiled (scripts/sanitize.sh builds in build-asan).
+option(FORESIGHT_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+if(FORESIGHT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # Warnings for the project's own code only (generated code gets none of these).
 add_library(foresight_warnings INTERFACE)
 target_compile_options(foresight_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion

@@ -6,7 +6,9 @@
 #include <string>
 #include <vector>
 
+#include "config.pb.h"
 #include "measures.h"
+#include "realtime.h"
 
 namespace foresight {
 
@@ -28,6 +30,7 @@ struct RunOptions {
   bool with_estimators = true;         // run the force and RLS estimators (controllers read the filtered force)
   bool progress = true;                // progress bar on stderr
   bool realtime = false;               // steady-clock real time instead of lockstep
+  bool realtime_settings = true;       // with realtime: SCHED_FIFO, CPUs and mlockall per component (realtime_plan)
   bool with_nlp = false;               // run the full-horizon NLP beside the loop (foresight nlp)
   std::string plant_kind = "plant";    // plant: the sim plant; gateway: the emulator behind the gateway
 };
@@ -45,7 +48,14 @@ struct RunResult {
   double theta[5] = {0, 0, 0, 0, 0};   // the latest one
   double covariance[25] = {};          // its covariance, row-major
   uint64_t estimate_updates = 0;
+  LatencyStats latency;                // real time: the plant's sensor samples out -> command in
 };
+
+// The real-time settings `foresight run --realtime` gives a component kind on this machine: the loop
+// (plant or emulator and gateway, planner, force estimator, controller) SCHED_FIFO below the
+// kernel's threaded interrupts (50) with memory locked; the robot's tick highest; everything out of
+// the loop (rls, recorder, nlp, the monitor) the normal scheduler. cpus: the machine's CPU count.
+config::RealtimeSettings realtime_plan(const std::string& kind, int cpus);
 
 // Runs the scenario; writes out_dir/{launch.textproto, *.textproto, measures.json, commands.csv,
 // series.csv, run_stats.json}. Never throws for a failed run: ok=false with error, and a

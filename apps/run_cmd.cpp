@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <thread>
 #include <fcntl.h>
 #include <signal.h>
@@ -117,14 +118,36 @@ std::string extra_writers(const dds::Reader<T>& r, const std::string& topic, con
          " may write it: " + who + " (another run or component on the same DDS domain)";
 }
 
-// measures.json with whether the run is complete and, if not, why.
-std::string measures_file(const Measures& m, bool complete, const std::string& reason) {
+// measures.json with whether the run is complete and, if not, why; a real-time run's latency.
+std::string measures_file(const Measures& m, bool complete, const std::string& reason, const LatencyStats& lat = {}) {
   nlohmann::ordered_json j;
   j["complete"] = complete;
   if (!complete) j["reason"] = reason;
   const auto parsed = nlohmann::ordered_json::parse(measures_json(m));
   for (auto it = parsed.begin(); it != parsed.end(); ++it) j[it.key()] = it.value();
+  if (lat.samples > 0) {
+    const auto l = nlohmann::ordered_json::parse(latency_json(lat));
+    for (auto it = l.begin(); it != l.end(); ++it) j[it.key()] = it.value();
+  }
   return j.dump(2) + "\n";
+}
+
+// The latency file a real-time plant wrote (components/realtime.h); empty stats if none.
+LatencyStats read_latency(const fs::path& p) {
+  LatencyStats s;
+  std::ifstream f(p);
+  if (!f) return s;
+  try {
+    const auto j = nlohmann::json::parse(f);
+    s.samples = j.at("latency_samples").get<uint64_t>();
+    s.p50_us = j.at("latency_us_p50").get<double>();
+    s.p99_us = j.at("latency_us_p99").get<double>();
+    s.max_us = j.at("latency_us_max").get<double>();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "foresight run: %s is not a latency file (%s); no latency reported\n", p.string().c_str(), e.what());
+    return {};
+  }
+  return s;
 }
 
 bool has_command(const std::string& name);
@@ -213,10 +236,12 @@ RunResult run_scenario(const RunOptions& o) {
     config::LaunchFile launch = default_launch();
     *launch.mutable_dds() = dds;
     launch.set_timeout_s(std::max(120.0, 60.0 * duration));
+    const int cpus = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     auto add = [&](const char* kind, const char* file) {
       auto* c = launch.add_component();
       c->set_kind(kind);
       c->set_config(file);
+      if (o.realtime && o.realtime_settings) *c->mutable_realtime() = realtime_plan(kind, cpus);
     };
     const bool gateway = o.plant_kind == "gateway";
     if (o.plant_kind != "plant" && !gateway) throw std::invalid_argument("--plant must be plant or gateway (got '" + o.plant_kind + "')");
@@ -252,6 +277,7 @@ RunResult run_scenario(const RunOptions& o) {
       auto* c = launch.add_component();
       c->set_kind("recorder");
       c->set_config("recorder.textproto");
+      if (o.realtime && o.realtime_settings) *c->mutable_realtime() = realtime_plan("recorder", cpus);
       for (const char* f : {"launch", "plant", "planner", "controller", "scenario"}) {
         c->add_args("--meta");
         c->add_args(std::string(f) + "=" + (dir / (std::string(f) + ".textproto")).string());
@@ -312,9 +338,14 @@ RunResult run_scenario(const RunOptions& o) {
     started = true;
     // Until the run ends and says otherwise, the folder says it is not complete (even if killed).
     write_file(dir / "measures.json", "{\n  \"complete\": false,\n  \"reason\": \"the run was killed before it ended\"\n}\n");
+    const fs::path latency_path = dir / "latency.json";
+    fs::remove(latency_path);
     for (const auto& c : launch.component()) {
-      ChildSpec spec = child_for(c, dir.string());
-      if (c.kind() == "plant" || c.kind() == "gateway") spec.argv.insert(spec.argv.end(), {"--wait-for", "monitor"});  // discovery of the monitor
+      ChildSpec spec = child_for(launch, c, dir.string());
+      if (c.kind() == "plant" || c.kind() == "gateway") {
+        spec.argv.insert(spec.argv.end(), {"--wait-for", "monitor"});  // discovery of the monitor
+        spec.env[kLatencyFileEnv] = latency_path.string();
+      }
       group.start(spec);
     }
 
@@ -414,6 +445,7 @@ RunResult run_scenario(const RunOptions& o) {
     write_file(dir / "run_stats.json", "{\n  \"steps\": " + std::to_string(res.series.size()) +
                                          ",\n  \"lockstep_steps_per_s\": " + std::to_string(res.steps_per_s) + "\n}\n");
     res.measures = compute_measures(res.series);
+    res.latency = read_latency(latency_path);
     {
       std::ofstream f(dir / "series.csv");
       f << "t_s,x_m,y_m,fn_n,xd_m,yd_m,fd_n,step_us\n";
@@ -430,7 +462,7 @@ RunResult run_scenario(const RunOptions& o) {
       res.error = conflict;
     } else if (!ok) res.error = stop_requested() ? "the run was stopped" : "a component failed or the run timed out (see the log above)";
     else if (!res.ok) res.error = "the run ended with " + std::to_string(res.series.size()) + " of " + std::to_string(total) + " steps";
-    write_file(dir / "measures.json", measures_file(res.measures, res.ok, res.error));
+    write_file(dir / "measures.json", measures_file(res.measures, res.ok, res.error, res.latency));
   } catch (const std::exception& e) {
     res.ok = false;
     res.error = e.what();
@@ -443,6 +475,19 @@ RunResult run_scenario(const RunOptions& o) {
     }
   }
   return res;
+}
+
+config::RealtimeSettings realtime_plan(const std::string& kind, int cpus) {
+  config::RealtimeSettings s;
+  // The robot's clock first, then the plant seam, then what the step-k join waits for.
+  static const std::map<std::string, uint32_t> loop = {
+      {"emulator", 45}, {"plant", 40}, {"gateway", 40}, {"controller", 38}, {"force", 36}, {"planner", 34}};
+  const auto it = loop.find(kind);
+  if (it == loop.end()) return s;  // out of the loop: the normal scheduler, any CPU
+  s.set_fifo_priority(it->second);
+  s.set_mlockall(true);
+  (void)cpus;
+  return s;
 }
 
 namespace cmd {
@@ -463,7 +508,12 @@ int run(int argc, char** argv) {
   app.add_option("--stiffness-scale", o.stiffness_scale, "true contact stiffness as a multiple of the scenario's");
   app.add_option("--plant-set", o.plant_overrides, "PlantConfig text merged over the generated plant config");
   app.add_option("--controller-set", o.controller_overrides, "ControllerConfig text merged over the generated one");
-  app.add_flag("--realtime", o.realtime, "real-time clock instead of lockstep (deadline misses are counted)");
+  app.add_flag("--realtime", o.realtime,
+               "real-time clock instead of lockstep (deadline misses and the sensor -> command latency are measured); "
+               "the loop runs SCHED_FIFO with memory locked (launch.textproto lists each component's settings)");
+  bool no_rt_settings = false;
+  app.add_flag("--no-realtime-settings", no_rt_settings,
+               "with --realtime: every component under the normal scheduler, any CPU, no mlockall");
   bool no_estimators = false, estimators = false;
   app.add_flag("--estimators", estimators, "run the force and RLS estimators (the default); the controller reads the filtered force");
   app.add_flag("--no-estimators", no_estimators,
@@ -476,16 +526,24 @@ int run(int argc, char** argv) {
   app.add_flag("--quiet", quiet, "no progress bar");
   CLI11_PARSE(app, argc, argv);
   o.record = !no_record;
+  o.realtime_settings = !no_rt_settings;
   o.with_estimators = !no_estimators;
   o.progress = !quiet;
   o.auto_domain = domain->count() == 0;
   const RunResult r = run_scenario(o);
-  std::printf("%s", measures_file(r.measures, r.ok, r.error).c_str());
+  std::printf("%s", measures_file(r.measures, r.ok, r.error, r.latency).c_str());
   if (!r.ok) {
     std::fprintf(stderr, "foresight run: %s\n", r.error.c_str());
     return 1;
   }
   std::fprintf(stderr, "foresight run: %zu steps; measures in %s/measures.json\n", r.series.size(), o.out_dir.c_str());
+  if (o.realtime)
+    std::fprintf(stderr,
+                 "foresight run: real time: %llu deadline misses of %zu steps (%.2f %%); sensor -> command latency "
+                 "p50 %.1f us, p99 %.1f us, max %.1f us\n",
+                 static_cast<unsigned long long>(r.measures.deadline_misses), r.series.size(),
+                 r.series.size() ? 100.0 * static_cast<double>(r.measures.deadline_misses) / static_cast<double>(r.series.size()) : 0.0,
+                 r.latency.p50_us, r.latency.p99_us, r.latency.max_us);
   return 0;
 }
 

@@ -2,7 +2,7 @@
 # launcher. The bottom folder: it includes no other folder of the tree (tests/layering).
 
 # Pure pieces (no DDS): the configuration engine (merge, check, print), measures, progress.
-add_library(foresight_core STATIC config.cpp cyclone.cpp measures.cpp progress.cpp)
+add_library(foresight_core STATIC config.cpp cyclone.cpp measures.cpp progress.cpp realtime.cpp)
 target_include_directories(foresight_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(foresight_core PUBLIC foresight_config_proto nlohmann_json::nlohmann_json
   PRIVATE foresight_warnings)

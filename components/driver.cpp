@@ -2,6 +2,8 @@
 
 #include <cstdio>
 
+#include "realtime.h"
+
 namespace foresight {
 
 namespace {
@@ -68,6 +70,7 @@ FORESIGHT_TOPICS(FORESIGHT_DDS_BIND_IMPL)
 #undef FORESIGHT_DDS_BIND_IMPL
 
 int run_component(Component& c, const config::RuntimeConfig& rt, const config::DdsConfig& dds) {
+  apply_realtime_from_env(c.name());  // before the participant: its threads inherit the settings
   Node node(c.name(), rt, dds);
   dds::WaitSet ws(node.participant());
   DdsBinder binder(node.participant(), ws, c.name());

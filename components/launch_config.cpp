@@ -27,6 +27,15 @@ void validate(const config::LaunchFile& l, const ConfigSource* src) {
       c.fail("component", "numbers " + std::to_string(it->second) + " and " + std::to_string(i) +
                               " are both named '" + name + "' (names must be unique)");
   }
+  // SCHED_FIFO 99 is the kernel's own (migration, watchdog threads); a busy loop at 99 hangs the machine.
+  c.in_range("realtime.fifo_priority", 0, 98).in_range("realtime.cpu", 0, 1023);
+  for (int i = 0; i < l.component_size(); ++i) {
+    const auto& r = l.component(i).realtime();
+    const std::string at = "component " + std::to_string(i) + " ('" + l.component(i).kind() + "') realtime";
+    if (r.fifo_priority() > 98) c.fail("component", at + ".fifo_priority must be in [0, 98] (got " + std::to_string(r.fifo_priority()) + ")");
+    for (uint32_t cpu : r.cpu())
+      if (cpu > 1023) c.fail("component", at + ".cpu must be in [0, 1023] (got " + std::to_string(cpu) + ")");
+  }
   c.all_finite().throw_if_any();
 }
 

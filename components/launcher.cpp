@@ -12,8 +12,11 @@
 #include <cstring>
 #include <stdexcept>
 
+#include <google/protobuf/text_format.h>
+
 #include "cli.h"
 #include "cyclone.h"
+#include "realtime.h"
 #include "runtime.h"
 
 extern char** environ;
@@ -52,6 +55,7 @@ void ProcessGroup::start(const ChildSpec& spec) {
     close(fds[0]);
     close(fds[1]);
     for (const auto& [k, v] : env_) setenv(k.c_str(), v.c_str(), 1);
+    for (const auto& [k, v] : spec.env) setenv(k.c_str(), v.c_str(), 1);
     std::vector<char*> args;
     for (const auto& a : spec.argv) args.push_back(const_cast<char*>(a.c_str()));
     args.push_back(nullptr);
@@ -177,8 +181,16 @@ void ProcessGroup::terminate_all(double grace_s) {
   }
 }
 
-ChildSpec child_for(const config::ComponentLaunch& c, const std::string& launch_dir) {
+ChildSpec child_for(const config::LaunchFile& l, const config::ComponentLaunch& c, const std::string& launch_dir) {
   ChildSpec s;
+  const config::RealtimeSettings rt = effective_realtime(l, c);
+  if (rt.ByteSizeLong() > 0) {
+    std::string text;
+    google::protobuf::TextFormat::Printer p;
+    p.SetSingleLineMode(true);
+    p.PrintToString(rt, &text);
+    s.env[kRealtimeEnv] = text;
+  }
   s.name = !c.name().empty() ? c.name() : (c.kind() == "gateway" ? std::string("plant") : c.kind());
   s.required = true;
   s.argv = {self_exe(), c.kind()};
@@ -200,8 +212,8 @@ int run_launch(const config::LaunchFile& launch, const std::string& launch_dir) 
   install_stop_handlers();
   ProcessGroup group(launch_env(launch.dds()));
   for (const auto& c : launch.component()) {
-    const ChildSpec s = child_for(c, launch_dir);
-    std::fprintf(stderr, "launch: starting %s:", s.name.c_str());
+    const ChildSpec s = child_for(launch, c, launch_dir);
+    std::fprintf(stderr, "launch: starting %s (%s):", s.name.c_str(), describe(effective_realtime(launch, c)).c_str());
     for (const auto& a : s.argv) std::fprintf(stderr, " %s", a.c_str());
     std::fprintf(stderr, "\n");
     group.start(s);

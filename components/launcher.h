@@ -21,6 +21,7 @@ struct ChildSpec {
   std::string name;
   std::vector<std::string> argv;
   bool required = true;
+  std::map<std::string, std::string> env;  // set in this child's environment only (over the group's)
 };
 
 // How a child ended.
@@ -68,8 +69,10 @@ class ProcessGroup {
 // Path of the running `foresight` executable (children are started from it).
 std::string self_exe();
 
-// The argv of a launch file's component: `foresight <kind> --config <config> --name <name> args`.
-ChildSpec child_for(const config::ComponentLaunch& c, const std::string& launch_dir);
+// The argv of a launch file's component: `foresight <kind> --config <config> --name <name> args`,
+// and its real-time settings (its own, else the launch file's; components/realtime.h) in its
+// environment when they are not the defaults.
+ChildSpec child_for(const config::LaunchFile& l, const config::ComponentLaunch& c, const std::string& launch_dir);
 
 // Environment that makes every child use the launch file's DDS settings.
 std::map<std::string, std::string> launch_env(const config::DdsConfig& dds);

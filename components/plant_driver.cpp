@@ -5,12 +5,14 @@
 #include <ctime>
 
 #include "driver.h"
+#include "realtime.h"
 #include "runtime.h"
 
 namespace foresight {
 
 int run_plant(PlantInterface& plant, const config::RuntimeConfig& rt, const config::DdsConfig& dds,
               const PlantDriverOptions& o) {
+  apply_realtime_from_env(o.name);  // before the participant: its threads inherit the settings
   Node node(o.name, rt, dds);
   dds::WaitSet ws(node.participant());
   PlantPorts ports(o.name, rt.robot_id(), plant.has_truth());
@@ -42,10 +44,12 @@ int run_plant(PlantInterface& plant, const config::RuntimeConfig& rt, const conf
   uint64_t k = 0;
   std::string why;
   auto take = [&] { return binder.poll([](const InputBase&) { return true; }, 64); };
+  StepLatency latency(o.name, lockstep ? 0 : steps);  // sensor samples out -> command in (real time)
 
   for (; k <= steps && !stop_requested(); ++k) {
     plant.read(&reading);
     ports.publish(reading, k, step_stamp_ns(k, period_s));
+    latency.sent(k, steady_now_ns());
     if (k == steps) break;
     if (lockstep) {
       // Wait for the command that answers step k; nothing else moves the plant on.
@@ -75,6 +79,7 @@ int run_plant(PlantInterface& plant, const config::RuntimeConfig& rt, const conf
         ws.wait(left);
       }
       if (!exact) ++node.counters().deadline_misses;
+      else latency.answered(k, steady_now_ns());
       const int64_t left = next_tick_ns - steady_now_ns();
       if (left > 0) {
         timespec ts{static_cast<time_t>(left / 1000000000), static_cast<long>(left % 1000000000)};

@@ -10,7 +10,7 @@ target_include_directories(foresight_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(foresight_protocol PRIVATE foresight_warnings)
 
 # Gateway and emulator (UDP on 127.0.0.1; no DDS).
-add_library(foresight_gateway STATIC gateway.cpp emulator.cpp udp.cpp rt.cpp)
+add_library(foresight_gateway STATIC gateway.cpp emulator.cpp udp.cpp)
 target_include_directories(foresight_gateway PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR})
 target_link_libraries(foresight_gateway PUBLIC foresight_protocol foresight_plant foresight_component foresight_dds
   foresight_gateway_config PRIVATE foresight_warnings)

@@ -9,7 +9,7 @@
 #include "emulator.h"
 #include "gateway/commands.h"
 #include "gateway_config.h"
-#include "rt.h"
+#include "realtime.h"
 #include "runtime.h"
 
 namespace foresight::cmd {
@@ -26,7 +26,7 @@ int emulator(int argc, char** argv) {
   auto cfg = load_config(config_path, default_emulator());
   if (lockstep) cfg.set_lockstep(true);
   install_stop_handlers();
-  if (!cfg.lockstep()) gateway::try_realtime("emulator", 70);
+  apply_realtime_from_env(name);  // the launch file's settings (components/realtime.h)
   gateway::Emulator emu(cfg);
   const int rc = emu.run(nullptr);
   const auto& n = emu.counters();

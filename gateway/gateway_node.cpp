@@ -12,7 +12,6 @@
 #include "gateway/commands.h"
 #include "gateway_config.h"
 #include "plant_driver.h"
-#include "rt.h"
 
 namespace foresight::cmd {
 
@@ -32,7 +31,6 @@ int gateway(int argc, char** argv) {
     *cfg.mutable_calibration() = load_config(p.string(), gateway::default_calibration());
   }
   const bool realtime = cfg.runtime().clock() == config::REALTIME;
-  if (realtime) gateway::try_realtime("gateway", 80);
   gateway::install_estop_signal();
   gateway::Gateway gw(cfg, realtime);
   PlantDriverOptions o;
