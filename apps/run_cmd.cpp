@@ -12,6 +12,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/file.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <nlohmann/json.hpp>
@@ -436,6 +437,20 @@ RunResult run_scenario(const RunOptions& o) {
     const bool ok = group.wait_all(launch.timeout_s());
     group_done.store(true);
     watcher.join();
+    {
+      // What a step costs: CPU per step of every process (the loop's budget is one period per core).
+      rusage self{};
+      getrusage(RUSAGE_SELF, &self);
+      const double steps = static_cast<double>(std::max<uint64_t>(1, total));
+      double sum_s = static_cast<double>(self.ru_utime.tv_sec + self.ru_stime.tv_sec) +
+                     1e-6 * static_cast<double>(self.ru_utime.tv_usec + self.ru_stime.tv_usec);
+      std::string line = "monitor " + std::to_string(static_cast<int>(sum_s / steps * 1e6)) + " us";
+      for (const auto& r : group.results()) {
+        sum_s += r.cpu_s;
+        line += ", " + r.name + " " + std::to_string(static_cast<int>(r.cpu_s / steps * 1e6)) + " us";
+      }
+      std::fprintf(stderr, "foresight run: CPU per step: %s; sum %.2f ms\n", line.c_str(), sum_s / steps * 1e3);
+    }
     cmds.close();
 
     res.series = sb.series();

@@ -4,6 +4,7 @@
 #include <poll.h>
 #include <signal.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -118,7 +119,8 @@ void ProcessGroup::reap() {
   for (auto& c : children_) {
     if (c.done) continue;
     int status = 0;
-    const pid_t r = waitpid(c.pid, &status, WNOHANG);
+    rusage ru{};
+    const pid_t r = wait4(c.pid, &status, WNOHANG, &ru);
     if (r != c.pid) continue;
     c.done = true;
     ChildResult res;
@@ -126,6 +128,9 @@ void ProcessGroup::reap() {
     res.required = c.spec.required;
     if (WIFEXITED(status)) res.exit_code = WEXITSTATUS(status);
     if (WIFSIGNALED(status)) res.signal = WTERMSIG(status);
+    res.cpu_s = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+                1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+    res.context_switches = static_cast<uint64_t>(ru.ru_nvcsw + ru.ru_nivcsw);
     results_.push_back(res);
   }
 }
@@ -189,6 +194,7 @@ ChildSpec child_for(const config::LaunchFile& l, const config::ComponentLaunch& 
     google::protobuf::TextFormat::Printer p;
     p.SetSingleLineMode(true);
     p.PrintToString(rt, &text);
+    while (!text.empty() && text.back() == ' ') text.pop_back();
     s.env[kRealtimeEnv] = text;
   }
   s.name = !c.name().empty() ? c.name() : (c.kind() == "gateway" ? std::string("plant") : c.kind());
@@ -220,8 +226,9 @@ int run_launch(const config::LaunchFile& launch, const std::string& launch_dir) 
   }
   const bool ok = group.wait_all(launch.timeout_s());
   for (const auto& r : group.results())
-    std::fprintf(stderr, "launch: %s exited %s %d\n", r.name.c_str(), r.signal ? "by signal" : "with code",
-                 r.signal ? r.signal : r.exit_code);
+    std::fprintf(stderr, "launch: %s exited %s %d (CPU %.2f s, %llu context switches)\n", r.name.c_str(),
+                 r.signal ? "by signal" : "with code", r.signal ? r.signal : r.exit_code, r.cpu_s,
+                 static_cast<unsigned long long>(r.context_switches));
   return ok ? 0 : 1;
 }
 

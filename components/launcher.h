@@ -30,6 +30,8 @@ struct ChildResult {
   int exit_code = -1;  // -1 if killed by a signal
   int signal = 0;
   bool required = true;
+  double cpu_s = 0.0;             // user + system CPU time of the child (and its threads), s
+  uint64_t context_switches = 0;  // voluntary + involuntary
 };
 
 // A group of child processes with a log pump thread. Move/copy deleted: it owns processes.

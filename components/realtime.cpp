@@ -4,7 +4,6 @@
 #include <sys/mman.h>
 
 #include <algorithm>
-#include <cmath>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -12,6 +11,8 @@
 #include <fstream>
 
 #include <google/protobuf/text_format.h>
+
+#include "measures.h"
 
 namespace foresight {
 
@@ -77,18 +78,15 @@ int apply_realtime_from_env(const std::string& who) {
   return static_cast<int>(refused.size());
 }
 
-LatencyStats latency_stats(std::vector<int64_t> ns) {
+LatencyStats latency_stats(const std::vector<int64_t>& ns) {
   LatencyStats s;
   s.samples = ns.size();
   if (ns.empty()) return s;
-  std::sort(ns.begin(), ns.end());
-  auto at = [&](double p) {
-    const size_t rank = static_cast<size_t>(std::max(1.0, std::ceil(p * static_cast<double>(ns.size()))));
-    return static_cast<double>(ns[std::min(ns.size(), rank) - 1]) * 1e-3;
-  };
-  s.p50_us = at(0.5);
-  s.p99_us = at(0.99);
-  s.max_us = static_cast<double>(ns.back()) * 1e-3;
+  std::vector<double> us(ns.size());
+  for (size_t i = 0; i < ns.size(); ++i) us[i] = static_cast<double>(ns[i]) * 1e-3;
+  s.p50_us = percentile(us, 50);
+  s.p99_us = percentile(us, 99);
+  s.max_us = *std::max_element(us.begin(), us.end());
   return s;
 }
 

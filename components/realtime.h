@@ -38,8 +38,8 @@ struct LatencyStats {
   double p50_us = 0, p99_us = 0, max_us = 0;
 };
 
-// Nearest-rank percentiles (p50, p99, max) of ns samples, in µs.
-LatencyStats latency_stats(std::vector<int64_t> ns);
+// Nearest-rank percentiles (p50, p99; measures.h percentile) and the max of ns samples, in µs.
+LatencyStats latency_stats(const std::vector<int64_t>& ns);
 
 // Sensor-to-command latency of a plant in real time: from publishing step k's sensor samples to
 // taking step k's command. Preallocated for the run's steps: no allocation in the step.

@@ -9,7 +9,10 @@
 #include <stdexcept>
 #include <unistd.h>
 
+#include <Eigen/LU>
+
 #include "plant/plant_config.h"
+#include "realtime.h"
 #include "runtime.h"
 
 namespace foresight::gateway {
@@ -56,6 +59,7 @@ Gateway::Gateway(const config::GatewayConfig& cfg, bool realtime)
       throw std::invalid_argument("gateway calibration: counts_per_rad and torque_nm_per_count must be > 0");
   if (cal_.torque_max_count() <= 0 || cal_.torque_max_count() > 127)
     throw std::invalid_argument("gateway calibration: torque_max_count must be in [1, 127] (8-bit DAC)");
+  arm_ = plant::arm_params(cfg.has_arm() ? cfg.arm() : default_arm());
   sock_.set_peer(cfg.robot_address());
   vel_filter_ = plant::low_pass1(cal_.velocity_filter_hz(), period_s_);
   latency_ns_.reserve(static_cast<size_t>(std::max(0.0, cfg.runtime().duration_s() / period_s_)) + 16);
@@ -131,9 +135,13 @@ void Gateway::accept(const StateFrame& f, int64_t rx_ns) {
     force_n_[i] = f.force_adc_counts[i] * cal_.force_n_per_count(i) - at(cal_.force_offset_n(), i, 0.0);
     same = same && f.encoder_counts[i] == st_.encoder_counts[i] && f.force_adc_counts[i] == st_.force_adc_counts[i];
   }
-  // A frozen sensor repeats every count bit for bit (counted only: a stuck joint at rest does too).
-  if (!first && same) ++n_.frozen;
+  // A frozen sensor repeats every count while the robot's clock goes on. An arm at rest repeats its
+  // encoder counts too, but its force ADC moves with the sensor's noise at every fresh sample: frozen
+  // is no count changing over frozen_fresh_samples fresh force samples (gateway/PROTOCOL.md).
   force_fresh_ = (f.status & kStatusForceFresh) != 0;
+  if (first || !same) same_fresh_run_ = 0;
+  else if (force_fresh_) ++same_fresh_run_;
+  if (!first && same && cfg_.frozen_fresh_samples() > 0 && same_fresh_run_ >= cfg_.frozen_fresh_samples()) ++n_.frozen;
   st_ = f;
   st_rx_ns_ = rx_ns;
   fresh_ = true;
@@ -252,9 +260,12 @@ void Gateway::write(const double tau_in_nm[2]) {
         joint = true;
       }
     }
+    const int cart = cartesian_limits(tau);
     n_.torque_clamped += clamped;
     n_.rate_clamped += rate;
     n_.joint_limited += joint;
+    n_.workspace_limited += (cart & 1) != 0;
+    n_.wall_limited += (cart & 2) != 0;
     send_command(tau, true);
   }
   if (st_rx_ns_ != 0) {
@@ -265,23 +276,78 @@ void Gateway::write(const double tau_in_nm[2]) {
   if (!realtime_) receive(static_cast<int64_t>(cfg_.reply_timeout_s() * 1e9));
 }
 
+int Gateway::cartesian_limits(double tau_nm[2]) const {
+  const plant::Vec2 q(q_rad_[0], q_rad_[1]);
+  const plant::Vec2 x = plant::forward_kinematics(arm_, q);
+  // The outward normal of every rule the tip is beyond, and which rule (1 workspace, 2 wall).
+  plant::Vec2 n[6];
+  int rule[6];
+  int m = 0;
+  if (cfg_.workspace_min_m_size() == 2 && cfg_.workspace_max_m_size() == 2) {
+    for (int i = 0; i < 2; ++i) {
+      const plant::Vec2 e = plant::Vec2::Unit(i);
+      if (x[i] < cfg_.workspace_min_m(i)) n[m] = -e, rule[m++] = 1;
+      if (x[i] > cfg_.workspace_max_m(i)) n[m] = e, rule[m++] = 1;
+    }
+  }
+  if (cfg_.workspace_radius_m() > 0 && x.norm() > cfg_.workspace_radius_m()) n[m] = x.normalized(), rule[m++] = 1;
+  if (cfg_.max_penetration_m() > 0 && x[0] + cfg_.tip_radius_m() - cfg_.wall_x_m() > cfg_.max_penetration_m())
+    n[m] = plant::Vec2::UnitX(), rule[m++] = 2;
+  if (m == 0) return 0;
+  const plant::Mat2 J = plant::jacobian(arm_, q);
+  int cut = 0;
+  for (int i = 0; i < m; ++i) cut |= rule[i];
+  if (std::abs(J.determinant()) < 1e-9) {  // singular: the tip force of a torque is unknown; 0 is safe
+    tau_nm[0] = tau_nm[1] = 0.0;
+    return cut;
+  }
+  // Statics τ = Jᵀ F (docs/design.md §3): the tip force the torque pushes with, its outward parts removed.
+  plant::Vec2 F = J.transpose().lu().solve(plant::Vec2(tau_nm[0], tau_nm[1]));
+  cut = 0;
+  for (int pass = 0; pass < 4; ++pass) {  // non-orthogonal normals (box and radius): repeat until none pushes out
+    bool any = false;
+    for (int i = 0; i < m; ++i) {
+      const double out = F.dot(n[i]);
+      if (out > 1e-12) {
+        F -= out * n[i];
+        cut |= rule[i];
+        any = true;
+      }
+    }
+    if (!any) break;
+    if (pass == 3) F.setZero();
+  }
+  if (cut == 0) return 0;
+  plant::Vec2 t = J.transpose() * F;
+  // Back within the torque limits by one common scale, which keeps the force's direction.
+  double s = 1.0;
+  for (int i = 0; i < 2; ++i) {
+    const double lim = at(cfg_.torque_limit_nm(), i, INFINITY);
+    if (std::abs(t[i]) > lim) s = std::min(s, lim / std::abs(t[i]));
+  }
+  tau_nm[0] = s * t[0];
+  tau_nm[1] = s * t[1];
+  return cut;
+}
+
 PlantHealth Gateway::health() const {
   PlantHealth h;
-  h.clamped = n_.torque_clamped + n_.rate_clamped + n_.joint_limited + n_.nonfinite;
+  h.clamped = n_.torque_clamped + n_.rate_clamped + n_.joint_limited + n_.workspace_limited + n_.wall_limited + n_.nonfinite;
   h.faults = n_.bad_checksum + n_.bad_version + n_.bad_frame + n_.out_of_order + n_.missing + n_.frozen + n_.watchdog_trips +
              (n_.estop > 0 ? 1 : 0);
   h.failed = link_dead_;
-  char b[512];
+  char b[640];
   std::snprintf(b, sizeof b,
                 "%slink: frames %llu, bad checksum %llu, bad version %llu, bad frame %llu, out of order %llu, missing %llu, "
                 "frozen %llu; safety: non-finite %llu, torque clamped %llu, rate clamped %llu, joint limited %llu, "
-                "watchdog trips %llu, estop steps %llu, safe commands %llu",
+                "workspace limited %llu, wall limited %llu, watchdog trips %llu, estop steps %llu, safe commands %llu",
                 link_dead_ ? "link dead (no state frame) - " : "", (unsigned long long)n_.state_frames,
                 (unsigned long long)n_.bad_checksum, (unsigned long long)n_.bad_version,
                 (unsigned long long)n_.bad_frame, (unsigned long long)n_.out_of_order, (unsigned long long)n_.missing,
                 (unsigned long long)n_.frozen, (unsigned long long)n_.nonfinite,
                 (unsigned long long)n_.torque_clamped, (unsigned long long)n_.rate_clamped,
-                (unsigned long long)n_.joint_limited, (unsigned long long)n_.watchdog_trips,
+                (unsigned long long)n_.joint_limited, (unsigned long long)n_.workspace_limited,
+                (unsigned long long)n_.wall_limited, (unsigned long long)n_.watchdog_trips,
                 (unsigned long long)n_.estop, (unsigned long long)n_.safe_commands);
   h.message = b;
   return h;
@@ -289,12 +355,10 @@ PlantHealth Gateway::health() const {
 
 std::string Gateway::latency_summary() const {
   if (latency_ns_.empty()) return "no latency samples";
-  std::vector<int64_t> v = latency_ns_;
-  std::sort(v.begin(), v.end());
-  auto pct = [&](double p) { return static_cast<double>(v[std::min(v.size() - 1, static_cast<size_t>(p * static_cast<double>(v.size())))]) * 1e-3; };
+  const LatencyStats s = latency_stats(latency_ns_);
   char b[160];
-  std::snprintf(b, sizeof b, "state frame -> command frame latency over %zu steps: p50 %.1f us, p99 %.1f us, max %.1f us",
-                v.size(), pct(0.5), pct(0.99), static_cast<double>(v.back()) * 1e-3);
+  std::snprintf(b, sizeof b, "state frame -> command frame latency over %llu steps: p50 %.1f us, p99 %.1f us, max %.1f us",
+                static_cast<unsigned long long>(s.samples), s.p50_us, s.p99_us, s.max_us);
   return b;
 }
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "config.pb.h"
+#include "plant/arm.h"
 #include "plant/sensors.h"
 #include "plant_interface.h"
 #include "protocol.h"
@@ -23,11 +24,13 @@ struct GatewayCounters {
   uint64_t bad_frame = 0;         // dropped: short, long, wrong type, malformed
   uint64_t out_of_order = 0;      // dropped: seq <= the newest accepted (stale, duplicated, reordered)
   uint64_t missing = 0;           // steps with no new state frame (lost, delayed, dead link)
-  uint64_t frozen = 0;            // steps whose counts equal the previous frame's bit for bit while torque is on
+  uint64_t frozen = 0;            // frames of a frozen sensor: every count identical over frozen_fresh_samples fresh force samples
   uint64_t nonfinite = 0;         // commands with a NaN or Inf (replaced by 0)
   uint64_t torque_clamped = 0;    // commands limited to torque_limit_nm
   uint64_t rate_clamped = 0;      // commands limited by torque_rate_limit_nm_s
   uint64_t joint_limited = 0;     // commands cut because they drove a joint beyond its limit
+  uint64_t workspace_limited = 0; // commands cut because they drove the tip further out of the workspace
+  uint64_t wall_limited = 0;      // commands cut because they drove the tip deeper past max_penetration_m
   uint64_t watchdog_trips = 0;    // watchdog latched (no valid command for watchdog_periods)
   uint64_t estop = 0;             // steps with the emergency stop engaged
   uint64_t safe_commands = 0;     // commands sent as torque 0, disabled
@@ -63,6 +66,8 @@ class Gateway final : public PlantInterface {
   void accept(const StateFrame& f, int64_t rx_ns);
   void send_command(const double tau_nm[2], bool enable);
   bool estop_engaged();
+  // The Cartesian rules (workspace, wall): returns bit 1 if the workspace cut tau, bit 2 the wall.
+  int cartesian_limits(double tau_nm[2]) const;
   config::GatewayConfig cfg_;
   config::GatewayCalibration cal_;
   bool realtime_;
@@ -76,6 +81,8 @@ class Gateway final : public PlantInterface {
   int64_t st_rx_ns_ = 0;
   double q_rad_[2] = {0, 0}, qd_rad_s_[2] = {0, 0}, q_prev_rad_[2] = {0, 0}, force_n_[2] = {0, 0};
   bool force_fresh_ = false;
+  uint32_t same_fresh_run_ = 0;    // fresh force samples since the counts last changed (frozen sensor)
+  plant::ArmParams arm_;
   uint32_t missing_run_ = 0;       // consecutive steps without a new frame
   bool link_dead_ = false;
   uint32_t cmd_seq_ = 0;

@@ -8,10 +8,13 @@
 namespace foresight {
 
 // The full default of the gateway (robot at 127.0.0.1:15000, watchdog 2 periods and 50 ms of wall
-// time, torque limits N·m, 1e5 N·m/s rate limit, joint limits ±3.2 rad).
+// time, torque limits N·m, 1e5 N·m/s rate limit, joint limits ±3.2 rad, the thesis arm, tip box
+// x [0, 0.48] y [-0.35, 0.35] m and radius 0.48 m, at most 10 mm into the default wall, frozen sensor
+// after 8 fresh force samples without a count changing).
 config::GatewayConfig default_gateway();
 
-// Checks; throw ConfigError naming the file, line and field at fault.
+// Checks (ranges, NaN/inf refused, min below max, host:port); throw ConfigError naming the file,
+// line and field at fault.
 void validate(const config::GatewayConfig& g, const ConfigSource* src);
 void validate(const config::GatewayCalibration& c, const ConfigSource* src);
 void validate(const config::EmulatorConfig& e, const ConfigSource* src);

@@ -13,8 +13,8 @@ targets=(--target protocol_fuzz_tests)
 cmake --build "$BUILD_DIR" -j"$(nproc)" "${targets[@]}"
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
-"$BUILD_DIR/tests/gateway/protocol_fuzz_tests"
+"$BUILD_DIR/bin/protocol_fuzz_tests"
 if [[ "${FULL:-0}" == 1 ]]; then
-  "$BUILD_DIR/tests/gateway/gateway_tests" --gtest_filter='Gateway.*:Protocol.*'
+  "$BUILD_DIR/bin/gateway_tests" --gtest_filter='Gateway.*:Protocol.*'
 fi
 echo "sanitize: no AddressSanitizer or UBSan finding"

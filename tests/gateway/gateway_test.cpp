@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <functional>
 #include <fstream>
 #include <numbers>
 #include <sstream>
@@ -11,7 +12,11 @@
 
 #include "emulator.h"
 #include "gateway.h"
+#include <Eigen/LU>
+
+#include "config.h"
 #include "gateway_config.h"
+#include "plant/arm.h"
 #include "plant/plant_config.h"
 #include "plant/sim_plant.h"
 
@@ -221,6 +226,169 @@ TEST(Gateway, LockstepRunsAreBitIdentical) {
     return s.str();
   };
   EXPECT_EQ(run(), run());
+}
+
+// The tip force a joint torque pushes with (statics τ = Jᵀ F), at the gateway's measured angles.
+plant::Vec2 tip_force(const PlantReading& r, const double tau_nm[2]) {
+  const plant::ArmParams arm = plant::arm_params(default_arm());
+  const plant::Mat2 J = plant::jacobian(arm, plant::Vec2(r.joint_state.q_rad[0], r.joint_state.q_rad[1]));
+  return J.transpose().lu().solve(plant::Vec2(tau_nm[0], tau_nm[1]));
+}
+
+// The torque that pushes the tip with force F at the gateway's measured angles.
+void torque_for(const PlantReading& r, const plant::Vec2& F, double tau_nm[2]) {
+  const plant::ArmParams arm = plant::arm_params(default_arm());
+  const plant::Vec2 t =
+      plant::jacobian(arm, plant::Vec2(r.joint_state.q_rad[0], r.joint_state.q_rad[1])).transpose() * F;
+  tau_nm[0] = t[0];
+  tau_nm[1] = t[1];
+}
+
+// The torque the last command frame carried, N·m.
+void sent_torque(const Gateway& gw, double tau_nm[2]) {
+  const auto cal = default_calibration();
+  for (int i = 0; i < 2; ++i) tau_nm[i] = gw.last_command().torque_dac_counts[i] * cal.torque_nm_per_count(i);
+}
+
+// One Cartesian rule at a time: beyond it (the start tip is at x 0.30 m), a push further out loses
+// its outward part, a pull back passes whole; each cut is counted by its own counter.
+void expect_outward_push_cut(config::GatewayConfig g, const std::function<uint64_t(const GatewayCounters&)>& counter,
+                             const std::function<uint64_t(const GatewayCounters&)>& other) {
+  Robot robot(emulator_config());
+  g.set_robot_address("127.0.0.1:" + std::to_string(robot.emu.port()));
+  Gateway gw(g, false);
+  PlantReading r;
+  gw.read(&r);
+  double tau[2], sent[2];
+  torque_for(r, plant::Vec2(-4.0, 2.0), tau);  // back towards the base: allowed
+  gw.write(tau);
+  sent_torque(gw, sent);
+  EXPECT_NEAR(tip_force(r, sent)[0], -4.0, 0.5);
+  EXPECT_EQ(counter(gw.counters()), 0u);
+  gw.read(&r);
+  torque_for(r, plant::Vec2(6.0, 2.0), tau);  // further out: the x part is removed, y kept
+  gw.write(tau);
+  sent_torque(gw, sent);
+  const plant::Vec2 F = tip_force(r, sent);
+  EXPECT_LT(F[0], 0.5) << "the outward push went through";
+  EXPECT_NEAR(F[1], 2.0, 0.5);
+  EXPECT_EQ(counter(gw.counters()), 1u);
+  EXPECT_EQ(other(gw.counters()), 0u);
+  EXPECT_NE(gw.health().message.find("limited 1"), std::string::npos) << gw.health().message;
+}
+
+config::GatewayConfig no_cartesian_rules() {
+  config::GatewayConfig g = gateway_config(0);
+  g.clear_workspace_min_m();
+  g.clear_workspace_max_m();
+  g.set_workspace_radius_m(0.0);
+  g.set_max_penetration_m(0.0);
+  g.set_torque_rate_limit_nm_s(0.0);
+  return g;
+}
+
+TEST(Gateway, WorkspaceLimitLetsTheTipOnlyBeDrawnBack) {
+  config::GatewayConfig box = no_cartesian_rules();
+  set2(box.mutable_workspace_min_m(), 0.0, -0.3);
+  set2(box.mutable_workspace_max_m(), 0.25, 0.3);  // the tip (x 0.30) is beyond the box's x edge
+  expect_outward_push_cut(box, [](const GatewayCounters& n) { return n.workspace_limited; },
+                          [](const GatewayCounters& n) { return n.wall_limited; });
+}
+
+TEST(Gateway, WallPenetrationLimitLetsTheTipOnlyBeDrawnBack) {
+  config::GatewayConfig wall = no_cartesian_rules();
+  wall.set_wall_x_m(0.27);  // with a 10 mm tip: 40 mm into the wall, past the 10 mm allowed
+  wall.set_tip_radius_m(0.01);
+  wall.set_max_penetration_m(0.01);
+  expect_outward_push_cut(wall, [](const GatewayCounters& n) { return n.wall_limited; },
+                          [](const GatewayCounters& n) { return n.workspace_limited; });
+}
+
+TEST(Gateway, InsideTheWorkspaceAndShortOfTheWallNothingIsCut) {
+  Robot robot(emulator_config());
+  const config::GatewayConfig g = gateway_config(robot.emu.port());  // the defaults: the thesis cell
+  Gateway gw(g, false);
+  PlantReading r;
+  for (int k = 0; k < 200; ++k) {
+    gw.read(&r);
+    const double tau[2] = {torque(k, 0), torque(k, 1)};
+    gw.write(tau);
+  }
+  EXPECT_EQ(gw.counters().workspace_limited, 0u);
+  EXPECT_EQ(gw.counters().wall_limited, 0u);
+}
+
+// An arm at rest repeats its encoder counts, but the force sensor's noise moves the ADC: not frozen.
+TEST(Gateway, AnArmAtRestIsNotAFrozenSensor) {
+  Robot robot(emulator_config());
+  Gateway gw(gateway_config(robot.emu.port()), false);
+  PlantReading r;
+  const double zero[2] = {0.0, 0.0};
+  double q0 = 0;
+  for (int k = 0; k < 1000; ++k) {
+    gw.read(&r);
+    if (k == 0) q0 = r.joint_state.q_rad[0];
+    gw.write(zero);
+  }
+  EXPECT_EQ(r.joint_state.q_rad[0], q0) << "the arm moved: this test needs it at rest";
+  EXPECT_EQ(gw.counters().frozen, 0u) << gw.health().message;
+}
+
+// The same arm at rest with its sensor frozen (counts held while the robot's clock goes on) is caught.
+TEST(Gateway, AFrozenSensorOnAnArmAtRestIsCaught) {
+  config::EmulatorConfig ec = emulator_config();
+  ec.mutable_faults()->set_frozen_from_frame(100);
+  ec.mutable_faults()->set_frozen_frames(200);
+  Robot robot(ec);
+  Gateway gw(gateway_config(robot.emu.port()), false);
+  PlantReading r;
+  const double zero[2] = {0.0, 0.0};
+  uint64_t frozen_before = 0;
+  for (int k = 0; k < 400; ++k) {
+    gw.read(&r);
+    if (k == 99) frozen_before = gw.counters().frozen;
+    gw.write(zero);
+  }
+  EXPECT_EQ(frozen_before, 0u);
+  // Detected after 8 fresh force samples (400 Hz: 20 frames), then counted to the end of the fault.
+  EXPECT_GT(gw.counters().frozen, 150u) << gw.health().message;
+  EXPECT_LE(gw.counters().frozen, 200u) << gw.health().message;
+}
+
+// The configuration's checks name the file, the line and the field at fault.
+TEST(GatewayConfig, RefusesNonFiniteAndInvertedRangesWithFileAndLine) {
+  auto refusal = [](const std::string& text) {
+    config::GatewayConfig g = default_gateway();
+    ConfigSource src("gw.textproto", text);
+    merge_text("gw.textproto", text, &g, &src);
+    try {
+      validate(g, &src);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(refusal("listen_port: 15001\n"), "");
+  const std::string nan = refusal("listen_port: 1\ntorque_limit_nm: [nan, 10]\n");
+  EXPECT_NE(nan.find("gw.textproto:2"), std::string::npos) << nan;
+  EXPECT_NE(nan.find("torque_limit_nm"), std::string::npos) << nan;
+  const std::string inf = refusal("wall_x_m: inf\n");
+  EXPECT_NE(inf.find("gw.textproto:1"), std::string::npos) << inf;
+  EXPECT_NE(refusal("workspace_min_m: [0.5, 0]\nworkspace_max_m: [0.4, 0.3]\n").find("workspace_max_m"), std::string::npos);
+  config::GatewayConfig half = default_gateway();
+  half.clear_workspace_max_m();  // a box with one corner only
+  EXPECT_THROW(
+      try { validate(half, nullptr); } catch (const ConfigError& e) {
+        EXPECT_NE(std::string(e.what()).find("both"), std::string::npos) << e.what();
+        throw;
+      },
+      ConfigError);
+  EXPECT_NE(refusal("joint_min_rad: [1, -1]\njoint_max_rad: [0, 1]\n").find("joint_max_rad"), std::string::npos);
+  EXPECT_NE(refusal("max_penetration_m: -0.01\n").find("max_penetration_m"), std::string::npos);
+  EXPECT_NE(refusal("robot_address: \"localhost\"\n").find("robot_address"), std::string::npos);
+  EXPECT_NE(refusal("calibration { counts_per_rad: [0, 1] force_n_per_count: [1, 1] torque_nm_per_count: [1, 1] torque_max_count: 127 }\n")
+                .find("counts_per_rad"),
+            std::string::npos);
 }
 
 // End to end: `foresight run --plant gateway` in lockstep, every component its own process.
