@@ -6,6 +6,7 @@
 #include <poll.h>
 #include <signal.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -14,9 +15,12 @@
 #include <cstring>
 #include <stdexcept>
 
+#include <google/protobuf/text_format.h>
+
 #include "cli.h"
 #include "cyclone.h"
 #include "launch_config.h"
+#include "realtime.h"
 #include "runtime.h"
 
 extern char** environ;
@@ -47,6 +51,7 @@ void ProcessGroup::start(const ChildSpec& spec) {
     close(fds[0]);
     close(fds[1]);
     for (const auto& [k, v] : env_) setenv(k.c_str(), v.c_str(), 1);
+    for (const auto& [k, v] : spec.env) setenv(k.c_str(), v.c_str(), 1);
     std::vector<char*> args;
     for (const auto& a : spec.argv) args.push_back(const_cast<char*>(a.c_str()));
     args.push_back(nullptr);
@@ -109,7 +114,8 @@ void ProcessGroup::reap() {
   for (auto& c : children_) {
     if (c.done) continue;
     int status = 0;
-    const pid_t r = waitpid(c.pid, &status, WNOHANG);
+    rusage ru{};
+    const pid_t r = wait4(c.pid, &status, WNOHANG, &ru);
     if (r != c.pid) continue;
     c.done = true;
     ChildResult res;
@@ -117,6 +123,9 @@ void ProcessGroup::reap() {
     res.required = c.spec.required;
     if (WIFEXITED(status)) res.exit_code = WEXITSTATUS(status);
     if (WIFSIGNALED(status)) res.signal = WTERMSIG(status);
+    res.cpu_s = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+                1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+    res.context_switches = static_cast<uint64_t>(ru.ru_nvcsw + ru.ru_nivcsw);
     results_.push_back(res);
   }
 }
@@ -172,8 +181,17 @@ void ProcessGroup::terminate_all(double grace_s) {
   }
 }
 
-ChildSpec child_for(const config::ComponentLaunch& c, const std::string& launch_dir) {
+ChildSpec child_for(const config::LaunchFile& l, const config::ComponentLaunch& c, const std::string& launch_dir) {
   ChildSpec s;
+  const config::RealtimeSettings rt = effective_realtime(l, c);
+  if (rt.ByteSizeLong() > 0) {
+    std::string text;
+    google::protobuf::TextFormat::Printer p;
+    p.SetSingleLineMode(true);
+    p.PrintToString(rt, &text);
+    while (!text.empty() && text.back() == ' ') text.pop_back();
+    s.env[kRealtimeEnv] = text;
+  }
   s.name = component_name(c);
   s.required = true;
   s.argv = {self_exe(), c.kind()};
@@ -210,8 +228,8 @@ namespace {
 // Starts every component of a launch, saying so with its command line.
 void start_components(ProcessGroup& group, const config::LaunchFile& launch, const std::string& launch_dir) {
   for (const auto& c : launch.component()) {
-    const ChildSpec s = child_for(c, launch_dir);
-    std::fprintf(stderr, "launch: starting %s:", s.name.c_str());
+    const ChildSpec s = child_for(launch, c, launch_dir);
+    std::fprintf(stderr, "launch: starting %s (%s):", s.name.c_str(), describe(effective_realtime(launch, c)).c_str());
     for (const auto& a : s.argv) std::fprintf(stderr, " %s", a.c_str());
     std::fprintf(stderr, "\n");
     group.start(s);
@@ -222,8 +240,9 @@ void start_components(ProcessGroup& group, const config::LaunchFile& launch, con
 int finish_components(ProcessGroup& group, double timeout_s) {
   const bool ok = group.wait_all(timeout_s);
   for (const auto& r : group.results())
-    std::fprintf(stderr, "launch: %s exited %s %d\n", r.name.c_str(), r.signal ? "by signal" : "with code",
-                 r.signal ? r.signal : r.exit_code);
+    std::fprintf(stderr, "launch: %s exited %s %d (CPU %.2f s, %llu context switches)\n", r.name.c_str(),
+                 r.signal ? "by signal" : "with code", r.signal ? r.signal : r.exit_code, r.cpu_s,
+                 static_cast<unsigned long long>(r.context_switches));
   return ok ? 0 : 1;
 }
 

@@ -23,6 +23,7 @@ struct ChildSpec {
   std::string name;
   std::vector<std::string> argv;
   bool required = true;
+  std::map<std::string, std::string> env;  // set in this child's environment only (over the group's)
 };
 
 // How a child ended.
@@ -31,6 +32,8 @@ struct ChildResult {
   int exit_code = -1;  // -1 if killed by a signal
   int signal = 0;
   bool required = true;
+  double cpu_s = 0.0;             // user + system CPU time of the child (and its threads), s
+  uint64_t context_switches = 0;  // voluntary + involuntary
 };
 
 // A group of child processes with a log pump thread. Move/copy deleted: it owns processes.
@@ -67,8 +70,10 @@ class ProcessGroup {
   std::vector<ChildResult> results_;
 };
 
-// The argv of a launch file's component: `foresight <kind> --config <config> --name <name> args`.
-ChildSpec child_for(const config::ComponentLaunch& c, const std::string& launch_dir);
+// The argv of a launch file's component: `foresight <kind> --config <config> --name <name> args`,
+// and its real-time settings (its own, else the launch file's; components/realtime.h) in its
+// environment when they are not the defaults.
+ChildSpec child_for(const config::LaunchFile& l, const config::ComponentLaunch& c, const std::string& launch_dir);
 
 // Environment that makes every child use the launch file's DDS settings.
 std::map<std::string, std::string> launch_env(const config::DdsConfig& dds);
