@@ -85,13 +85,17 @@ int run_plant(PlantInterface& plant, const config::RuntimeConfig& rt, const conf
       }
       if (!exact) ++node.counters().deadline_misses;
       else latency.answered(k, steady_now_ns());
+    }
+    // The command goes out as soon as it is in (a gateway sends its frame now, not a period late);
+    // the next state is read at the next tick.
+    plant.write(tau);
+    if (!lockstep) {
       const int64_t left = next_tick_ns - steady_now_ns();
       if (left > 0) {
         timespec ts{static_cast<time_t>(left / 1000000000), static_cast<long>(left % 1000000000)};
         nanosleep(&ts, nullptr);
       }
     }
-    plant.write(tau);
     const PlantHealth h = plant.health();
     if (h.failed) {
       why = h.message.empty() ? "the plant failed" : h.message;
