@@ -118,12 +118,6 @@ bool StepEngine::may_take(const InputBase& in) const {
   return in.newest_seq() < next_ + static_cast<uint64_t>(in.ring() / 2);
 }
 
-bool StepEngine::awaits(const InputBase& in) const {
-  if (in.join() == Join::kLatest || !may_take(in)) return false;
-  if (&in == trigger_) return !in.has(next_);
-  return lockstep_ && in.required() && !in.has(next_);
-}
-
 uint64_t StepEngine::rejected() const {
   uint64_t n = 0;
   for (const InputBase* in : c_.inputs()) n += in->rejected();

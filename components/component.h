@@ -341,10 +341,6 @@ class StepEngine {
   uint64_t last_done() const { return last_done_; }
   // True if input `in` may take more samples without overrunning its ring (lockstep back-pressure).
   bool may_take(const InputBase& in) const;
-  // True if a new sample on `in` could let the next step run: the step's trigger, or (lockstep) a
-  // required input that lacks the step. A transport wakes the component only for these, so that a
-  // step costs one wakeup, not one per input (docs/design.md §1.5).
-  bool awaits(const InputBase& in) const;
   Component& component() { return c_; }
   // Sum of the ports' refusals.
   uint64_t rejected() const;

@@ -250,10 +250,6 @@ class WaitSet {
   void attach(const Reader<T>& r) {
     check(dds_waitset_attach(ws_.get(), r.condition(), r.get()), "dds_waitset_attach");
   }
-  template <typename T>
-  void detach(const Reader<T>& r) {
-    check(dds_waitset_detach(ws_.get(), r.condition()), "dds_waitset_detach");
-  }
   // Blocks until a condition triggers or timeout_ns passes; returns how many triggered (0 on timeout).
   int wait(int64_t timeout_ns) const;
   // Wakes every wait() (from another thread or a signal handler).

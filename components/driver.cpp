@@ -16,7 +16,6 @@ class TypedFeed final : public DdsBinder::Feed {
  public:
   TypedFeed(const dds::Participant& p, dds::WaitSet& ws, In<T>* in, const std::string& component)
       : r_(p, in->best_effort() ? dds::Profile::kBestEffort : dds::TopicTraits<T>::profile),
-        ws_(ws),
         in_(in),
         component_(component) {
     ws.attach(r_);
@@ -36,17 +35,9 @@ class TypedFeed final : public DdsBinder::Feed {
   }
   const InputBase& port() const override { return *in_; }
   dds_entity_t reader() const override { return r_.get(); }
-  void arm(bool on) override {
-    if (on == armed_) return;
-    if (on) ws_.attach(r_);
-    else ws_.detach(r_);
-    armed_ = on;
-  }
 
  private:
   dds::Reader<T> r_;
-  dds::WaitSet& ws_;
-  bool armed_ = true;
   In<T>* in_;
   std::string component_;
 };
@@ -125,7 +116,6 @@ int run_component(Component& c, const config::RuntimeConfig& rt, const config::D
       taken = binder.poll([&](const InputBase& in) { return engine.may_take(in); }, chunk);
       engine.run_ready();
     } while (taken > 0 && !stop_requested());
-    binder.arm([&](const InputBase& in) { return engine.awaits(in); });
     const LifeState plant = node.state_of("plant");
     if (plant == LifeState::kFailed) {
       end_note = "plant failed";

@@ -35,13 +35,6 @@ class DdsBinder final : public Binder {
     return n;
   }
 
-  // Attaches to the waitset the readers of the inputs `awaits` names and detaches the others (a
-  // reader with samples waiting wakes the waitset at once when attached, so no arrival is missed).
-  template <typename Awaits>
-  void arm(Awaits&& awaits) {
-    for (auto& f : feeds_) f->arm(awaits(f->port()));
-  }
-
   // Every input's topic has one writer per robot (the one producer of docs/design.md §1.3): if an
   // input's reader has matched a second writer for this robot since the last call, a message naming
   // the topic and both writers' components; "" otherwise. Cheap when nothing changed (one atomic
@@ -55,7 +48,6 @@ class DdsBinder final : public Binder {
     virtual int poll(int chunk) = 0;
     virtual const InputBase& port() const = 0;
     virtual dds_entity_t reader() const = 0;
-    virtual void arm(bool on) = 0;  // attach (on) or detach the reader on the waitset
     std::atomic<bool> writers_changed{false};  // set by the reader's matched listener
   };
   // One output's writer.
