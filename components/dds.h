@@ -219,6 +219,22 @@ class Reader {
       if (n < want) return total;
     }
   }
+  // Takes every sample as take_each does, valid or not: f(const T&, const dds_sample_info_t&). An
+  // invalid sample carries only the key fields and says its instance lost its writers or was disposed.
+  template <typename F>
+  int take_each_with_info(F&& f) const {
+    constexpr int kBatch = 32;
+    int total = 0;
+    for (;;) {
+      void* ptrs[kBatch] = {nullptr};
+      dds_sample_info_t infos[kBatch];
+      const int n = check(dds_take(r_.get(), ptrs, infos, kBatch, kBatch), "dds_take");
+      for (int i = 0; i < n; ++i) f(*static_cast<const T*>(ptrs[i]), infos[i]);
+      total += n;
+      if (n > 0) check(dds_return_loan(r_.get(), ptrs, n), "dds_return_loan");
+      if (n < kBatch) return total;
+    }
+  }
   uint32_t matched() const {
     dds_subscription_matched_status_t st;
     check(dds_get_subscription_matched_status(r_.get(), &st), "dds_get_subscription_matched_status");

@@ -246,7 +246,11 @@ int finish_components(ProcessGroup& group, double timeout_s) {
   return ok ? 0 : 1;
 }
 
+// HostWatch's mark of a component whose writer vanished before it finished.
+constexpr int kGone = 100;
+
 const char* state_name(int s) {
+  if (s == kGone) return "gone (its process or host stopped)";
   switch (static_cast<LifeState>(s)) {
     case LifeState::kStarting: return "starting";
     case LifeState::kReady: return "ready";
@@ -291,13 +295,25 @@ HostWatch::~HostWatch() {
 void HostWatch::run() {
   while (!done_.load()) {
     dds_->ws.wait(DDS_MSECS(200));
-    dds_->reader.take_each([this](const foresight_msg_Health& h) {
-      const std::string name = h.component;
+    dds_->reader.take_each_with_info([this](const foresight_msg_Health& h, const dds_sample_info_t& info) {
+      const std::string name = h.component;  // a key field: set in invalid samples too
       const auto it = hosts_.find(name);
       if (it != hosts_.end() && it->second == host_) return;  // this host's own: its log says enough
       const std::string where = it == hosts_.end() ? std::string("not in the launch file") : "on host " + it->second;
       std::lock_guard<std::mutex> lock(mu_);
       const auto seen = state_.find(name);
+      if (!info.valid_data) {
+        // Its writer is gone. After FINISHED or FAILED that is the normal end; before, the process
+        // or its host stopped without a word (found when its participant's lease runs out).
+        if (info.instance_state == DDS_IST_ALIVE || seen == state_.end() ||
+            seen->second >= static_cast<int>(LifeState::kFinished))
+          return;
+        std::fprintf(stderr, "launch[%s]: %s (%s) is gone: its Health writer vanished while %s (its process or "
+                     "host stopped)\n",
+                     host_.c_str(), name.c_str(), where.c_str(), state_name(seen->second));
+        state_[name] = kGone;
+        return;
+      }
       if (seen != state_.end() && seen->second == h.state) return;
       if (seen == state_.end())
         std::fprintf(stderr, "launch[%s]: %s (%s) appeared on DDS domain: %s\n", host_.c_str(), name.c_str(),

@@ -153,4 +153,68 @@ TEST_F(TwoHosts, ThesisRunOverAVethPairGivesTheOneMachineRunsCommandsBitForBit) 
     ASSERT_EQ(two[k], one[k]) << "the two-host and one-machine commands differ first at row " << k;
 }
 
+
+// A host that disappears mid-run (every process in its namespace killed at once, no goodbye) is
+// reported by the other host's launcher when the participants' lease runs out.
+// Disabled: with a 5 s lease it was reported 4.1 s after the kill in 1 of 3 runs, and not within
+// 15 s in the other 2 (the "no writers" notice came only at the end of the run); why is open
+// (issue 11), so the lease stays Cyclone's default and the check is not yet a test.
+TEST_F(TwoHosts, DISABLED_AHostThatDisappearsIsReportedByTheOtherHostsLauncher) {
+  std::string log;
+  // The run's configuration files, from a one-second run; then a run long enough to be cut.
+  ASSERT_EQ(sh(kBin + " run --scenario thesis --quiet --no-record --domain 73 --plant-set 'runtime { duration_s: 1 }' --out " +
+                   dir_.string(),
+               &log),
+            0)
+      << log;
+  for (const char* f : {"plant.textproto", "planner.textproto", "controller.textproto", "force.textproto", "rls.textproto"}) {
+    std::string t = slurp(dir_ / f);
+    const size_t at = t.find("duration_s: 1\n");
+    ASSERT_NE(at, std::string::npos) << f << ": " << t;
+    t.replace(at, 14, "duration_s: 60\n");
+    std::ofstream(dir_ / f) << t;
+  }
+  std::string text = slurp(fs::path(FORESIGHT_SOURCE_DIR) / "launch/two_hosts.textproto");
+  for (const auto& [from, to] : {std::pair<std::string, std::string>{"192.168.1.10", "10.211.0.1"},
+                                 {"192.168.1.20", "10.211.0.2"}, {"timeout_s: 600", "timeout_s: 40"},
+                                 {"component { kind: \"recorder\"", "# component { kind: \"recorder\""}}) {
+    const size_t at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << "launch/two_hosts.textproto has no '" << from << "'";
+    text.replace(at, from.size(), to);
+  }
+  { std::ofstream(dir_ / "two_hosts.textproto") << text; }
+
+  const std::string host = "cd " + dir_.string() + " && timeout -s KILL 45 ip netns exec ";
+  // In the background (their subshells must not hold this shell's output open, or sh() waits for them).
+  ASSERT_EQ(sh("(" + host + ns_a_ + " " + kBin + " launch two_hosts.textproto --host robot >robot.log 2>&1; echo $? >robot.rc) " +
+               ">/dev/null 2>&1 & (" + host + ns_b_ + " " + kBin + " launch two_hosts.textproto --host control >control.log 2>&1) " +
+               ">/dev/null 2>&1 & true"),
+            0);
+  const auto started = std::chrono::steady_clock::now();
+  // Until the robot's launcher has seen the controller (bounded: 20 s), and the loop runs a second.
+  const std::string seen = "controller (on host control) appeared on DDS domain";
+  for (int i = 0; i < 200 && slurp(dir_ / "robot.log").find(seen) == std::string::npos; ++i) usleep(100000);
+  ASSERT_NE(slurp(dir_ / "robot.log").find(seen), std::string::npos) << slurp(dir_ / "robot.log") << slurp(dir_ / "control.log");
+  std::printf("the robot's launcher saw the controller %.1f s after the start\n",
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
+  usleep(1000000);
+  const auto killed = std::chrono::steady_clock::now();
+  std::string pids;
+  sh("ip netns pids " + ns_b_, &pids);
+  sh("ip netns pids " + ns_b_ + " | xargs -r kill -9");  // the host is gone: no process says goodbye
+  std::printf("killed on host control: %s\n", pids.c_str());
+  bool reported = false;
+  for (int i = 0; i < 150 && !reported; ++i) {  // at most 15 s
+    usleep(100000);
+    reported = slurp(dir_ / "robot.log").find("controller (on host control) is gone") != std::string::npos;
+  }
+  const double after_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count();
+  EXPECT_TRUE(reported) << slurp(dir_ / "robot.log");
+  EXPECT_LT(after_s, 10.0 + 3.0) << "reported " << after_s << " s after the host went, beyond Cyclone's 10 s lease";
+  std::printf("the other host's components reported gone %.1f s after the host went\n", after_s);
+  // The robot's side then ends on its own: the plant gets no command and fails the run.
+  for (int i = 0; i < 400 && !fs::exists(dir_ / "robot.rc"); ++i) usleep(100000);
+  EXPECT_EQ(slurp(dir_ / "robot.rc"), "1\n") << slurp(dir_ / "robot.log");
+}
+
 }  // namespace
