@@ -45,7 +45,10 @@ std::string cyclone_xml(const config::DdsConfig& dds) {
     x << "<MaxMessageSize>65500B</MaxMessageSize><MaxRexmitMessageSize>65500B</MaxRexmitMessageSize>"
       << "<FragmentSize>65000B</FragmentSize>";
   x << "</General>"
-    << "<Discovery><ParticipantIndex>auto</ParticipantIndex>"
+    // A participant whose process or host stopped without a goodbye is dropped after its lease:
+    // 5 s (Cyclone's default is 10) bounds how long a dead component's writer still counts and how
+    // soon a launcher reports it gone.
+    << "<Discovery><LeaseDuration>" << kLeaseDurationS << " s</LeaseDuration><ParticipantIndex>auto</ParticipantIndex>"
     << "<MaxAutoParticipantIndex>40</MaxAutoParticipantIndex><Peers>";
   if (dds.peers().empty()) {
     x << "<Peer Address=\"127.0.0.1\"/>";

@@ -8,6 +8,10 @@
 
 namespace foresight {
 
+// Participant lease, s: a process that dies without a goodbye is dropped by the others this long
+// after its last sign of life.
+constexpr int kLeaseDurationS = 5;
+
 // The Cyclone XML (the content of CYCLONEDDS_URI) for this DDS configuration.
 std::string cyclone_xml(const config::DdsConfig& dds);
 

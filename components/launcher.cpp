@@ -309,8 +309,8 @@ void HostWatch::run() {
             seen->second >= static_cast<int>(LifeState::kFinished))
           return;
         std::fprintf(stderr, "launch[%s]: %s (%s) is gone: its Health writer vanished while %s (its process or "
-                     "host stopped)\n",
-                     host_.c_str(), name.c_str(), where.c_str(), state_name(seen->second));
+                     "host stopped; found within the %d s lease)\n",
+                     host_.c_str(), name.c_str(), where.c_str(), state_name(seen->second), kLeaseDurationS);
         state_[name] = kGone;
         return;
       }

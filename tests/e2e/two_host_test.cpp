@@ -154,12 +154,11 @@ TEST_F(TwoHosts, ThesisRunOverAVethPairGivesTheOneMachineRunsCommandsBitForBit) 
 }
 
 
-// A host that disappears mid-run (every process in its namespace killed at once, no goodbye) is
-// reported by the other host's launcher when the participants' lease runs out.
-// Disabled: with a 5 s lease it was reported 4.1 s after the kill in 1 of 3 runs, and not within
-// 15 s in the other 2 (the "no writers" notice came only at the end of the run); why is open
-// (issue 11), so the lease stays Cyclone's default and the check is not yet a test.
-TEST_F(TwoHosts, DISABLED_AHostThatDisappearsIsReportedByTheOtherHostsLauncher) {
+// A host that disappears mid-run (every process in its namespace frozen, then killed: no goodbye,
+// no stop handler) is reported by the other host's launcher within the participant lease
+// (components/cyclone.h). Killed without the freeze, the launcher dies first and its children's
+// parent-death signal lets them say FINISHED, which is a normal end, not a vanished host.
+TEST_F(TwoHosts, AHostThatDisappearsIsReportedByTheOtherHostsLauncher) {
   std::string log;
   // The run's configuration files, from a one-second run; then a run long enough to be cut.
   ASSERT_EQ(sh(kBin + " run --scenario thesis --quiet --no-record --domain 73 --plant-set 'runtime { duration_s: 1 }' --out " +
@@ -201,7 +200,8 @@ TEST_F(TwoHosts, DISABLED_AHostThatDisappearsIsReportedByTheOtherHostsLauncher) 
   const auto killed = std::chrono::steady_clock::now();
   std::string pids;
   sh("ip netns pids " + ns_b_, &pids);
-  sh("ip netns pids " + ns_b_ + " | xargs -r kill -9");  // the host is gone: no process says goodbye
+  sh("ip netns pids " + ns_b_ + " | xargs -r kill -STOP");  // the host is gone: nothing runs there any more
+  sh("ip netns pids " + ns_b_ + " | xargs -r kill -9");
   std::printf("killed on host control: %s\n", pids.c_str());
   bool reported = false;
   for (int i = 0; i < 150 && !reported; ++i) {  // at most 15 s
@@ -210,7 +210,7 @@ TEST_F(TwoHosts, DISABLED_AHostThatDisappearsIsReportedByTheOtherHostsLauncher) 
   }
   const double after_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count();
   EXPECT_TRUE(reported) << slurp(dir_ / "robot.log");
-  EXPECT_LT(after_s, 10.0 + 3.0) << "reported " << after_s << " s after the host went, beyond Cyclone's 10 s lease";
+  EXPECT_LT(after_s, 5.0 + 3.0) << "reported " << after_s << " s after the host went, beyond the 5 s lease";
   std::printf("the other host's components reported gone %.1f s after the host went\n", after_s);
   // The robot's side then ends on its own: the plant gets no command and fails the run.
   for (int i = 0; i < 400 && !fs::exists(dir_ / "robot.rc"); ++i) usleep(100000);
