@@ -24,14 +24,15 @@ int security(int argc, char** argv) {
       "joint state; each component reads its inputs; the recorder and run's monitor read every topic. Turn security on "
       "with `dds { security_dir: \"DIR\" }` in a launch file or `foresight run --security DIR`.");
   CLI11_PARSE(app, argc, argv);
+  size_t identities = 0;
   try {
-    security::init(o);
+    identities = security::init(o);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "foresight security: %s\n", e.what());
     return 1;
   }
-  std::fprintf(stderr, "foresight security: authority, %zu identities, governance and permissions in %s\n",
-               security::default_grants().size() + o.extra_identities.size(), o.dir.c_str());
+  std::fprintf(stderr, "foresight security: authority, %zu identities, governance and permissions in %s\n", identities,
+               o.dir.c_str());
   return 0;
 }
 

@@ -203,6 +203,16 @@ class Reader {
   // f(const T&) for each valid one. Returns the number of samples taken (valid or not).
   template <typename F>
   int take_each(F&& f, int max_samples = std::numeric_limits<int>::max()) const {
+    return take_each_with_info(
+        [&](const T& s, const dds_sample_info_t& info) {
+          if (info.valid_data) f(s);
+        },
+        max_samples);
+  }
+  // Takes every sample as take_each does, valid or not: f(const T&, const dds_sample_info_t&). An
+  // invalid sample carries only the key fields and says its instance lost its writers or was disposed.
+  template <typename F>
+  int take_each_with_info(F&& f, int max_samples = std::numeric_limits<int>::max()) const {
     constexpr int kBatch = 32;
     int total = 0;
     for (;;) {
@@ -212,27 +222,10 @@ class Reader {
       if (want <= 0) return total;
       const int n = check(dds_take(r_.get(), ptrs, infos, static_cast<size_t>(want), static_cast<uint32_t>(want)), "dds_take");
       if (n == 0) return total;
-      for (int i = 0; i < n; ++i)
-        if (infos[i].valid_data) f(*static_cast<const T*>(ptrs[i]));
+      for (int i = 0; i < n; ++i) f(*static_cast<const T*>(ptrs[i]), infos[i]);
       total += n;
       check(dds_return_loan(r_.get(), ptrs, n), "dds_return_loan");
       if (n < want) return total;
-    }
-  }
-  // Takes every sample as take_each does, valid or not: f(const T&, const dds_sample_info_t&). An
-  // invalid sample carries only the key fields and says its instance lost its writers or was disposed.
-  template <typename F>
-  int take_each_with_info(F&& f) const {
-    constexpr int kBatch = 32;
-    int total = 0;
-    for (;;) {
-      void* ptrs[kBatch] = {nullptr};
-      dds_sample_info_t infos[kBatch];
-      const int n = check(dds_take(r_.get(), ptrs, infos, kBatch, kBatch), "dds_take");
-      for (int i = 0; i < n; ++i) f(*static_cast<const T*>(ptrs[i]), infos[i]);
-      total += n;
-      if (n > 0) check(dds_return_loan(r_.get(), ptrs, n), "dds_return_loan");
-      if (n < kBatch) return total;
     }
   }
   uint32_t matched() const {

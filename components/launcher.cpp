@@ -221,9 +221,6 @@ config::DdsConfig resolved_dds(const config::DdsConfig& in, const std::string& l
     dds.set_security_dir((std::filesystem::path(launch_dir) / dds.security_dir()).string());
   return dds;
 }
-}  // namespace
-
-namespace {
 
 // Starts every component of a launch, saying so with its command line.
 void start_components(ProcessGroup& group, const config::LaunchFile& launch, const std::string& launch_dir) {

@@ -205,7 +205,7 @@ std::vector<Grant> default_grants() {
   };
 }
 
-void init(const InitOptions& o) {
+size_t init(const InitOptions& o) {
   if (o.dir.empty()) throw std::runtime_error("security init: no folder given");
   const fs::path dir = fs::absolute(o.dir);
   if (fs::exists(dir / "ca_cert.pem"))
@@ -240,6 +240,7 @@ void init(const InitOptions& o) {
   write_text(dir / "permissions.xml", perm);
   write_signed(dir / "governance.p7s", gov, ca.get(), ca_key.get());
   write_signed(dir / "permissions.p7s", perm, ca.get(), ca_key.get());
+  return grants.size();
 }
 
 std::string plugin_dir() {

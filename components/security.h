@@ -5,6 +5,7 @@
 // enforce them; OpenSSL makes the keys, certificates and S/MIME signatures.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -31,8 +32,9 @@ struct InitOptions {
 };
 
 // Writes DIR/ca_cert.pem, DIR/ca_key.pem, DIR/governance.{xml,p7s}, DIR/permissions.{xml,p7s} and
-// DIR/identities/<name>/{cert,key}.pem. Throws std::runtime_error naming the file or step that failed.
-void init(const InitOptions& o);
+// DIR/identities/<name>/{cert,key}.pem; returns how many identities it made. Throws
+// std::runtime_error naming the file or step that failed.
+size_t init(const InitOptions& o);
 
 // The Cyclone <Security> element that makes participant `identity` use the files of `dir`; throws
 // std::runtime_error naming the missing file (an identity init did not make, say).
