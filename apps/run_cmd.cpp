@@ -355,6 +355,7 @@ RunResult run_scenario(const RunOptions& o) {
     });
     std::ofstream cmds(dir / "commands.csv");
     cmds << "seq,tau1_nm,tau2_nm\n";
+    std::string conflict;  // set by the watcher: a second writer of a single-writer topic
     std::atomic<bool> group_done{false};
     std::atomic<bool> monitor_done{false};
     const uint64_t total = static_cast<uint64_t>(std::llround(duration / plant.runtime().control_period_s()));
@@ -394,6 +395,18 @@ RunResult run_scenario(const RunOptions& o) {
         cmd_r.take_each(on_command);
         est_r.take_each(on_estimate);
         mon.drain_health();
+        // A second controller, plant or planner on the domain corrupts the run: stop it at once.
+        // (The components check their own inputs too; this covers the topics the monitor reads.)
+        const uint32_t robot = plant.runtime().robot_id();
+        for (const std::string& why : {dds::second_writer(cmd_r.get(), "foresight/joint_torque_command", robot),
+                                       dds::second_writer(tr_r.get(), "foresight/plant_truth", robot),
+                                       dds::second_writer(ref_r.get(), "foresight/reference", robot)}) {
+          if (why.empty() || !conflict.empty()) continue;
+          conflict = why;
+          std::fprintf(stderr, "foresight run: %s; stopping the run\n", why.c_str());
+          kill(getpid(), SIGTERM);  // the launcher stops every component on a stop request
+        }
+        if (!conflict.empty()) break;
         bar.update(static_cast<double>(truth_seen));
         const LifeState ps = mon.state_of("plant");
         if (ps == LifeState::kFailed) break;
@@ -458,7 +471,10 @@ RunResult run_scenario(const RunOptions& o) {
     }
     // Real time may drop steps that no controller answered in time; lockstep must have them all.
     res.ok = ok && (o.realtime ? res.series.size() > 0 : res.series.size() >= total);
-    if (!ok) {
+    if (!conflict.empty()) {
+      res.ok = false;
+      res.error = conflict;
+    } else if (!ok) {
       const std::string failed = mon.first_failure();
       res.error = stop_requested()   ? "the run was stopped"
                   : !failed.empty() ? failed
