@@ -64,6 +64,8 @@ void SeriesBuilder::on_filtered_wrench(const foresight_msg_FilteredWrench& s) {
   Row& r = rows_[s.seq];
   r.has_filt = true;
   r.f_filt = s.in_contact ? s.force_n[0] : 0.0;  // out of contact the rest is sensor noise
+  r.f_filt_any = s.force_n[0];
+  r.filt_contact = s.in_contact;
 }
 
 void SeriesBuilder::on_raw_wrench(const foresight_msg_RawWrench& s) {
@@ -75,11 +77,28 @@ void SeriesBuilder::on_raw_wrench(const foresight_msg_RawWrench& s) {
 void SeriesBuilder::on_health(const foresight_msg_Health& s) { deadline_misses_[s.component] = s.deadline_misses; }
 void SeriesBuilder::on_other(const std::string& topic, uint64_t seq) { seq_[topic].see(seq); }
 
+// The force estimator declares contact once its filtered force passes a threshold (2 N by default),
+// some 20 ms after the touch, and later still after a light one (0.27 s was seen). The contact
+// itself began where that rise left the noise: the last step before the onset at which the
+// filtered force was not positive. Without this, the free-motion window of a measured run ran into
+// the contact and its RMS depended on how hard the touch was.
+void SeriesBuilder::backdate_onsets(const std::vector<const Row*>& rows, RunSeries* out) {
+  for (size_t i = 1; i < rows.size(); ++i) {
+    if (!rows[i]->has_filt || !rows[i]->filt_contact || rows[i - 1]->filt_contact) continue;
+    for (size_t j = i; j-- > 0;) {
+      const Row& r = *rows[j];
+      if (!r.has_filt || r.filt_contact || !(r.f_filt_any > 0.0)) break;
+      out->fn_n[j] = r.f_filt_any;
+    }
+  }
+}
+
 RunSeries SeriesBuilder::series() const {
   RunSeries out;
   bool truth = false;
   for (const auto& [seq, r] : rows_) truth = truth || r.has_truth;
   out.from_truth = truth;
+  std::vector<const Row*> measured;  // the rows pushed from measured data, in step order
   for (const auto& [seq, r] : rows_) {
     if (!r.has_ref) continue;
     if (truth) {
@@ -89,9 +108,11 @@ RunSeries SeriesBuilder::series() const {
       if (!r.has_js || !(r.has_filt || r.has_raw)) continue;
       const double f = r.has_filt ? r.f_filt : r.f_raw;
       out.push(r.t_js, r.x_js, r.y_js, std::max(0.0, f), r.xd, r.yd, r.vyd, r.fd);
+      measured.push_back(&r);
     }
     if (r.has_status) out.step_us.push_back(r.step_us);
   }
+  backdate_onsets(measured, &out);
   out.lost_samples = lost_samples();
   out.deadline_misses = deadline_misses();
   return out;

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <vector>
 #include <string>
 
 #include "foresight.h"
@@ -54,7 +55,11 @@ class SeriesBuilder {
     bool has_truth = false, has_ref = false, has_status = false, has_js = false, has_filt = false, has_raw = false;
     double t, x, y, fn, xd, yd, vyd, fd, step_us;
     double t_js, x_js, y_js, f_filt, f_raw;  // measured
+    double f_filt_any;                      // the filtered normal force in or out of contact, N
+    bool filt_contact = false;              // the force estimator's contact decision
   };
+  // Moves each estimator onset back to where its force rise began (series.cpp).
+  static void backdate_onsets(const std::vector<const Row*>& rows, RunSeries* out);
   TipOf tip_of_;
   std::map<uint64_t, Row> rows_;
   std::map<std::string, SeqCounter> seq_;

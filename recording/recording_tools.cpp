@@ -8,6 +8,9 @@
 #include <map>
 #include <regex>
 
+#include "config.h"
+#include "plant/arm.h"
+#include "plant/plant_config.h"
 #include "series.h"
 #include "tool_support.h"
 
@@ -28,8 +31,28 @@ double textproto_number(const std::string& text, const std::string& name, double
   return fallback;
 }
 
+config::PlantConfig recorded_plant(const Recording& r) {
+  config::PlantConfig p = default_plant();
+  const auto cfg = r.metadata(kConfigMetadata);
+  auto it = cfg.find("plant");
+  if (it != cfg.end()) {
+    try {
+      merge_text("plant", it->second, &p);
+    } catch (const std::exception&) {
+      // A configuration of another version: keep the defaults for what cannot be read.
+    }
+  }
+  return p;
+}
+
 Measures measure_recording(const Recording& r) {
-  SeriesBuilder b;
+  // Without truth (a gateway run) the tip comes from the measured joints through the recorded arm.
+  const plant::ArmParams arm = plant::arm_params(recorded_plant(r).arm());
+  SeriesBuilder b([arm](const double q[2], double tip[2]) {
+    const plant::Vec2 x = plant::forward_kinematics(arm, plant::Vec2(q[0], q[1]));
+    tip[0] = x[0];
+    tip[1] = x[1];
+  });
   Decoders dec(r);
   for (const auto& m : r.messages) {
     Sample* s = dec.decode(m);
@@ -41,6 +64,8 @@ Measures measure_recording(const Recording& r) {
     else if (name == "joint_torque_command") b.on_command(s->as<foresight_msg_JointTorqueCommand>());
     else if (name == "joint_state") b.on_joint_state(s->as<foresight_msg_JointState>());
     else if (name == "health") b.on_health(s->as<foresight_msg_Health>());
+    else if (name == "filtered_wrench") b.on_filtered_wrench(s->as<foresight_msg_FilteredWrench>());
+    else if (name == "raw_wrench") b.on_raw_wrench(s->as<foresight_msg_RawWrench>());
     else if (dec.topic(m.channel_id)->step_stream) b.on_other(name, dec.topic(m.channel_id)->seq(s->get()));
   }
   return compute_measures(b.series());

@@ -8,14 +8,19 @@
 #include <utility>
 #include <vector>
 
+#include "config.pb.h"
 #include "measures.h"
 #include "recording.h"
 
 namespace foresight::rec {
 
-// The measures of docs/design.md §6 from a recording's PlantTruth, Reference and ControllerStatus
-// (lost samples counted by sequence number over every step stream).
+// The measures of docs/design.md §6 from a recording's PlantTruth, Reference and ControllerStatus,
+// or without truth (a gateway run) from its JointState and filtered (else raw) wrench, as the live
+// run measures (lost samples counted by sequence number over every step stream).
 Measures measure_recording(const Recording& r);
+
+// The plant configuration a recording carries (its "plant" configuration over the defaults).
+config::PlantConfig recorded_plant(const Recording& r);
 
 // Writes one CSV per topic into dir (created): `<short_name>.csv`, a header row of field names
 // (log_time_ns first, arrays as name_0, name_1), one row per sample. Returns the files written.

@@ -4,31 +4,12 @@
 #include <filesystem>
 #include <sstream>
 
-#include "plant/plant_config.h"
 #include "recording_tools.h"
 #include "tool_support.h"
 
 namespace foresight::rec {
 
 namespace fs = std::filesystem;
-
-namespace {
-
-config::PlantConfig recorded_plant(const Recording& r) {
-  config::PlantConfig p = default_plant();
-  const auto cfg = r.metadata(kConfigMetadata);
-  auto it = cfg.find("plant");
-  if (it != cfg.end()) {
-    try {
-      merge_text("plant", it->second, &p);
-    } catch (const std::exception&) {
-      // A configuration of another version: keep the defaults for what cannot be read.
-    }
-  }
-  return p;
-}
-
-}  // namespace
 
 std::string view(const Recording& r, const std::string& dir) {
   fs::create_directories(dir);

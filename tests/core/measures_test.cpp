@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "measures.h"
+#include "series.h"
 
 namespace foresight {
 namespace {
@@ -129,6 +130,43 @@ TEST(Measures, ForceLevelOfARampIsReachedAtItsEnd) {
   EXPECT_NEAR(m.t_level_s, 3.7, 1.5e-3);
   EXPECT_NEAR(m.step_overshoot_pct, 5.0, 1e-9);
   EXPECT_NEAR(m.max_force_n, 21.0, 1e-9);
+}
+
+// A measured run (no truth): the force estimator declares contact only once its filtered force
+// passes its threshold, here 2 N at step 60, while the touch began at step 40 (the force left the
+// noise there). The series dates the contact from step 40, so the free-motion window ends there.
+TEST(SeriesBuilder, AMeasuredContactStartsWhereTheForceRoseNotAtTheEstimatorsOnset) {
+  SeriesBuilder sb([](const double q[2], double tip[2]) {
+    tip[0] = q[0];
+    tip[1] = q[1];
+  });
+  foresight_msg_ReferenceSample now{};
+  for (uint64_t k = 0; k < 100; ++k) {
+    foresight_msg_Reference ref{};
+    ref.seq = k;
+    ref.horizon._length = 1;
+    ref.horizon._buffer = &now;
+    sb.on_reference(ref);
+    foresight_msg_JointState js{};
+    js.seq = k;
+    js.stamp_ns = static_cast<int64_t>(k) * 1000000;
+    sb.on_joint_state(js);
+    foresight_msg_FilteredWrench fw{};
+    fw.seq = k;
+    // Noise around zero (step 39 below it), then a ramp of 0.1 N a step from step 40: 2 N at step 60.
+    fw.force_n[0] = k < 40 ? ((k % 2) ? -0.03 : 0.03) : 0.1 * static_cast<double>(k - 39);
+    fw.in_contact = k >= 60;
+    sb.on_filtered_wrench(fw);
+  }
+  const RunSeries s = sb.series();
+  ASSERT_EQ(s.size(), 100u);
+  EXPECT_FALSE(s.from_truth);
+  size_t first = s.size();
+  for (size_t i = 0; i < s.size(); ++i)
+    if (s.fn_n[i] > 0) { first = i; break; }
+  EXPECT_EQ(first, 40u);
+  EXPECT_DOUBLE_EQ(s.fn_n[50], 1.1);
+  for (size_t i = 0; i < 40; ++i) EXPECT_EQ(s.fn_n[i], 0.0) << "step " << i << ": noise before the touch is no contact";
 }
 
 }  // namespace

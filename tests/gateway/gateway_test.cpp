@@ -391,16 +391,31 @@ TEST(GatewayConfig, RefusesNonFiniteAndInvertedRangesWithFileAndLine) {
             std::string::npos);
 }
 
-// End to end: `foresight run --plant gateway` in lockstep, every component its own process.
+// End to end: `foresight run --plant gateway` in lockstep, every component its own process. The
+// run is measured from what the gateway publishes, and `foresight measure` gives the same measures
+// from the run's recording (the recorded arm's kinematics, the filtered force).
 TEST(GatewayE2E, RunThroughTheGatewayIsMeasured) {
   const std::string out = std::string(GATEWAY_TEST_TMP) + "/e2e_run";
-  const std::string cmd = std::string(FORESIGHT_EXE) + " run --plant gateway --quiet --no-record --domain 187 --out " +
-                          out + " --plant-set 'runtime { duration_s: 1.5 }' > " + out + ".log 2>&1";
+  const std::string cmd = std::string(FORESIGHT_EXE) + " run --plant gateway --quiet --domain 187 --out " + out +
+                          " --plant-set 'runtime { duration_s: 1.5 }' > " + out + ".log 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << "see " << out << ".log";
-  std::ifstream f(out + "/measures.json");
-  std::stringstream ss;
-  ss << f.rdbuf();
-  EXPECT_NE(ss.str().find("\"source\": \"measured\""), std::string::npos) << ss.str();
+  auto read = [](const std::string& path) {
+    std::ifstream f(path);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return ss.str();
+  };
+  const std::string live = read(out + "/measures.json");
+  EXPECT_NE(live.find("\"source\": \"measured\""), std::string::npos) << live;
+  const std::string again = out + "/measured_again.json";
+  ASSERT_EQ(std::system((std::string(FORESIGHT_EXE) + " measure " + out + "/run.mcap > " + again).c_str()), 0);
+  const std::string recorded = read(again);
+  auto free_rms = [](const std::string& j) {
+    const auto at = j.find("\"free_rms_mm\": ");
+    return at == std::string::npos ? std::string("absent") : j.substr(at, j.find(',', at) - at);
+  };
+  EXPECT_EQ(free_rms(recorded), free_rms(live)) << recorded;
+  EXPECT_EQ(free_rms(live).find("null"), std::string::npos) << live;
 }
 
 }  // namespace
