@@ -52,7 +52,7 @@ std::string rows_table(const std::vector<StepRow>& rows) {
 std::vector<std::string> plot(const Recording& r, const std::string& dir, const std::string& gnuplot) {
   fs::create_directories(dir);
   const auto rows = step_rows(r);
-  if (rows.empty()) throw std::runtime_error("the recording has no plant_truth samples to plot");
+  if (rows.empty()) throw std::runtime_error("the recording has no plant_truth or joint_state samples to plot");
   write_text(fs::path(dir) / "series.dat", rows_table(rows));
   // Figures in the manner of thesis figs 6.9-6.11: tracking in x and y against the reference,
   // normal force against its reference, the commanded torques, the compute time per step.
@@ -88,7 +88,11 @@ set ylabel "compute time (us)"
 plot "series.dat" using 1:10 with impulses lc rgb "#9467bd" title "per step"
 unset output
 )GP";
-  write_text(fs::path(dir) / "plots.gp", script);
+  // A gateway run has no truth: its figures show what was measured, and say so.
+  std::string text = script;
+  if (!rows.front().from_truth)
+    for (size_t at; (at = text.find("(plant truth)")) != std::string::npos;) text.replace(at, 13, "(measured)");
+  write_text(fs::path(dir) / "plots.gp", text);
   return run_gnuplot(dir, "plots.gp", gnuplot,
                      {"tracking_x.png", "tracking_y.png", "force.png", "torques.png", "compute_time.png"});
 }
@@ -101,7 +105,7 @@ std::vector<std::string> plot_compare(const std::vector<std::pair<std::string, R
   std::vector<std::string> files;
   for (const auto& [name, r] : runs) {
     const auto rows = step_rows(r);
-    if (rows.empty()) throw std::runtime_error(name + ": the recording has no plant_truth samples to plot");
+    if (rows.empty()) throw std::runtime_error(name + ": the recording has no plant_truth or joint_state samples to plot");
     write_text(fs::path(dir) / (name + ".dat"), rows_table(rows));
     files.push_back(name + ".dat");
   }

@@ -86,6 +86,11 @@ std::vector<StepRow> step_rows(const Recording& r) {
     return it->second;
   };
   std::map<uint64_t, bool> has_truth;
+  struct Measured {
+    bool js = false, filtered = false, raw = false;
+    double t_s = NAN, q[2] = {NAN, NAN}, f_filt[2] = {NAN, NAN}, f_raw[2] = {NAN, NAN};
+  };
+  std::map<uint64_t, Measured> measured;
   for (const auto& m : r.messages) {
     Sample* s = dec.decode(m);
     if (!s) continue;
@@ -101,6 +106,25 @@ std::vector<StepRow> step_rows(const Recording& r) {
       w.fx = v.contact_force_n[0];
       w.fy = v.contact_force_n[1];
       has_truth[v.seq] = true;
+    } else if (name == "joint_state") {
+      const auto& v = s->as<foresight_msg_JointState>();
+      Measured& w = measured[v.seq];
+      w.js = true;
+      w.t_s = static_cast<double>(v.stamp_ns) * 1e-9;
+      w.q[0] = v.q_rad[0];
+      w.q[1] = v.q_rad[1];
+    } else if (name == "filtered_wrench") {
+      const auto& v = s->as<foresight_msg_FilteredWrench>();
+      Measured& w = measured[v.seq];
+      w.filtered = true;
+      w.f_filt[0] = v.force_n[0];
+      w.f_filt[1] = v.force_n[1];
+    } else if (name == "raw_wrench") {
+      const auto& v = s->as<foresight_msg_RawWrench>();
+      Measured& w = measured[v.seq];
+      w.raw = true;
+      w.f_raw[0] = v.force_n[0];
+      w.f_raw[1] = v.force_n[1];
     } else if (name == "reference") {
       const auto& v = s->as<foresight_msg_Reference>();
       if (v.horizon._length == 0) continue;
@@ -127,8 +151,31 @@ std::vector<StepRow> step_rows(const Recording& r) {
     }
   }
   std::vector<StepRow> out;
-  for (const auto& [seq, w] : rows)
-    if (has_truth.count(seq)) out.push_back(w);
+  if (!has_truth.empty()) {
+    for (auto& [seq, w] : rows)
+      if (has_truth.count(seq)) {
+        w.from_truth = true;
+        out.push_back(w);
+      }
+    return out;
+  }
+  const plant::ArmParams arm = plant::arm_params(recorded_plant(r).arm());
+  for (auto& [seq, w] : rows) {
+    const auto it = measured.find(seq);
+    if (it == measured.end() || !it->second.js) continue;
+    const Measured& v = it->second;
+    const plant::Vec2 tip = plant::forward_kinematics(arm, plant::Vec2(v.q[0], v.q[1]));
+    w.t_s = v.t_s;
+    w.q1 = v.q[0];
+    w.q2 = v.q[1];
+    w.x = tip[0];
+    w.y = tip[1];
+    const double* f = v.filtered ? v.f_filt : v.f_raw;
+    w.fx = f[0];
+    w.fy = f[1];
+    w.from_truth = false;
+    out.push_back(w);
+  }
   return out;
 }
 

@@ -26,12 +26,15 @@ config::PlantConfig recorded_plant(const Recording& r);
 // (log_time_ns first, arrays as name_0, name_1), one row per sample. Returns the files written.
 std::vector<std::string> export_csv(const Recording& r, const std::string& dir);
 
-// The run joined by step, one row per step that has plant truth: t, tip, reference, force,
-// commanded torques and compute time (the data of the plots and the viewer).
+// The run joined by step: t, joint angles, tip, reference, force, commanded torques and compute
+// time (the data of the plots and the viewer). One row per step that has plant truth; a recording
+// without truth (a gateway run) gives one per measured joint state instead, the tip through the
+// recorded arm's kinematics and the force the force estimator's (else the raw sensor's).
 struct StepRow {
   uint64_t seq;
   double t_s, q1, q2, x, y, fx, fy, xd, yd, fd, tau1, tau2, step_us;
   bool has_ref, has_cmd, has_status;
+  bool from_truth;  // position and force are the plant's truth, not measured
 };
 std::vector<StepRow> step_rows(const Recording& r);
 

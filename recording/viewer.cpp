@@ -14,7 +14,7 @@ namespace fs = std::filesystem;
 std::string view(const Recording& r, const std::string& dir) {
   fs::create_directories(dir);
   const auto rows = step_rows(r);
-  if (rows.empty()) throw std::runtime_error("the recording has no plant_truth samples to view");
+  if (rows.empty()) throw std::runtime_error("the recording has no plant_truth or joint_state samples to view");
   const config::PlantConfig plant = recorded_plant(r);
   const double l1 = plant.arm().l1_m() > 0 ? plant.arm().l1_m() : 0.2195;
   const double l2 = plant.arm().l2_m() > 0 ? plant.arm().l2_m() : 0.271;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <functional>
+#include <filesystem>
 #include <fstream>
 #include <numbers>
 #include <sstream>
@@ -416,6 +417,16 @@ TEST(GatewayE2E, RunThroughTheGatewayIsMeasured) {
   };
   EXPECT_EQ(free_rms(recorded), free_rms(live)) << recorded;
   EXPECT_EQ(free_rms(live).find("null"), std::string::npos) << live;
+  // Its figures come from the measured joint state and force, and say so.
+  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) GTEST_SKIP() << "gnuplot is not installed (Debian: gnuplot-nox)";
+  ASSERT_EQ(std::system((std::string(FORESIGHT_EXE) + " plot " + out + "/run.mcap --out " + out + "/plots > " + out +
+                         ".plot.log 2>&1").c_str()),
+            0)
+      << "see " << out << ".plot.log";
+  const std::string script = read(out + "/plots/plots.gp");
+  EXPECT_NE(script.find("f_n (measured)"), std::string::npos);
+  EXPECT_EQ(script.find("plant truth"), std::string::npos);
+  EXPECT_GT(std::filesystem::file_size(out + "/plots/force.png"), 1000u);
 }
 
 }  // namespace
