@@ -96,8 +96,8 @@ int run_plant(PlantInterface& plant, const config::RuntimeConfig& rt, const conf
         nanosleep(&ts, nullptr);
       }
     }
-    const PlantHealth h = plant.health();
-    if (h.failed) {
+    if (plant.failed()) {
+      const PlantHealth h = plant.health();
       why = h.message.empty() ? "the plant failed" : h.message;
       break;
     }

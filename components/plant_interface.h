@@ -38,6 +38,9 @@ class PlantInterface {
   virtual void write(const double tau_nm[2]) = 0;
   // Whether read() fills the truth (the sim does; hardware cannot).
   virtual bool has_truth() const = 0;
+  // Whether the plant cannot go on (checked every step: no allocation, no formatting).
+  virtual bool failed() const = 0;
+  // Counters and a message (formatted: for Health at the end, or once it failed).
   virtual PlantHealth health() const = 0;
 };
 

@@ -336,20 +336,21 @@ PlantHealth Gateway::health() const {
   h.faults = n_.bad_checksum + n_.bad_version + n_.bad_frame + n_.out_of_order + n_.missing + n_.frozen + n_.watchdog_trips +
              (n_.estop > 0 ? 1 : 0);
   h.failed = link_dead_;
-  char b[640];
-  std::snprintf(b, sizeof b,
-                "%slink: frames %llu, bad checksum %llu, bad version %llu, bad frame %llu, out of order %llu, missing %llu, "
-                "frozen %llu; safety: non-finite %llu, torque clamped %llu, rate clamped %llu, joint limited %llu, "
-                "workspace limited %llu, wall limited %llu, watchdog trips %llu, estop steps %llu, safe commands %llu",
-                link_dead_ ? "link dead (no state frame) - " : "", (unsigned long long)n_.state_frames,
-                (unsigned long long)n_.bad_checksum, (unsigned long long)n_.bad_version,
-                (unsigned long long)n_.bad_frame, (unsigned long long)n_.out_of_order, (unsigned long long)n_.missing,
-                (unsigned long long)n_.frozen, (unsigned long long)n_.nonfinite,
-                (unsigned long long)n_.torque_clamped, (unsigned long long)n_.rate_clamped,
-                (unsigned long long)n_.joint_limited, (unsigned long long)n_.workspace_limited,
-                (unsigned long long)n_.wall_limited, (unsigned long long)n_.watchdog_trips,
-                (unsigned long long)n_.estop, (unsigned long long)n_.safe_commands);
-  h.message = b;
+  // The cause first and only the counters that moved: Health carries 255 characters.
+  std::string m = link_dead_ ? "link dead: no state frame for " + std::to_string(missing_run_) + " periods; " : "";
+  m += "state frames " + std::to_string(n_.state_frames);
+  const std::pair<const char*, uint64_t> counts[] = {
+      {"bad checksum", n_.bad_checksum},   {"bad version", n_.bad_version},
+      {"bad frame", n_.bad_frame},         {"out of order", n_.out_of_order},
+      {"missing", n_.missing},             {"frozen", n_.frozen},
+      {"non-finite", n_.nonfinite},        {"torque clamped", n_.torque_clamped},
+      {"rate clamped", n_.rate_clamped},   {"joint limited", n_.joint_limited},
+      {"workspace limited", n_.workspace_limited}, {"wall limited", n_.wall_limited},
+      {"watchdog trips", n_.watchdog_trips}, {"estop steps", n_.estop},
+      {"safe commands", n_.safe_commands}};
+  for (const auto& [what, n] : counts)
+    if (n > 0) m += std::string(", ") + what + " " + std::to_string(n);
+  h.message = std::move(m);
   return h;
 }
 

@@ -49,6 +49,7 @@ class Gateway final : public PlantInterface {
   void read(PlantReading* r) override;
   void write(const double tau_nm[2]) override;
   bool has_truth() const override { return false; }
+  bool failed() const override { return link_dead_; }
   PlantHealth health() const override;
   const GatewayCounters& counters() const { return n_; }
   bool watchdog_latched() const { return wd_latched_; }

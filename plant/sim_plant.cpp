@@ -32,11 +32,16 @@ void SimPlant::read(PlantReading* r) {
 
 void SimPlant::write(const double tau_nm[2]) { step_control_period(model_, &data_, Vec2(tau_nm[0], tau_nm[1])); }
 
+bool SimPlant::failed() const {
+  const PlantOutputs& o = outputs(data_);
+  return !std::isfinite(o.tip_m[0]) || !std::isfinite(o.tip_m[1]);
+}
+
 PlantHealth SimPlant::health() const {
   const PlantOutputs& o = outputs(data_);
   PlantHealth h;
   h.clamped = o.clamped_commands;
-  if (!std::isfinite(o.tip_m[0]) || !std::isfinite(o.tip_m[1])) {
+  if (failed()) {
     h.failed = true;
     h.message = "the plant's state is no longer finite";
   }

@@ -18,6 +18,7 @@ class SimPlant final : public PlantInterface {
   void read(PlantReading* r) override;
   void write(const double tau_nm[2]) override;
   bool has_truth() const override { return true; }
+  bool failed() const override;
   PlantHealth health() const override;
   const PlantModel& model() const { return model_; }
   const PlantData& data() const { return data_; }

@@ -140,7 +140,11 @@ TEST(Gateway, EachInjectedFaultIsDetectedCountedAndSafe) {
     }
     EXPECT_GT(fc.count(gw.counters()), 0u) << gw.health().message;
     EXPECT_EQ(gw.health().failed, fc.fails) << gw.health().message;
+    EXPECT_EQ(gw.failed(), fc.fails);
     EXPECT_GT(gw.health().faults, 0u);
+    // Health carries 255 characters: the cause comes first and only counters that moved follow.
+    EXPECT_LE(gw.health().message.size(), 255u) << gw.health().message;
+    if (fc.fails) EXPECT_EQ(gw.health().message.rfind("link dead", 0), 0u) << gw.health().message;
     if (fc.fails) {
       EXPECT_EQ(gw.last_command().flags & kCommandEnable, 0);
     }

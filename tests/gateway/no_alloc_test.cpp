@@ -31,7 +31,7 @@ void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 namespace foresight::gateway {
 namespace {
 
-TEST(NoAllocation, GatewayReadAndWriteAllocateNothingInTheStep) {
+TEST(NoAllocation, GatewayReadWriteAndFailedAllocateNothingInTheStep) {
   config::EmulatorConfig ec = default_emulator();
   ec.set_listen_port(0);
   ec.set_lockstep(true);
@@ -45,10 +45,13 @@ TEST(NoAllocation, GatewayReadAndWriteAllocateNothingInTheStep) {
   {
     Gateway gw(g, false);
     PlantReading r;
+    // What the plant driver calls each step: read, write, and whether the plant failed.
+    bool failed = false;
     auto step = [&](int k) {
       gw.read(&r);
       const double tau[2] = {10.0 * (k % 7), -1.0 * (k % 5)};
       gw.write(tau);
+      failed = failed || gw.failed();
     };
     for (int k = 0; k < 50; ++k) step(k);  // warm-up: the link armed
     g_counting = true;
@@ -56,6 +59,7 @@ TEST(NoAllocation, GatewayReadAndWriteAllocateNothingInTheStep) {
     g_counting = false;
     EXPECT_EQ(g_allocations, 0u) << "allocations in 500 gateway steps";
     EXPECT_GT(gw.counters().state_frames, 500u);
+    EXPECT_FALSE(failed) << gw.health().message;
   }
   robot.join();
 }
