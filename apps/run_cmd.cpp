@@ -262,6 +262,7 @@ RunResult run_scenario(const RunOptions& o) {
     if (record) {
       config::RecorderConfig rec = default_recorder();
       *rec.mutable_dds() = dds;
+      same_run(rec.mutable_runtime());  // its clock goes into the recording's metadata
       rec.set_out_file("run.mcap");
       write_file(dir / "recorder.textproto", to_text(rec));
       auto* c = launch.add_component();
