@@ -12,6 +12,11 @@
 
 namespace foresight {
 
+// Most arms `foresight run --arms` runs on one domain (robot ids 1..N).
+inline constexpr uint32_t kMaxArms = 32;
+// Most components `foresight launch` takes from one launch file (launch_config.h validate).
+inline constexpr int kLaunchComponentsMax = 64;
+
 // What to run.
 struct RunOptions {
   std::string scenario = "thesis";     // built-in name or a Scenario textproto path
@@ -34,6 +39,23 @@ struct RunOptions {
   bool with_nlp = false;               // run the full-horizon NLP beside the loop (foresight nlp)
   std::string plant_kind = "plant";    // plant: the sim plant; gateway: the emulator behind the gateway
   std::string security_dir;            // DDS Security on with this `foresight security init` folder; empty: off
+  uint32_t arms = 1;                   // independent arms on the domain, robot ids 1..arms, each its own processes
+};
+
+// How one arm of a run went (every run has at least one).
+struct ArmResult {
+  uint32_t robot_id = 1;
+  bool ok = false;                     // its plant ran every step (lockstep) and the run succeeded
+  Measures measures{};
+  RunSeries series;
+  uint64_t commands = 0;               // its commands seen
+  double steps_per_s = 0.0;            // its lockstep steps per wall second
+  bool has_estimate = false;           // its RLS published a ParameterEstimate
+  double theta[5] = {0, 0, 0, 0, 0};
+  double covariance[25] = {};
+  uint64_t estimate_updates = 0;
+  LatencyStats latency;                // real time: its plant's sensor samples out -> command in
+  LatencyStats lockstep_latency;       // lockstep: the same, for run_stats.json only
 };
 
 // How it went.
@@ -50,6 +72,10 @@ struct RunResult {
   double covariance[25] = {};          // its covariance, row-major
   uint64_t estimate_updates = 0;
   LatencyStats latency;                // real time: the plant's sensor samples out -> command in
+  // The fields above are the first arm's (robot 1); with several arms, every arm's:
+  std::vector<ArmResult> arms;
+  double steps_per_s_total = 0.0;      // steps of every arm per wall second
+  uint64_t series_deadline_misses = 0; // every component's deadline misses, summed over the arms
 };
 
 // The real-time settings `foresight run --realtime` gives a component kind on this machine: the loop
@@ -59,7 +85,8 @@ struct RunResult {
 config::RealtimeSettings realtime_plan(const std::string& kind, int cpus);
 
 // Runs the scenario; writes out_dir/{launch.textproto, *.textproto, measures.json, commands.csv,
-// series.csv, run_stats.json}. Never throws for a failed run: ok=false with error, and a
+// series.csv, run_stats.json}; with several arms, each arm's configurations, commands.csv, series.csv
+// and measures.json in out_dir/armR/, and every arm's measures in out_dir/measures.json ("arms"). Never throws for a failed run: ok=false with error, and a
 // measures.json that started is marked "complete": false with the reason.
 RunResult run_scenario(const RunOptions& o);
 

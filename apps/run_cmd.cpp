@@ -8,7 +8,9 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <optional>
+#include <tuple>
 #include <thread>
 #include <fcntl.h>
 #include <signal.h>
@@ -118,6 +120,31 @@ std::string measures_file(const Measures& m, bool complete, const std::string& r
   return j.dump(2) + "\n";
 }
 
+// measures.json of a run of several arms: whether the run is complete, the run-level sums, and each
+// arm's measures (as a one-arm run's measures.json has them) with its robot id.
+std::string arms_measures_file(const RunResult& r, bool complete, const std::string& reason) {
+  nlohmann::ordered_json j;
+  j["complete"] = complete;
+  if (!complete) j["reason"] = reason;
+  uint64_t lost = 0, misses = 0;
+  for (const auto& a : r.arms) {
+    lost += a.measures.lost_samples;
+    misses += a.measures.deadline_misses;
+  }
+  j["arm_count"] = r.arms.size();
+  j["deadline_misses"] = std::max(misses, r.series_deadline_misses);
+  j["lost_samples"] = lost;
+  j["arms"] = nlohmann::ordered_json::array();
+  for (const auto& a : r.arms) {
+    nlohmann::ordered_json arm;
+    arm["robot_id"] = a.robot_id;
+    const auto m = nlohmann::ordered_json::parse(measures_file(a.measures, a.ok && complete, a.ok ? "" : reason, a.latency));
+    for (auto it = m.begin(); it != m.end(); ++it) arm[it.key()] = it.value();
+    j["arms"].push_back(arm);
+  }
+  return j.dump(2) + "\n";
+}
+
 // The latency file a real-time plant wrote (components/realtime.h); empty stats if none.
 LatencyStats read_latency(const fs::path& p) {
   LatencyStats s;
@@ -140,13 +167,43 @@ bool has_command(const std::string& name);
 
 }  // namespace
 
+namespace {
+
+// One arm as the monitor sees it: its series, commands and estimate, from samples of its robot id.
+struct ArmWatch {
+  explicit ArmWatch(SeriesBuilder::TipOf tip) : sb(std::move(tip)) {}
+  uint32_t robot = 1;
+  fs::path dir;  // its files: the run's folder for one arm, DIR/armR for several
+  SeriesBuilder sb;
+  std::ofstream cmds;
+  uint64_t commands = 0, truth_seen = 0;
+  int64_t first_ns = 0, last_ns = 0;  // wall time of the first and last plant step seen
+  bool done = false;                  // its plant, controller (and rls) have finished
+  bool has_estimate = false;
+  double theta[5] = {0, 0, 0, 0, 0};
+  double covariance[25] = {};
+  uint64_t estimate_updates = 0;
+};
+
+// The JSON of one arm's latency file for run_stats.json ({} if none).
+nlohmann::ordered_json latency_object(const LatencyStats& l) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::object();
+  if (l.samples > 0) j = nlohmann::ordered_json::parse(latency_json(l));
+  return j;
+}
+
+}  // namespace
+
 RunResult run_scenario(const RunOptions& o) {
   RunResult res;
   fs::path dir;
   bool started = false;  // components were started: a measures.json is written whatever happens
   DomainLock domain_lock;
+  const uint32_t n_arms = o.arms;
   try {
     install_stop_handlers();
+    if (n_arms < 1 || n_arms > kMaxArms)
+      throw std::invalid_argument("--arms must be in [1, " + std::to_string(kMaxArms) + "] (got " + std::to_string(n_arms) + ")");
     dir = fs::path(o.out_dir);
     fs::create_directories(dir);
     const config::Scenario sc = scenario_named(o.scenario, default_arm());
@@ -223,43 +280,93 @@ RunResult run_scenario(const RunOptions& o) {
     if (!o.controller_overrides.empty()) merge_text("--controller-set", o.controller_overrides, &ctrl, &ctrl_src);
     validate(ctrl, o.controller_overrides.empty() ? nullptr : &ctrl_src);
 
+    config::ForceEstimatorConfig fe = default_force_estimator();
+    *fe.mutable_dds() = dds;
+    same_run(fe.mutable_runtime());
+    config::RlsConfig rls = default_rls();
+    if (with_rls) {
+      ConfigSource rls_src("rls settings", o.rls_overrides);
+      if (!o.rls_overrides.empty()) merge_text("rls settings", o.rls_overrides, &rls, &rls_src);
+      validate(rls, o.rls_overrides.empty() ? nullptr : &rls_src);
+      *rls.mutable_dds() = dds;
+      same_run(rls.mutable_runtime());
+    }
+
     config::LaunchFile launch = default_launch();
     *launch.mutable_dds() = dds;
-    launch.set_timeout_s(std::max(120.0, 60.0 * duration));
+    launch.set_timeout_s(std::max(120.0, 60.0 * duration) * n_arms);
     const int cpus = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-    auto add = [&](const char* kind, const char* file) {
-      auto* c = launch.add_component();
-      c->set_kind(kind);
-      c->set_config(file);
-      if (o.realtime && o.realtime_settings) *c->mutable_realtime() = realtime_plan(kind, cpus);
-    };
     const bool gateway = o.plant_kind == "gateway";
     if (o.plant_kind != "plant" && !gateway) throw std::invalid_argument("--plant must be plant or gateway (got '" + o.plant_kind + "')");
-    if (gateway) {
-      // The emulated robot runs the plant's physics behind the wire protocol; the gateway is the plant.
-      const uint32_t port = 20000 + 2 * o.domain_id;
-      config::EmulatorConfig emu = default_emulator();
-      *emu.mutable_plant() = plant;
-      emu.mutable_plant()->clear_wait_for();
-      emu.set_listen_port(port);
-      emu.set_lockstep(!o.realtime);
-      emu.set_idle_exit_s(1.0);
-      config::GatewayConfig gw = default_gateway();
-      *gw.mutable_runtime() = plant.runtime();
-      *gw.mutable_dds() = dds;
-      gw.set_robot_address("127.0.0.1:" + std::to_string(port));
-      gw.set_listen_port(port + 1);
-      *gw.mutable_wait_for() = plant.wait_for();
-      write_file(dir / "emulator.textproto", to_text(emu));
-      write_file(dir / "gateway.textproto", to_text(gw));
-      add("emulator", "emulator.textproto");
-      add("gateway", "gateway.textproto");
-    } else {
-      add("plant", "plant.textproto");
-    }
-    add("planner", "planner.textproto");
-    add("controller", "controller.textproto");
+
+    // One arm: every component's configuration for robot `robot` in its folder; one arm's run keeps
+    // them beside launch.textproto, several have one folder each (armR/), and every component is
+    // named ROLE@R in the launch file (arm_component_name) with ROLE its Health key.
+    std::vector<std::string> arm_dirs;  // relative to dir: "" or "armR/"
+    auto add_arm = [&](uint32_t robot) {
+      const std::string rel = n_arms == 1 ? std::string() : "arm" + std::to_string(robot) + "/";
+      arm_dirs.push_back(rel);
+      const fs::path adir = dir / rel;
+      fs::create_directories(adir);
+      auto add = [&](const char* kind, const std::string& file, const char* role) {
+        auto* c = launch.add_component();
+        c->set_kind(kind);
+        c->set_config(rel + file);
+        if (n_arms > 1) c->set_name(arm_component_name(role, robot));
+        if (o.realtime && o.realtime_settings) *c->mutable_realtime() = realtime_plan(kind, cpus);
+      };
+      auto mine = [&](auto cfg) {  // the arm's copy of a configuration
+        cfg.mutable_runtime()->set_robot_id(robot);
+        return cfg;
+      };
+      const config::PlantConfig p = mine(plant);
+      if (gateway) {
+        // The emulated robot runs the plant's physics behind the wire protocol; the gateway is the plant.
+        const uint32_t port = 20000 + 2 * o.domain_id + 500 * (robot - 1);
+        config::EmulatorConfig emu = default_emulator();
+        *emu.mutable_plant() = p;
+        emu.mutable_plant()->clear_wait_for();
+        emu.set_listen_port(port);
+        emu.set_lockstep(!o.realtime);
+        emu.set_idle_exit_s(1.0);
+        config::GatewayConfig gw = default_gateway();
+        *gw.mutable_runtime() = p.runtime();
+        *gw.mutable_dds() = dds;
+        gw.set_robot_address("127.0.0.1:" + std::to_string(port));
+        gw.set_listen_port(port + 1);
+        *gw.mutable_wait_for() = p.wait_for();
+        write_file(adir / "emulator.textproto", to_text(emu));
+        write_file(adir / "gateway.textproto", to_text(gw));
+        add("emulator", "emulator.textproto", "emulator");
+        add("gateway", "gateway.textproto", "plant");
+      } else {
+        add("plant", "plant.textproto", "plant");
+      }
+      add("planner", "planner.textproto", "planner");
+      add("controller", "controller.textproto", "controller");
+      if (o.with_estimators) {
+        write_file(adir / "force.textproto", to_text(mine(fe)));
+        add("force", "force.textproto", "force");
+      }
+      if (with_rls) {
+        write_file(adir / "rls.textproto", to_text(mine(rls)));
+        add("rls", "rls.textproto", "rls");
+      }
+      if (o.with_nlp) {
+        // The NLP reads the controller's model and wall (its own nlp block), out of the loop.
+        config::ControllerConfig nlp = mine(ctrl);
+        nlp.set_use_filtered_force(true);
+        write_file(adir / "nlp.textproto", to_text(nlp));
+        add("nlp", "nlp.textproto", "nlp");
+      }
+      write_file(adir / "scenario.textproto", to_text(sc));
+      write_file(adir / "plant.textproto", to_text(p));
+      write_file(adir / "planner.textproto", to_text(mine(planner)));
+      write_file(adir / "controller.textproto", to_text(mine(ctrl)));
+    };
+    for (uint32_t r = 1; r <= n_arms; ++r) add_arm(r);
     if (record) {
+      // One recorder for every arm: it records every topic and ends when every arm's plant has.
       config::RecorderConfig rec = default_recorder();
       *rec.mutable_dds() = dds;
       rec.set_out_file("run.mcap");
@@ -269,44 +376,30 @@ RunResult run_scenario(const RunOptions& o) {
       c->set_config("recorder.textproto");
       if (o.realtime && o.realtime_settings) *c->mutable_realtime() = realtime_plan("recorder", cpus);
       for (const char* f : {"launch", "plant", "planner", "controller", "scenario"}) {
+        const fs::path file = std::string(f) == "launch" ? dir / "launch.textproto" : dir / arm_dirs[0] / (std::string(f) + ".textproto");
         c->add_args("--meta");
-        c->add_args(std::string(f) + "=" + (dir / (std::string(f) + ".textproto")).string());
+        c->add_args(std::string(f) + "=" + file.string());
+      }
+      if (n_arms > 1) {
+        std::string robots;
+        for (uint32_t r = 1; r <= n_arms; ++r) robots += (r == 1 ? "" : ",") + std::to_string(r);
+        c->add_args("--robots");
+        c->add_args(robots);
       }
       c->add_args("--out");
       c->add_args((dir / "run.mcap").string());
     }
-    if (o.with_estimators) {
-      config::ForceEstimatorConfig fe = default_force_estimator();
-      *fe.mutable_dds() = dds;
-      same_run(fe.mutable_runtime());
-      write_file(dir / "force.textproto", to_text(fe));
-      add("force", "force.textproto");
-    }
-    if (with_rls) {
-      config::RlsConfig rls = default_rls();
-      ConfigSource rls_src("rls settings", o.rls_overrides);
-      if (!o.rls_overrides.empty()) merge_text("rls settings", o.rls_overrides, &rls, &rls_src);
-      validate(rls, o.rls_overrides.empty() ? nullptr : &rls_src);
-      *rls.mutable_dds() = dds;
-      same_run(rls.mutable_runtime());
-      write_file(dir / "rls.textproto", to_text(rls));
-      add("rls", "rls.textproto");
-    }
-    if (o.with_nlp) {
-      // The NLP reads the controller's model and wall (its own nlp block), out of the loop.
-      config::ControllerConfig nlp = ctrl;
-      nlp.set_use_filtered_force(true);
-      write_file(dir / "nlp.textproto", to_text(nlp));
-      add("nlp", "nlp.textproto");
-    }
-    write_file(dir / "scenario.textproto", to_text(sc));
-    write_file(dir / "plant.textproto", to_text(plant));
-    write_file(dir / "planner.textproto", to_text(planner));
-    write_file(dir / "controller.textproto", to_text(ctrl));
+    if (n_arms > 1) write_file(dir / "scenario.textproto", to_text(sc));
     write_file(dir / "launch.textproto", to_text(launch));
+    if (launch.component_size() > kLaunchComponentsMax)
+      std::fprintf(stderr, "foresight run: warning: launch.textproto lists %d components; `foresight launch` takes "
+                   "at most %d, so this run cannot be replayed from it\n", launch.component_size(), kLaunchComponentsMax);
 
-    // The monitor joins the run as a component: the plant waits for it, so it misses nothing.
+    // The monitor joins the run as a component of every arm: each plant waits for it, so it misses nothing.
     Node mon("monitor", plant.runtime(), dds);
+    std::vector<uint32_t> robots;
+    for (uint32_t r = 1; r <= n_arms; ++r) robots.push_back(r);
+    mon.serve_robots(robots);
     const auto& p = mon.participant();
     dds::Reader<foresight_msg_PlantTruth> tr_r(p);
     dds::Reader<foresight_msg_Reference> ref_r(p);
@@ -324,6 +417,11 @@ RunResult run_scenario(const RunOptions& o) {
       raw_r.emplace(p);
       if (o.with_estimators) filt_r.emplace(p);
     }
+    // Its one-writer checks run when a reader's matched writers change.
+    std::atomic<bool> cmd_changed{false}, tr_changed{false}, ref_changed{false};
+    cmd_r.watch_writers(&cmd_changed);
+    tr_r.watch_writers(&tr_changed);
+    ref_r.watch_writers(&ref_changed);
     // Only Health wakes the monitor; it drains its data readers every kDrainPeriod instead of
     // waking for each of the ~7 samples a step brings (it is off the loop's critical path, and
     // the readers keep every sample; docs/design.md §1.5).
@@ -331,107 +429,127 @@ RunResult run_scenario(const RunOptions& o) {
     ws.attach(mon.health_reader());
     StopWake wake(&ws);
 
+    const plant::ArmParams arm = plant::arm_params(plant.arm());
+    auto tip = [arm](const double q[2], double tip_m[2]) {
+      const plant::Vec2 x = plant::forward_kinematics(arm, plant::Vec2(q[0], q[1]));
+      tip_m[0] = x[0];
+      tip_m[1] = x[1];
+    };
+    std::vector<std::unique_ptr<ArmWatch>> arms;
+    for (uint32_t r = 1; r <= n_arms; ++r) {
+      arms.push_back(std::make_unique<ArmWatch>(tip));
+      ArmWatch& a = *arms.back();
+      a.robot = r;
+      a.dir = dir / arm_dirs[r - 1];
+      fs::remove(a.dir / "latency.json");
+      a.cmds.open(a.dir / "commands.csv");
+      a.cmds << "seq,tau1_nm,tau2_nm\n";
+    }
+    // The arm a sample belongs to; nullptr for a robot id that is no arm of this run (ignored).
+    auto arm_of = [&](uint32_t robot) -> ArmWatch* {
+      return robot >= 1 && robot <= n_arms ? arms[robot - 1].get() : nullptr;
+    };
+
     mon.publish_health(LifeState::kReady);
     ProcessGroup group(launch_env(dds));
     started = true;
     // Until the run ends and says otherwise, the folder says it is not complete (even if killed).
     write_file(dir / "measures.json", "{\n  \"complete\": false,\n  \"reason\": \"the run was killed before it ended\"\n}\n");
-    const fs::path latency_path = dir / "latency.json";
-    fs::remove(latency_path);
     for (const auto& c : launch.component()) {
       ChildSpec spec = child_for(launch, c, dir.string());
       if (c.kind() == "plant" || c.kind() == "gateway") {
         spec.argv.insert(spec.argv.end(), {"--wait-for", "monitor"});  // discovery of the monitor
-        spec.env[kLatencyFileEnv] = latency_path.string();
+        const fs::path cfg_dir = fs::path(c.config()).parent_path();
+        spec.env[kLatencyFileEnv] = (dir / cfg_dir / "latency.json").string();
       }
       group.start(spec);
     }
 
-    const plant::ArmParams arm = plant::arm_params(plant.arm());
-    SeriesBuilder sb([arm](const double q[2], double tip[2]) {
-      const plant::Vec2 x = plant::forward_kinematics(arm, plant::Vec2(q[0], q[1]));
-      tip[0] = x[0];
-      tip[1] = x[1];
-    });
-    std::ofstream cmds(dir / "commands.csv");
-    cmds << "seq,tau1_nm,tau2_nm\n";
     std::string conflict;  // set by the watcher: a second writer of a single-writer topic
     std::atomic<bool> group_done{false};
-    std::atomic<bool> monitor_done{false};
     const uint64_t total = static_cast<uint64_t>(std::llround(duration / plant.runtime().control_period_s()));
-    int64_t first_ns = 0, last_ns = 0;  // wall time of the first and last plant step seen
-    uint64_t truth_seen = 0;
     auto on_command = [&](const foresight_msg_JointTorqueCommand& s) {
-      sb.on_command(s);
+      ArmWatch* a = arm_of(s.robot_id);
+      if (!a) return;
+      a->sb.on_command(s);
       // An answer to the plant's final state moves nothing; whether it is sent at all is a race.
       if (s.seq >= total) return;
       char line[128];
       std::snprintf(line, sizeof line, "%llu,%a,%a\n", static_cast<unsigned long long>(s.seq), s.tau_nm[0], s.tau_nm[1]);
-      cmds << line;  // hex floats: the exact bits, for bit-identical comparisons
-      ++res.commands;
+      a->cmds << line;  // hex floats: the exact bits, for bit-identical comparisons
+      ++a->commands;
     };
     auto on_estimate = [&](const foresight_msg_ParameterEstimate& e) {
-      if (e.robot_id != plant.runtime().robot_id()) return;
-      res.has_estimate = true;
-      std::copy_n(e.theta, 5, res.theta);
-      std::copy_n(e.covariance, 25, res.covariance);
-      res.estimate_updates = e.updates;
+      ArmWatch* a = arm_of(e.robot_id);
+      if (!a) return;
+      a->has_estimate = true;
+      std::copy_n(e.theta, 5, a->theta);
+      std::copy_n(e.covariance, 25, a->covariance);
+      a->estimate_updates = e.updates;
+    };
+    auto on_truth = [&](const foresight_msg_PlantTruth& s) {
+      ArmWatch* a = arm_of(s.robot_id);
+      if (!a) return;
+      a->sb.on_truth(s);
+      a->truth_seen = std::max(a->truth_seen, s.seq);
+      a->last_ns = steady_now_ns();
+      if (a->first_ns == 0) a->first_ns = a->last_ns;
+    };
+    auto drain = [&] {
+      tr_r.take_each(on_truth);
+      ref_r.take_each([&](const foresight_msg_Reference& s) { if (ArmWatch* a = arm_of(s.robot_id)) a->sb.on_reference(s); });
+      st_r.take_each([&](const foresight_msg_ControllerStatus& s) { if (ArmWatch* a = arm_of(s.robot_id)) a->sb.on_status(s); });
+      if (js_r) js_r->take_each([&](const foresight_msg_JointState& s) { if (ArmWatch* a = arm_of(s.robot_id)) a->sb.on_joint_state(s); });
+      if (raw_r) raw_r->take_each([&](const foresight_msg_RawWrench& s) { if (ArmWatch* a = arm_of(s.robot_id)) a->sb.on_raw_wrench(s); });
+      if (filt_r) filt_r->take_each([&](const foresight_msg_FilteredWrench& s) { if (ArmWatch* a = arm_of(s.robot_id)) a->sb.on_filtered_wrench(s); });
+      cmd_r.take_each(on_command);
+      est_r.take_each(on_estimate);
     };
     std::thread watcher([&] {
-      Progress bar("run " + o.controller, static_cast<double>(total), o.progress);
+      Progress bar("run " + o.controller + (n_arms > 1 ? " x" + std::to_string(n_arms) + " arms" : ""),
+                   static_cast<double>(total * n_arms), o.progress);
       while (!group_done.load() && !stop_requested()) {
         ws.wait(kDrainPeriod);
-        tr_r.take_each([&](const foresight_msg_PlantTruth& s) {
-          sb.on_truth(s);
-          truth_seen = std::max(truth_seen, s.seq);
-          last_ns = steady_now_ns();
-          if (first_ns == 0) first_ns = last_ns;
-        });
-        ref_r.take_each([&](const foresight_msg_Reference& s) { sb.on_reference(s); });
-        st_r.take_each([&](const foresight_msg_ControllerStatus& s) { sb.on_status(s); });
-        if (js_r) js_r->take_each([&](const foresight_msg_JointState& s) { sb.on_joint_state(s); });
-        if (raw_r) raw_r->take_each([&](const foresight_msg_RawWrench& s) { sb.on_raw_wrench(s); });
-        if (filt_r) filt_r->take_each([&](const foresight_msg_FilteredWrench& s) { sb.on_filtered_wrench(s); });
-        cmd_r.take_each(on_command);
-        est_r.take_each(on_estimate);
+        drain();
         mon.drain_health();
-        // A second controller, plant or planner on the domain corrupts the run: stop it at once.
-        // (The components check their own inputs too; this covers the topics the monitor reads.)
-        const uint32_t robot = plant.runtime().robot_id();
-        for (const std::string& why : {dds::second_writer(cmd_r.get(), "foresight/joint_torque_command", robot),
-                                       dds::second_writer(tr_r.get(), "foresight/plant_truth", robot),
-                                       dds::second_writer(ref_r.get(), "foresight/reference", robot)}) {
-          if (why.empty() || !conflict.empty()) continue;
-          conflict = why;
-          std::fprintf(stderr, "foresight run: %s; stopping the run\n", why.c_str());
-          kill(getpid(), SIGTERM);  // the launcher stops every component on a stop request
+        // A second controller, plant or planner of an arm on the domain corrupts the run: stop it at
+        // once. (The components check their own inputs too; this covers the topics the monitor reads.)
+        for (auto [reader, changed, topic] : {std::tuple{cmd_r.get(), &cmd_changed, "foresight/joint_torque_command"},
+                                              std::tuple{tr_r.get(), &tr_changed, "foresight/plant_truth"},
+                                              std::tuple{ref_r.get(), &ref_changed, "foresight/reference"}}) {
+          if (!changed->exchange(false) || !conflict.empty()) continue;
+          for (uint32_t r = 1; r <= n_arms && conflict.empty(); ++r) {
+            const std::string why = dds::second_writer(reader, topic, r);
+            if (why.empty()) continue;
+            conflict = why;
+            std::fprintf(stderr, "foresight run: %s; stopping the run\n", why.c_str());
+            kill(getpid(), SIGTERM);  // the launcher stops every component on a stop request
+          }
         }
         if (!conflict.empty()) break;
-        bar.update(static_cast<double>(truth_seen));
-        const LifeState ps = mon.state_of("plant");
-        if (ps == LifeState::kFailed) break;
-        // Done when the plant's last step is in and the controller has published its last status.
-        // With the RLS running, its final estimate (written before its FINISHED) is part of the run.
-        if (ps == LifeState::kFinished && truth_seen >= mon.last_seq_of("plant") &&
-            mon.state_of("controller") >= LifeState::kFinished &&
-            (!with_rls || mon.state_of("rls") >= LifeState::kFinished))
-          break;
+        uint64_t seen = 0;
+        bool any_failed = false, all_done = true;
+        for (auto& a : arms) {
+          seen += a->truth_seen;
+          const LifeState ps = mon.state_of("plant", a->robot);
+          any_failed = any_failed || ps == LifeState::kFailed;
+          // Done when the plant's last step is in and the controller has published its last status.
+          // With the RLS running, its final estimate (written before its FINISHED) is part of the run.
+          a->done = ps == LifeState::kFinished && a->truth_seen >= mon.last_seq_of("plant", a->robot) &&
+                    mon.state_of("controller", a->robot) >= LifeState::kFinished &&
+                    (!with_rls || mon.state_of("rls", a->robot) >= LifeState::kFinished);
+          all_done = all_done && a->done;
+        }
+        bar.update(static_cast<double>(seen));
+        if (any_failed || all_done) break;
       }
       // Samples written just before a FINISHED may still be in flight on other writers.
       for (int i = 0; i < 3; ++i) {
         ws.wait(DDS_MSECS(50));
-        st_r.take_each([&](const foresight_msg_ControllerStatus& s) { sb.on_status(s); });
-        tr_r.take_each([&](const foresight_msg_PlantTruth& s) { sb.on_truth(s); });
-        ref_r.take_each([&](const foresight_msg_Reference& s) { sb.on_reference(s); });
-        if (js_r) js_r->take_each([&](const foresight_msg_JointState& s) { sb.on_joint_state(s); });
-        if (raw_r) raw_r->take_each([&](const foresight_msg_RawWrench& s) { sb.on_raw_wrench(s); });
-        if (filt_r) filt_r->take_each([&](const foresight_msg_FilteredWrench& s) { sb.on_filtered_wrench(s); });
-        cmd_r.take_each(on_command);
-        est_r.take_each(on_estimate);
+        drain();
       }
       bar.finish();
       mon.publish_health(LifeState::kFinished);
-      monitor_done.store(true);
     });
     const bool ok = group.wait_all(launch.timeout_s());
     group_done.store(true);
@@ -440,48 +558,116 @@ RunResult run_scenario(const RunOptions& o) {
       // What a step costs: CPU per step of every process (the loop's budget is one period per core).
       rusage self{};
       getrusage(RUSAGE_SELF, &self);
-      const double steps = static_cast<double>(std::max<uint64_t>(1, total));
+      const double steps = static_cast<double>(std::max<uint64_t>(1, total * n_arms));
       double sum_s = static_cast<double>(self.ru_utime.tv_sec + self.ru_stime.tv_sec) +
                      1e-6 * static_cast<double>(self.ru_utime.tv_usec + self.ru_stime.tv_usec);
       std::string line = "monitor " + std::to_string(static_cast<int>(sum_s / steps * 1e6)) + " us";
+      std::map<std::string, double> by_role;  // several arms: summed over the arms, per arm step
       for (const auto& r : group.results()) {
         sum_s += r.cpu_s;
-        line += ", " + r.name + " " + std::to_string(static_cast<int>(r.cpu_s / steps * 1e6)) + " us";
+        by_role[n_arms > 1 ? r.name.substr(0, r.name.rfind('@')) : r.name] += r.cpu_s;
       }
-      std::fprintf(stderr, "foresight run: CPU per step: %s; sum %.2f ms\n", line.c_str(), sum_s / steps * 1e3);
+      for (const auto& [role, cpu_s] : by_role) line += ", " + role + " " + std::to_string(static_cast<int>(cpu_s / steps * 1e6)) + " us";
+      std::fprintf(stderr, "foresight run: CPU per %sstep: %s; sum %.2f ms\n", n_arms > 1 ? "arm " : "", line.c_str(),
+                   sum_s / steps * 1e3);
     }
-    cmds.close();
 
-    res.series = sb.series();
-    res.series.deadline_misses = mon.deadline_misses_seen();
-    if (last_ns > first_ns && truth_seen > 0)
-      res.steps_per_s = static_cast<double>(truth_seen) / (static_cast<double>(last_ns - first_ns) * 1e-9);
-    write_file(dir / "run_stats.json", "{\n  \"steps\": " + std::to_string(res.series.size()) +
-                                         ",\n  \"lockstep_steps_per_s\": " + std::to_string(res.steps_per_s) + "\n}\n");
-    res.measures = compute_measures(res.series);
-    res.latency = read_latency(latency_path);
-    {
-      std::ofstream f(dir / "series.csv");
+    // Each arm's series, measures and files; the run's first arm is the run's result.
+    std::string first_failed = mon.first_failure();
+    nlohmann::ordered_json stats;
+    nlohmann::ordered_json arm_stats = nlohmann::ordered_json::array();
+    int64_t t0 = 0, t1 = 0;
+    uint64_t steps_all = 0;
+    for (auto& ap : arms) {
+      ArmWatch& a = *ap;
+      a.cmds.close();
+      ArmResult ar;
+      ar.robot_id = a.robot;
+      ar.series = a.sb.series();
+      ar.series.deadline_misses = mon.deadline_misses_seen(a.robot);
+      ar.commands = a.commands;
+      ar.has_estimate = a.has_estimate;
+      std::copy_n(a.theta, 5, ar.theta);
+      std::copy_n(a.covariance, 25, ar.covariance);
+      ar.estimate_updates = a.estimate_updates;
+      if (a.last_ns > a.first_ns && a.truth_seen > 0)
+        ar.steps_per_s = static_cast<double>(a.truth_seen) / (static_cast<double>(a.last_ns - a.first_ns) * 1e-9);
+      if (a.first_ns > 0) {
+        t0 = t0 == 0 ? a.first_ns : std::min(t0, a.first_ns);
+        t1 = std::max(t1, a.last_ns);
+        steps_all += a.truth_seen;
+      }
+      ar.latency = read_latency(a.dir / "latency.json");
+      ar.ok = ok && (o.realtime ? ar.series.size() > 0 : ar.series.size() >= total);
+      res.arms.push_back(std::move(ar));
+    }
+    res.series_deadline_misses = mon.deadline_misses_seen();
+    for (auto& ar : res.arms) {
+      ar.measures = compute_measures(ar.series);
+      if (!o.realtime) ar.lockstep_latency = ar.latency, ar.latency = {};  // lockstep: a figure of run_stats only
+      nlohmann::ordered_json j;
+      j["robot_id"] = ar.robot_id;
+      j["steps"] = ar.series.size();
+      j["lockstep_steps_per_s"] = ar.steps_per_s;
+      j["loop_latency"] = latency_object(o.realtime ? ar.latency : ar.lockstep_latency);
+      arm_stats.push_back(j);
+    }
+    const ArmResult& first = res.arms.front();
+    res.series = first.series;
+    res.measures = first.measures;
+    res.commands = first.commands;
+    res.steps_per_s = first.steps_per_s;
+    res.has_estimate = first.has_estimate;
+    std::copy_n(first.theta, 5, res.theta);
+    std::copy_n(first.covariance, 25, res.covariance);
+    res.estimate_updates = first.estimate_updates;
+    res.latency = first.latency;
+    if (t1 > t0) res.steps_per_s_total = static_cast<double>(steps_all) / (static_cast<double>(t1 - t0) * 1e-9);
+    stats["steps"] = res.series.size();
+    stats["lockstep_steps_per_s"] = res.steps_per_s;
+    if (n_arms > 1) {
+      stats["arms"] = n_arms;
+      stats["lockstep_steps_per_s_total"] = res.steps_per_s_total;
+      stats["per_arm"] = arm_stats;
+    } else {
+      stats["loop_latency"] = arm_stats[0]["loop_latency"];
+    }
+    write_file(dir / "run_stats.json", stats.dump(2) + "\n");
+    auto write_series = [](const fs::path& path, const RunSeries& s) {
+      std::ofstream f(path);
       f << "t_s,x_m,y_m,fn_n,xd_m,yd_m,fd_n,step_us\n";
-      const auto& s = res.series;
       for (size_t i = 0; i < s.size(); ++i) {
         f << s.t_s[i] << ',' << s.x_m[i] << ',' << s.y_m[i] << ',' << s.fn_n[i] << ',' << s.xd_m[i] << ','
           << s.yd_m[i] << ',' << s.fd_n[i] << ',' << (i < s.step_us.size() ? s.step_us[i] : 0.0) << '\n';
       }
-    }
+    };
+    for (size_t i = 0; i < res.arms.size(); ++i) write_series(arms[i]->dir / "series.csv", res.arms[i].series);
     // Real time may drop steps that no controller answered in time; lockstep must have them all.
-    res.ok = ok && (o.realtime ? res.series.size() > 0 : res.series.size() >= total);
+    res.ok = ok && std::all_of(res.arms.begin(), res.arms.end(), [](const ArmResult& a) { return a.ok; });
     if (!conflict.empty()) {
       res.ok = false;
       res.error = conflict;
     } else if (!ok) {
-      const std::string failed = mon.first_failure();
-      res.error = stop_requested()   ? "the run was stopped"
-                  : !failed.empty() ? failed
-                                    : "a component failed or the run timed out (see the log above)";
+      res.error = stop_requested()       ? "the run was stopped"
+                  : !first_failed.empty() ? first_failed
+                                          : "a component failed or the run timed out (see the log above)";
+    } else if (!res.ok) {
+      for (const auto& a : res.arms)
+        if (!a.ok) {
+          res.error = (n_arms > 1 ? "arm " + std::to_string(a.robot_id) + ": " : std::string()) + "the run ended with " +
+                      std::to_string(a.series.size()) + " of " + std::to_string(total) + " steps";
+          break;
+        }
     }
-    else if (!res.ok) res.error = "the run ended with " + std::to_string(res.series.size()) + " of " + std::to_string(total) + " steps";
-    write_file(dir / "measures.json", measures_file(res.measures, res.ok, res.error, res.latency));
+    if (n_arms == 1) {
+      write_file(dir / "measures.json", measures_file(res.measures, res.ok, res.error, res.latency));
+    } else {
+      for (const auto& a : res.arms) {
+        const std::string why = a.ok ? "" : res.error.empty() ? "the arm's run is incomplete" : res.error;
+        write_file(dir / arm_dirs[a.robot_id - 1] / "measures.json", measures_file(a.measures, a.ok && res.ok, why, a.latency));
+      }
+      write_file(dir / "measures.json", arms_measures_file(res, res.ok, res.error));
+    }
   } catch (const std::exception& e) {
     res.ok = false;
     res.error = e.what();
@@ -540,6 +726,9 @@ int run(int argc, char** argv) {
                "no force or RLS estimator: the controller reads the raw, biased force (empi refuses it)");
   app.add_option("--security", o.security_dir, "DDS Security on, with the folder `foresight security init` made");
   app.add_flag("--nlp", o.with_nlp, "run the full-horizon NLP (foresight nlp) beside the loop; it publishes NlpSolution");
+  app.add_option("--arms", o.arms, "independent arms on the one DDS domain (robot ids 1..N), each with its own plant, "
+                 "planner, estimators and controller processes; DIR/armR/ holds each arm's files")
+      ->check(CLI::Range(1u, kMaxArms));
   app.add_option("--plant", o.plant_kind, "plant: the sim plant; gateway: the emulated robot behind the gateway")
       ->capture_default_str();
   bool no_record = false, quiet = false;
@@ -552,12 +741,17 @@ int run(int argc, char** argv) {
   o.progress = !quiet;
   o.auto_domain = domain->count() == 0;
   const RunResult r = run_scenario(o);
-  std::printf("%s", measures_file(r.measures, r.ok, r.error, r.latency).c_str());
+  std::printf("%s", o.arms > 1 && !r.arms.empty() ? arms_measures_file(r, r.ok, r.error).c_str()
+                                                  : measures_file(r.measures, r.ok, r.error, r.latency).c_str());
   if (!r.ok) {
     std::fprintf(stderr, "foresight run: %s\n", r.error.c_str());
     return 1;
   }
-  std::fprintf(stderr, "foresight run: %zu steps; measures in %s/measures.json\n", r.series.size(), o.out_dir.c_str());
+  if (o.arms > 1)
+    std::fprintf(stderr, "foresight run: %u arms of %zu steps, %.0f steps/s in all (%.0f per arm); measures in %s/measures.json\n",
+                 o.arms, r.series.size(), r.steps_per_s_total, r.steps_per_s_total / o.arms, o.out_dir.c_str());
+  else
+    std::fprintf(stderr, "foresight run: %zu steps; measures in %s/measures.json\n", r.series.size(), o.out_dir.c_str());
   if (o.realtime)
     std::fprintf(stderr,
                  "foresight run: real time: %llu deadline misses of %zu steps (%.2f %%); sensor -> command latency "

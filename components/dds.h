@@ -198,6 +198,14 @@ class Reader {
     init(p, own_->get(), prof);
   }
   Reader(const Participant& p, const Topic<T>& t, Profile prof = TopicTraits<T>::profile) { init(p, t.get(), prof); }
+  // A reader of robot `robot_id`'s samples only: the others (other arms on the domain) are dropped on
+  // arrival by a filter on its own topic entity, before they enter its history or wake a waitset.
+  Reader(const Participant& p, Profile prof, uint32_t robot_id) : own_(std::in_place, p) {
+    check(dds_set_topic_filter_and_arg(own_->get(), &Reader::same_robot,
+                                       reinterpret_cast<void*>(static_cast<uintptr_t>(robot_id))),
+          "dds_set_topic_filter_and_arg");
+    init(p, own_->get(), prof);
+  }
 
   // Takes up to kBatch samples at a time until none is left (or `max_samples` were taken);
   // f(const T&) for each valid one. Returns the number of samples taken (valid or not).
@@ -240,6 +248,9 @@ class Reader {
   void watch_writers(std::atomic<bool>* changed) const { watch_matched_writers(r_.get(), changed); }
 
  private:
+  static bool same_robot(const void* sample, void* robot) {
+    return static_cast<const T*>(sample)->robot_id == static_cast<uint32_t>(reinterpret_cast<uintptr_t>(robot));
+  }
   void init(const Participant& p, dds_entity_t topic, Profile prof) {
     Qos q;
     apply_profile(prof, q.get(), false);

@@ -14,16 +14,22 @@ constexpr uint64_t kReportedRefusals = 10;
 template <typename T>
 class TypedFeed final : public DdsBinder::Feed {
  public:
-  TypedFeed(const dds::Participant& p, dds::WaitSet& ws, In<T>* in, const std::string& component)
-      : r_(p, in->best_effort() ? dds::Profile::kBestEffort : dds::TopicTraits<T>::profile),
+  TypedFeed(const dds::Participant& p, dds::WaitSet& ws, In<T>* in, const std::string& component, uint32_t robot_id)
+      : r_(p, in->best_effort() ? dds::Profile::kBestEffort : dds::TopicTraits<T>::profile, robot_id),
         in_(in),
-        component_(component) {
+        component_(component),
+        robot_id_(robot_id) {
     ws.attach(r_);
     r_.watch_writers(&writers_changed);
   }
   int poll(int chunk) override {
     return r_.take_each(
         [&](const T& s) {
+          // Another arm's sample: the reader's filter drops them, so this counts what got past it.
+          if (s.robot_id != robot_id_) {
+            ++foreign;
+            return;
+          }
           const char* why = nullptr;
           if (!in_->offer(s, &why) && why && in_->rejected() <= kReportedRefusals) {
             std::fprintf(stderr, "%s: %s seq %llu: field '%s' is not finite; refused%s\n", component_.c_str(),
@@ -40,6 +46,7 @@ class TypedFeed final : public DdsBinder::Feed {
   dds::Reader<T> r_;
   In<T>* in_;
   std::string component_;
+  uint32_t robot_id_;
 };
 
 template <typename T>
@@ -67,11 +74,22 @@ std::string DdsBinder::writer_conflict() {
   return "";
 }
 
+uint64_t DdsBinder::foreign_samples() const {
+  uint64_t n = 0;
+  for (const auto& f : feeds_) n += f->foreign;
+  return n;
+}
+
+std::string DdsBinder::foreign_note() const {
+  const uint64_t n = foreign_samples();
+  return n == 0 ? "" : std::to_string(n) + " samples of other robots reached its inputs (ignored)";
+}
+
 DdsBinder::~DdsBinder() = default;
 
 #define FORESIGHT_DDS_BIND_IMPL(Type, Short, Prof)                                                 \
   void DdsBinder::bind(In<foresight_msg_##Type>* in) {                                             \
-    feeds_.push_back(std::make_unique<TypedFeed<foresight_msg_##Type>>(p_, ws_, in, component_));  \
+    feeds_.push_back(std::make_unique<TypedFeed<foresight_msg_##Type>>(p_, ws_, in, component_, robot_id_)); \
   }                                                                                                \
   void DdsBinder::bind(Out<foresight_msg_##Type>* out) {                                           \
     auto w = std::make_unique<TypedWriter<foresight_msg_##Type>>(p_);                              \
@@ -143,6 +161,10 @@ int run_component(Component& c, const config::RuntimeConfig& rt, const config::D
   counters.rejected += engine.rejected();
   std::string msg = c.summary();
   if (!end_note.empty()) msg += (msg.empty() ? "" : "; ") + end_note;
+  if (const std::string f = binder.foreign_note(); !f.empty()) {
+    std::fprintf(stderr, "%s: %s\n", c.name().c_str(), f.c_str());
+    msg += (msg.empty() ? "" : "; ") + f;
+  }
   node.publish_health(LifeState::kFinished, msg, engine.last_done());
   return stop_requested() ? 130 : 0;
 }

@@ -41,6 +41,12 @@ class DdsBinder final : public Binder {
   // load per input), so drivers call it every step.
   std::string writer_conflict();
 
+  // Samples of another robot that reached an input (each reader filters them on arrival, so 0 unless
+  // the filter failed); they are ignored, never counted as refused or lost.
+  uint64_t foreign_samples() const;
+  // "N samples of other robots reached its inputs (ignored)", or "" when none did.
+  std::string foreign_note() const;
+
   // One input's reader.
   class Feed {
    public:
@@ -49,6 +55,7 @@ class DdsBinder final : public Binder {
     virtual const InputBase& port() const = 0;
     virtual dds_entity_t reader() const = 0;
     std::atomic<bool> writers_changed{false};  // set by the reader's matched listener
+    uint64_t foreign = 0;                       // samples of another robot taken (and ignored)
   };
   // One output's writer.
   class Writer {

@@ -44,7 +44,7 @@ int run_plant(PlantInterface& plant, const config::RuntimeConfig& rt, const conf
   uint64_t k = 0;
   std::string why;
   auto take = [&] { return binder.poll([](const InputBase&) { return true; }, 64); };
-  StepLatency latency(o.name, lockstep ? 0 : steps);  // sensor samples out -> command in (real time)
+  StepLatency latency(o.name, steps);  // sensor samples out -> command in (reported only, never fed back)
 
   for (; k <= steps && !stop_requested(); ++k) {
     // A second controller (or any second writer of an input) would move the arm too: stop.
@@ -67,6 +67,7 @@ int run_plant(PlantInterface& plant, const config::RuntimeConfig& rt, const conf
         if (left <= 0) break;
         ws.wait(left);
       }
+      if (got) latency.answered(k, steady_now_ns());
       if (!got) {
         if (!stop_requested())
           why = "no command for step " + std::to_string(k) + " within " + std::to_string(rt.step_timeout_s()) + " s";
@@ -110,7 +111,12 @@ int run_plant(PlantInterface& plant, const config::RuntimeConfig& rt, const conf
     std::fprintf(stderr, "%s: %s\n", o.name.c_str(), why.c_str());
     return 1;
   }
-  node.publish_health(LifeState::kFinished, h.message, k);
+  std::string msg = h.message;
+  if (const std::string f = binder.foreign_note(); !f.empty()) {
+    std::fprintf(stderr, "%s: %s\n", o.name.c_str(), f.c_str());
+    msg += (msg.empty() ? "" : "; ") + f;
+  }
+  node.publish_health(LifeState::kFinished, msg, k);
   return stop_requested() ? 130 : 0;
 }
 

@@ -1,5 +1,6 @@
 #include "runtime.h"
 
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -7,6 +8,7 @@
 #include <cstring>
 #include <map>
 #include <unistd.h>
+#include <stdexcept>
 #include <vector>
 
 #include "cyclone.h"
@@ -74,6 +76,21 @@ bool accept_joint_state(Node& node, const foresight_msg_JointState& s) {
   return true;
 }
 
+std::string arm_component_name(const std::string& role, uint32_t robot_id) {
+  return role + "@" + std::to_string(robot_id);
+}
+
+std::string health_key(const std::string& name, uint32_t robot_id) {
+  const size_t at = name.rfind('@');
+  if (at == std::string::npos) return name;
+  const std::string role = name.substr(0, at), robot = name.substr(at + 1);
+  if (role.empty() || robot.empty() || robot.find_first_not_of("0123456789") != std::string::npos ||
+      robot != std::to_string(robot_id))
+    throw std::invalid_argument("component name '" + name + "' must be ROLE@ROBOT with ROBOT its runtime.robot_id " +
+                                std::to_string(robot_id));
+  return role;
+}
+
 namespace {
 // This process's writer identity (dds::WriterIdentity).
 std::string node_identity(const std::string& component, uint32_t robot_id) {
@@ -103,20 +120,26 @@ std::string launch_xml(const config::DdsConfig& dds, const std::string& componen
 }  // namespace
 
 Node::Node(std::string component, const config::RuntimeConfig& rt, const config::DdsConfig& dds)
-    : component_(std::move(component)),
+    : component_(health_key(component, rt.robot_id())),
       rt_(rt),
       participant_(launch_domain(dds), launch_xml(dds, component_), node_identity(component_, rt.robot_id())),
       health_t_(participant_),
       health_w_(participant_, health_t_),
       health_r_(participant_, health_t_) {
   participant_.set_stream_flow_control(rt.clock() == config::LOCKSTEP);
+  robots_ = {rt.robot_id()};
   install_stop_handlers();
+}
+
+void Node::serve_robots(const std::vector<uint32_t>& robots) {
+  robots_ = {rt_.robot_id()};
+  for (uint32_t r : robots)
+    if (std::find(robots_.begin(), robots_.end(), r) == robots_.end()) robots_.push_back(r);
 }
 
 void Node::publish_health(LifeState s, const std::string& message, uint64_t last_seq) {
   foresight_msg_Health h;
   std::memset(&h, 0, sizeof h);
-  h.robot_id = rt_.robot_id();
   std::strncpy(h.component, component_.c_str(), sizeof h.component - 1);
   h.seq = health_seq_++;
   h.stamp_ns = 0;
@@ -126,32 +149,44 @@ void Node::publish_health(LifeState s, const std::string& message, uint64_t last
   h.deadline_misses = counters_.deadline_misses;
   h.last_seq = last_seq;
   std::strncpy(h.message, message.c_str(), sizeof h.message - 1);
-  health_w_.write(h);
+  for (uint32_t r : robots_) {  // one Health instance per arm it takes part in
+    h.robot_id = r;
+    health_w_.write(h);
+  }
 }
 
 void Node::drain_health() {
   health_r_.take_each([this](const foresight_msg_Health& h) {
-    if (h.robot_id != rt_.robot_id()) return;
-    seen_[h.component] = {static_cast<LifeState>(h.state), h.last_seq, h.deadline_misses, std::string(h.message)};
+    // Another arm's components are not this one's (a process serving several arms tracks each).
+    if (std::find(robots_.begin(), robots_.end(), h.robot_id) == robots_.end()) return;
+    seen_[{h.robot_id, h.component}] = {static_cast<LifeState>(h.state), h.last_seq, h.deadline_misses,
+                                        std::string(h.message)};
   });
 }
 
-LifeState Node::state_of(const std::string& c) {
+LifeState Node::state_of(const std::string& c) { return state_of(c, rt_.robot_id()); }
+
+LifeState Node::state_of(const std::string& c, uint32_t robot) {
   drain_health();
-  auto it = seen_.find(c);
+  auto it = seen_.find({robot, c});
   return it == seen_.end() ? LifeState::kStarting : it->second.state;
 }
 
-uint64_t Node::last_seq_of(const std::string& c) {
+uint64_t Node::last_seq_of(const std::string& c) { return last_seq_of(c, rt_.robot_id()); }
+
+uint64_t Node::last_seq_of(const std::string& c, uint32_t robot) {
   drain_health();
-  auto it = seen_.find(c);
+  auto it = seen_.find({robot, c});
   return it == seen_.end() ? 0 : it->second.last_seq;
 }
 
 std::string Node::first_failure() {
   drain_health();
-  for (const auto& [c, s] : seen_)
-    if (s.state == LifeState::kFailed) return c + " failed" + (s.message.empty() ? "" : ": " + s.message);
+  for (const auto& [key, s] : seen_) {
+    if (s.state != LifeState::kFailed) continue;
+    const std::string who = robots_.size() > 1 ? key.second + " of robot " + std::to_string(key.first) : key.second;
+    return who + " failed" + (s.message.empty() ? "" : ": " + s.message);
+  }
   return "";
 }
 
@@ -159,6 +194,14 @@ uint64_t Node::deadline_misses_seen() {
   drain_health();
   uint64_t n = 0;
   for (const auto& [c, s] : seen_) n += s.deadline_misses;
+  return n;
+}
+
+uint64_t Node::deadline_misses_seen(uint32_t robot) {
+  drain_health();
+  uint64_t n = 0;
+  for (const auto& [key, s] : seen_)
+    if (key.first == robot) n += s.deadline_misses;
   return n;
 }
 
@@ -171,7 +214,7 @@ bool Node::wait_ready(const std::vector<std::string>& components, double timeout
     drain_health();
     bool all = true;
     for (const auto& c : components) {
-      auto it = seen_.find(c);
+      auto it = seen_.find({rt_.robot_id(), c});
       if (it == seen_.end() || it->second.state < LifeState::kReady) all = false;
     }
     if (all) return true;

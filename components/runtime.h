@@ -43,9 +43,19 @@ class StopWake {
 // Steady wall clock in ns since an arbitrary origin (real-time mode only; lockstep never reads it).
 int64_t steady_now_ns();
 
+// The name of component `role` of arm `robot_id` in a launch file with several arms: "role@robot"
+// (launch names are unique; each arm's components keep their role as their Health key).
+std::string arm_component_name(const std::string& role, uint32_t robot_id);
+
+// The Health key of a process named `name` (its --name): "controller@2" is "controller" of robot 2;
+// a name without "@" is its own key. Throws std::invalid_argument naming both when the robot after
+// "@" is not `robot_id` (the process's runtime.robot_id).
+std::string health_key(const std::string& name, uint32_t robot_id);
+
 // One process: participant, Health writer and reader, the run's settings.
 class Node {
  public:
+  // `component`: the process's name; its Health key is health_key(component, rt.robot_id()).
   Node(std::string component, const config::RuntimeConfig& rt, const config::DdsConfig& dds);
   Node(const Node&) = delete;
   Node& operator=(const Node&) = delete;
@@ -58,14 +68,25 @@ class Node {
   void publish_health(LifeState s, const std::string& message = "", uint64_t last_seq = 0);
   // Blocks until every named component is READY or later (or stop/timeout); false on timeout/stop.
   bool wait_ready(const std::vector<std::string>& components, double timeout_s);
-  // Latest Health state seen from a component (kStarting if never seen); drains the reader.
+  // A process beside several arms (the recorder, run's monitor) joins each arm's run: from now on
+  // its Health goes out for every robot of `robots` (its own robot_id is always one of them), and
+  // the Health of every one of them is tracked (state_of(component, robot)).
+  void serve_robots(const std::vector<uint32_t>& robots);
+  const std::vector<uint32_t>& robots() const { return robots_; }
+  // Latest Health state seen from a component of this node's robot (kStarting if never seen); drains the reader.
   LifeState state_of(const std::string& component);
+  // ... of robot `robot` (one of robots()).
+  LifeState state_of(const std::string& component, uint32_t robot);
   // last_seq the component published with its latest Health.
   uint64_t last_seq_of(const std::string& component);
-  // "<component> failed: <its message>" for a component whose latest Health is FAILED; "" if none.
+  uint64_t last_seq_of(const std::string& component, uint32_t robot);
+  // "<component> failed: <its message>" for a component whose latest Health is FAILED ("<component>
+  // of robot R failed: ..." when serving several robots); "" if none.
   std::string first_failure();
   // Sum of deadline_misses over every component's latest Health.
   uint64_t deadline_misses_seen();
+  // ... over the components of robot `robot` only.
+  uint64_t deadline_misses_seen(uint32_t robot);
   // Reader of every component's Health, to attach to a waitset.
   const dds::Reader<foresight_msg_Health>& health_reader() const { return health_r_; }
   // Processes newly arrived Health samples (call when the health reader triggers).
@@ -86,7 +107,8 @@ class Node {
     uint64_t deadline_misses;
     std::string message;
   };
-  std::map<std::string, Seen> seen_;
+  std::map<std::pair<uint32_t, std::string>, Seen> seen_;  // by (robot, component)
+  std::vector<uint32_t> robots_;                            // robots served: the own first
 };
 
 // Sim time of step k, ns.

@@ -42,11 +42,8 @@ std::string read_text(const std::string& path) {
   return ss.str();
 }
 
-// One recorded topic: its DDS reader, MCAP channel and sequence accounting.
-struct Stream {
-  const rec::TopicInfo* info;
-  std::unique_ptr<rec::AnyReader> reader;
-  uint16_t channel = 0;
+// The sequence accounting of one topic of one robot.
+struct SeqAccount {
   uint64_t count = 0, lost = 0, last = 0;
   bool any = false;
   void see(uint64_t seq) {
@@ -55,6 +52,15 @@ struct Stream {
     if (!any || seq > last) last = seq;
     any = true;
   }
+};
+
+// One recorded topic: its DDS reader, MCAP channel and sequence accounting per robot (every arm on
+// the domain numbers its own steps).
+struct Stream {
+  const rec::TopicInfo* info;
+  std::unique_ptr<rec::AnyReader> reader;
+  uint16_t channel = 0;
+  std::map<uint32_t, SeqAccount> robots;
 };
 
 }  // namespace
@@ -69,6 +75,9 @@ int recorder(int argc, char** argv) {
   app.add_option("--topics", topics_arg, "comma-separated topics to record (short or full names; default: all)");
   app.add_option("--meta", metas, "KEY=FILE: store FILE's text as configuration metadata under KEY (repeatable)");
   app.add_option("--plant", plant_name, "component whose FINISHED Health ends the recording");
+  std::vector<uint32_t> robots;
+  app.add_option("--robots", robots, "robot ids of the arms recorded (comma-separated): the recording ends when every "
+                 "one's plant has finished (default: the configuration's runtime.robot_id)")->delimiter(',');
   app.add_option("--compression", compression, "zstd, lz4 or none (overrides the configuration)");
   app.add_option("--measures", measures, "also write measures.json here at the end (overrides measures_file)");
   CLI11_PARSE(app, argc, argv);
@@ -122,6 +131,7 @@ int recorder(int argc, char** argv) {
   writer.add_metadata(rec::kConfigMetadata, config_meta);
 
   Node node(name, cfg.runtime(), cfg.dds());
+  node.serve_robots(robots);  // READY and FINISHED to every arm recorded: each arm's plant waits for it
   std::vector<Stream> streams(chosen.size());
   std::map<const rec::TopicInfo*, uint16_t> schema_of;
   dds::WaitSet ws(node.participant());
@@ -148,9 +158,17 @@ int recorder(int argc, char** argv) {
                out_file.c_str());
 
   const int64_t grace_ns = static_cast<int64_t>(cfg.runtime().step_timeout_s() * 1e9);
-  bool finished = false, failed = false;
-  std::map<std::string, uint8_t> others;  // Health state of every other component
-  uint64_t last_seq = 0;
+  // Per arm: whether its plant finished (and at which step) or failed.
+  struct PlantEnd {
+    bool finished = false, failed = false;
+    uint64_t last_seq = 0;
+  };
+  std::map<uint32_t, PlantEnd> plants;
+  for (uint32_t r : node.robots()) plants[r] = {};
+  bool finished = false, failed = false;  // every arm's plant finished; one failed
+  std::map<std::pair<uint32_t, std::string>, uint8_t> others;  // Health state of every other component, by (robot, name)
+  const uint32_t own_robot = node.robot_id();
+  uint64_t last_seq = 0;  // the own robot's plant's last step
   int64_t finished_at = 0;
   int64_t data_time = 0;  // latest sample stamp seen: the log time of stamp-less samples (Health)
   std::vector<uint8_t> bytes;
@@ -183,19 +201,23 @@ int recorder(int argc, char** argv) {
             if (s.info == health_info) {
               const auto& h = smp.as<foresight_msg_Health>();
               stamp = data_time;
-              if (h.robot_id == node.robot_id() && plant_name != h.component && name != h.component)
-                others[h.component] = h.state;
-              if (h.robot_id == node.robot_id() && plant_name == h.component) {
-                if (h.state == static_cast<uint8_t>(LifeState::kFinished) && !finished) {
-                  finished = true;
-                  last_seq = h.last_seq;
-                  finished_at = steady_now_ns();
+              const auto arm = plants.find(h.robot_id);
+              if (arm != plants.end() && plant_name != h.component && name != h.component)
+                others[{h.robot_id, h.component}] = h.state;
+              if (arm != plants.end() && plant_name == h.component) {
+                PlantEnd& pe = arm->second;
+                if (h.state == static_cast<uint8_t>(LifeState::kFinished) && !pe.finished) {
+                  pe.finished = true;
+                  pe.last_seq = h.last_seq;
+                  if (h.robot_id == own_robot) last_seq = h.last_seq;
+                  finished = std::all_of(plants.begin(), plants.end(), [](const auto& p) { return p.second.finished; });
+                  if (finished) finished_at = steady_now_ns();
                 } else if (h.state == static_cast<uint8_t>(LifeState::kFailed)) {
-                  failed = true;
+                  pe.failed = failed = true;
                 }
               }
             } else {
-              s.see(seq);
+              s.robots[s.info->robot_id(smp.get())].see(seq);
               data_time = std::max(data_time, stamp);
             }
             if (s.channel != UINT16_MAX) {
@@ -216,10 +238,16 @@ int recorder(int argc, char** argv) {
     const std::string n = t->short_name;
     return n == "joint_state" || n == "raw_wrench" || n == "plant_truth";
   };
+  // A plant stream of an arm that has not reached that arm's last step.
+  auto behind = [&](const Stream& s, uint32_t robot, const SeqAccount& a) {
+    const auto p = plants.find(robot);
+    return p != plants.end() && p->second.finished && is_plant_stream(s.info) && a.any && a.last < p->second.last_seq;
+  };
   auto complete = [&]() {
     if (!finished) return false;
     for (const auto& s : streams)
-      if (is_plant_stream(s.info) && s.any && s.last < last_seq) return false;
+      for (const auto& [r, a] : s.robots)
+        if (behind(s, r, a)) return false;
     for (const auto& [c, st] : others)
       if (st < static_cast<uint8_t>(LifeState::kFinished)) return false;
     return true;
@@ -238,7 +266,8 @@ int recorder(int argc, char** argv) {
     if (finished && steady_now_ns() - finished_at > grace_ns) {
       std::string waiting;
       for (const auto& [c, st] : others)
-        if (st < static_cast<uint8_t>(LifeState::kFinished)) waiting += " " + c;
+        if (st < static_cast<uint8_t>(LifeState::kFinished))
+          waiting += " " + (plants.size() > 1 ? arm_component_name(c.second, c.first) : c.second);
       std::fprintf(stderr, "%s: %.1f s after the plant finished, still waiting for:%s; closing\n", name.c_str(),
                    cfg.runtime().step_timeout_s(), waiting.empty() ? " plant streams" : waiting.c_str());
       break;
@@ -252,9 +281,13 @@ int recorder(int argc, char** argv) {
   for (auto& s : streams) {
     if (!s.info->step_stream || s.channel == UINT16_MAX) continue;
     // The plant's streams end at its last step; the others' ends are their producers' business.
-    if (finished && is_plant_stream(s.info) && s.any && s.last < last_seq) s.lost += last_seq - s.last;
-    lost[s.info->short_name] = std::to_string(s.lost);
-    total += s.lost;
+    uint64_t n = 0;
+    for (auto& [r, a] : s.robots) {
+      if (behind(s, r, a)) a.lost += plants[r].last_seq - a.last;
+      n += a.lost;
+    }
+    lost[s.info->short_name] = std::to_string(n);
+    total += n;
   }
   lost["total"] = std::to_string(total);
   lost["complete"] = finished ? "true" : "false";

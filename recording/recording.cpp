@@ -28,6 +28,7 @@ TopicInfo info() {
                    Tr::profile == dds::Profile::kStream,
                    [](const void* p) -> uint64_t { return static_cast<const T*>(p)->seq; },
                    [](const void* p) -> int64_t { return static_cast<const T*>(p)->stamp_ns; },
+                   [](const void* p) -> uint32_t { return static_cast<const T*>(p)->robot_id; },
                    [](const void* p, FieldSink& s) { fields(*static_cast<const T*>(p), s); }};
 }
 

@@ -37,6 +37,7 @@ struct TopicInfo {
   bool step_stream;  // one sample per control step, seq = step (lost samples counted, lockstep end)
   uint64_t (*seq)(const void* sample);
   int64_t (*stamp_ns)(const void* sample);
+  uint32_t (*robot_id)(const void* sample);  // the arm it belongs to
   void (*fields)(const void* sample, FieldSink& sink);  // every field, for CSV export
 };
 
