@@ -14,6 +14,9 @@ namespace foresight {
 
 // Most arms `foresight run --arms` runs on one domain (robot ids 1..N).
 inline constexpr uint32_t kMaxArms = 32;
+// Most DDS participants (processes) of one domain on one host: Cyclone's MaxAutoParticipantIndex + 1
+// in cyclone_xml(), each index a pair of ports below the next domain's.
+inline constexpr int kMaxParticipantsPerHost = 120;
 // Most components `foresight launch` takes from one launch file (launch_config.h validate).
 inline constexpr int kLaunchComponentsMax = 64;
 

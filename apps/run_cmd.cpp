@@ -389,6 +389,10 @@ RunResult run_scenario(const RunOptions& o) {
       c->add_args("--out");
       c->add_args((dir / "run.mcap").string());
     }
+    if (launch.component_size() + 1 > kMaxParticipantsPerHost)
+      throw std::invalid_argument("--arms " + std::to_string(n_arms) + " makes " + std::to_string(launch.component_size() + 1) +
+                                  " processes on one DDS domain; at most " + std::to_string(kMaxParticipantsPerHost) +
+                                  " fit on one host (fewer arms, or --no-record / --no-estimators)");
     if (n_arms > 1) write_file(dir / "scenario.textproto", to_text(sc));
     write_file(dir / "launch.textproto", to_text(launch));
     if (launch.component_size() > kLaunchComponentsMax)

@@ -49,7 +49,7 @@ std::string cyclone_xml(const config::DdsConfig& dds) {
     // 5 s (Cyclone's default is 10) bounds how long a dead component's writer still counts and how
     // soon a launcher reports it gone.
     << "<Discovery><LeaseDuration>" << kLeaseDurationS << " s</LeaseDuration><ParticipantIndex>auto</ParticipantIndex>"
-    << "<MaxAutoParticipantIndex>40</MaxAutoParticipantIndex><Peers>";
+    << "<MaxAutoParticipantIndex>119</MaxAutoParticipantIndex><Peers>";  // 120 a host (16 arms: 82); index 119's ports stay below the next domain's
   if (dds.peers().empty()) {
     x << "<Peer Address=\"127.0.0.1\"/>";
   } else {

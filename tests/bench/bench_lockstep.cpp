@@ -1,6 +1,9 @@
 // Lockstep closed-loop steps per second across processes (plant, planner, controller and the run's
 // monitor, each its own process over Cyclone DDS on loopback), reported beside the DDS round-trip
-// time that Cyclone's own ddsperf measures on the same machine in the same run.
+// time that Cyclone's own ddsperf measures on the same machine in the same run; and the same with
+// N independent arms on one domain (`foresight run --arms N`, each arm plant, planner, force, rls
+// and empi controller processes): steps per second in all and per arm, the plant's state -> command
+// latency, and the CPU every process spends per arm step, as N grows.
 #include <benchmark/benchmark.h>
 
 #include <sys/wait.h>
@@ -8,6 +11,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -65,6 +69,58 @@ void BM_LockstepAcrossProcesses(benchmark::State& st) {
   std::filesystem::remove_all(dir);
 }
 BENCHMARK(BM_LockstepAcrossProcesses)->Iterations(1)->Unit(benchmark::kSecond);
+
+// The first number `re` captures in text, NaN if none.
+double number(const std::string& text, const std::string& re) {
+  std::smatch m;
+  return std::regex_search(text, m, std::regex(re)) ? std::stod(m[1]) : std::nan("");
+}
+
+// Processes of the run still alive (their command lines name its folder): the run must leave none.
+int leftover_processes(const std::filesystem::path& dir) {
+  const std::string out = run_capture("pgrep -c -f '" + dir.string() + "/' || true");
+  return std::atoi(out.c_str());
+}
+
+void BM_LockstepArms(benchmark::State& st) {
+  const int arms = static_cast<int>(st.range(0));
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("foresight_bench_arms_" + std::to_string(arms) + "_" + std::to_string(getpid()));
+  // Short runs: 16 arms are 81 processes on this machine. The rates are taken between the first and
+  // the last step the run's monitor saw, so the start (discovery) is not in them.
+  const double duration_s = arms <= 4 ? 1.0 : 0.5;
+  char set[128];
+  std::snprintf(set, sizeof set, "runtime { duration_s: %.1f start_timeout_s: 120 }", duration_s);
+  std::string log;
+  for (auto _ : st) {
+    log = run_capture(std::string(FORESIGHT_BIN) + " run --scenario thesis --quiet --no-record --arms " +
+                      std::to_string(arms) + " --domain 63 --plant-set '" + set + "' --out " + dir.string());
+  }
+  std::ifstream f(dir / "run_stats.json");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string stats = ss.str();
+  const double total = number(stats, arms == 1 ? "\"lockstep_steps_per_s\": ([0-9.e+]+)" : "\"lockstep_steps_per_s_total\": ([0-9.e+]+)");
+  if (!(total > 0)) {
+    st.SkipWithError(("run failed: " + log.substr(log.size() > 3000 ? log.size() - 3000 : 0)).c_str());
+  } else {
+    // Every arm's latency percentiles: their mean p50, their largest p99.
+    double p50_sum = 0, p99_max = 0;
+    int n = 0;
+    const std::regex p50("\"latency_us_p50\": ([0-9.e+]+)"), p99("\"latency_us_p99\": ([0-9.e+]+)");
+    for (std::sregex_iterator it(stats.begin(), stats.end(), p50), end; it != end; ++it, ++n) p50_sum += std::stod((*it)[1]);
+    for (std::sregex_iterator it(stats.begin(), stats.end(), p99), end; it != end; ++it) p99_max = std::max(p99_max, std::stod((*it)[1]));
+    st.counters["steps_per_s_total"] = total;
+    st.counters["steps_per_s_per_arm"] = total / arms;
+    st.counters["us_per_step"] = 1e6 / total;
+    st.counters["loop_latency_p50_us"] = n > 0 ? p50_sum / n : 0;
+    st.counters["loop_latency_p99_us"] = p99_max;
+    st.counters["cpu_ms_per_arm_step"] = number(log, "sum ([0-9.]+) ms");
+  }
+  st.counters["leftover_processes"] = leftover_processes(dir);
+  std::filesystem::remove_all(dir);
+}
+BENCHMARK(BM_LockstepArms)->Arg(1)->Arg(2)->Arg(4)->Arg(8)->Arg(16)->Iterations(1)->Unit(benchmark::kSecond);
 
 }  // namespace
 
