@@ -204,6 +204,10 @@ RunResult run_scenario(const RunOptions& o) {
     install_stop_handlers();
     if (n_arms < 1 || n_arms > kMaxArms)
       throw std::invalid_argument("--arms must be in [1, " + std::to_string(kMaxArms) + "] (got " + std::to_string(n_arms) + ")");
+    // The security folder's permissions grant the default partition only, which robot 1 alone uses.
+    if (n_arms > 1 && !o.security_dir.empty())
+      throw std::invalid_argument("--security with --arms " + std::to_string(n_arms) +
+                                  ": the permissions grant the default DDS partition only (robot 1's); one arm a secured run");
     dir = fs::path(o.out_dir);
     fs::create_directories(dir);
     const config::Scenario sc = scenario_named(o.scenario, default_arm());

@@ -48,6 +48,14 @@ void apply_profile(Profile p, dds_qos_t* qos, bool is_writer, bool flow_control)
   }
 }
 
+void apply_partitions(const Participant& p, dds_qos_t* qos) {
+  const auto& names = p.partitions();
+  if (names.empty() || (names.size() == 1 && names[0].empty())) return;  // the default partition
+  std::vector<const char*> ptrs;
+  for (const auto& n : names) ptrs.push_back(n.c_str());
+  dds_qset_partition(qos, static_cast<uint32_t>(ptrs.size()), ptrs.data());
+}
+
 Participant::Participant(uint32_t domain_id, const std::string& cyclone_xml, std::string identity)
     : identity_(std::move(identity)) {
   if (!cyclone_xml.empty()) {

@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -86,6 +87,10 @@ enum class Profile {
 // and a reader that lags more loses samples (real time: the loop must not wait for a recorder).
 void apply_profile(Profile p, dds_qos_t* qos, bool is_writer, bool flow_control = true);
 
+class Participant;
+// Puts a reader's or writer's qos in the participant's partitions (Participant::set_partitions).
+void apply_partitions(const Participant& p, dds_qos_t* qos);
+
 // Maps a generated C type to its descriptor and topic name.
 template <typename T>
 struct TopicTraits;
@@ -140,9 +145,14 @@ class Participant {
   // Whether stream writers made on this participant from now on flow-control (see apply_profile).
   void set_stream_flow_control(bool on) { flow_control_ = on; }
   bool stream_flow_control() const { return flow_control_; }
+  // The DDS partitions that data readers and writers made on it from now on join (Health always
+  // stays in the default one); empty: the default partition "" only.
+  void set_partitions(std::vector<std::string> names) { partitions_ = std::move(names); }
+  const std::vector<std::string>& partitions() const { return partitions_; }
 
  private:
   bool flow_control_ = true;
+  std::vector<std::string> partitions_;
   std::string identity_;
   Entity domain_;
   Entity participant_;
@@ -182,6 +192,7 @@ class Writer {
   void init(const Participant& p, dds_entity_t topic, Profile prof) {
     Qos q;
     apply_profile(prof, q.get(), true, p.stream_flow_control());
+    if constexpr (!std::is_same_v<T, foresight_msg_Health>) apply_partitions(p, q.get());
     if (!p.identity().empty()) dds_qset_userdata(q.get(), p.identity().data(), p.identity().size());
     w_ = Entity(check(dds_create_writer(p.get(), topic, q.get(), nullptr), "dds_create_writer"));
   }
@@ -254,6 +265,7 @@ class Reader {
   void init(const Participant& p, dds_entity_t topic, Profile prof) {
     Qos q;
     apply_profile(prof, q.get(), false);
+    if constexpr (!std::is_same_v<T, foresight_msg_Health>) apply_partitions(p, q.get());
     r_ = Entity(check(dds_create_reader(p.get(), topic, q.get(), nullptr), "dds_create_reader"));
     cond_ = Entity(check(dds_create_readcondition(r_.get(), DDS_ANY_STATE), "dds_create_readcondition"));
   }

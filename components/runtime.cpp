@@ -80,6 +80,8 @@ std::string arm_component_name(const std::string& role, uint32_t robot_id) {
   return role + "@" + std::to_string(robot_id);
 }
 
+std::string arm_partition(uint32_t robot_id) { return robot_id == 1 ? std::string() : "robot" + std::to_string(robot_id); }
+
 std::string health_key(const std::string& name, uint32_t robot_id) {
   const size_t at = name.rfind('@');
   if (at == std::string::npos) return name;
@@ -128,6 +130,7 @@ Node::Node(std::string component, const config::RuntimeConfig& rt, const config:
       health_r_(participant_, health_t_) {
   participant_.set_stream_flow_control(rt.clock() == config::LOCKSTEP);
   robots_ = {rt.robot_id()};
+  participant_.set_partitions({arm_partition(rt.robot_id())});
   install_stop_handlers();
 }
 
@@ -135,6 +138,9 @@ void Node::serve_robots(const std::vector<uint32_t>& robots) {
   robots_ = {rt_.robot_id()};
   for (uint32_t r : robots)
     if (std::find(robots_.begin(), robots_.end(), r) == robots_.end()) robots_.push_back(r);
+  std::vector<std::string> parts;
+  for (uint32_t r : robots_) parts.push_back(arm_partition(r));
+  participant_.set_partitions(std::move(parts));
 }
 
 void Node::publish_health(LifeState s, const std::string& message, uint64_t last_seq) {

@@ -47,6 +47,11 @@ int64_t steady_now_ns();
 // (launch names are unique; each arm's components keep their role as their Health key).
 std::string arm_component_name(const std::string& role, uint32_t robot_id);
 
+// The DDS partition of robot `robot_id`'s data topics: "" (the default partition) for robot 1, so
+// that a single arm and every tool stay as they are, "robotR" for another, so that the readers of one
+// arm never match another arm's writers (Health stays in the default partition for every robot).
+std::string arm_partition(uint32_t robot_id);
+
 // The Health key of a process named `name` (its --name): "controller@2" is "controller" of robot 2;
 // a name without "@" is its own key. Throws std::invalid_argument naming both when the robot after
 // "@" is not `robot_id` (the process's runtime.robot_id).
@@ -69,8 +74,9 @@ class Node {
   // Blocks until every named component is READY or later (or stop/timeout); false on timeout/stop.
   bool wait_ready(const std::vector<std::string>& components, double timeout_s);
   // A process beside several arms (the recorder, run's monitor) joins each arm's run: from now on
-  // its Health goes out for every robot of `robots` (its own robot_id is always one of them), and
-  // the Health of every one of them is tracked (state_of(component, robot)).
+  // its Health goes out for every robot of `robots` (its own robot_id is always one of them), the
+  // Health of every one of them is tracked (state_of(component, robot)), and the readers it makes
+  // read every one's partition.
   void serve_robots(const std::vector<uint32_t>& robots);
   const std::vector<uint32_t>& robots() const { return robots_; }
   // Latest Health state seen from a component of this node's robot (kStarting if never seen); drains the reader.

@@ -78,7 +78,8 @@ double number(const std::string& text, const std::string& re) {
 
 // Processes of the run still alive (their command lines name its folder): the run must leave none.
 int leftover_processes(const std::filesystem::path& dir) {
-  const std::string out = run_capture("pgrep -c -f '" + dir.string() + "/' || true");
+  // "[/]" keeps the pattern from matching the shell that runs pgrep.
+  const std::string out = run_capture("pgrep -c -f '[/]" + dir.string().substr(1) + "/' || true");
   return std::atoi(out.c_str());
 }
 
@@ -101,7 +102,10 @@ void BM_LockstepArms(benchmark::State& st) {
   ss << f.rdbuf();
   const std::string stats = ss.str();
   const double total = number(stats, arms == 1 ? "\"lockstep_steps_per_s\": ([0-9.e+]+)" : "\"lockstep_steps_per_s_total\": ([0-9.e+]+)");
-  if (!(total > 0)) {
+  std::ifstream mf(dir / "measures.json");
+  std::stringstream ms;
+  ms << mf.rdbuf();
+  if (!(total > 0) || ms.str().find("\"complete\": true") == std::string::npos) {
     st.SkipWithError(("run failed: " + log.substr(log.size() > 3000 ? log.size() - 3000 : 0)).c_str());
   } else {
     // Every arm's latency percentiles: their mean p50, their largest p99.
