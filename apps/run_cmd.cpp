@@ -177,7 +177,7 @@ struct ArmWatch {
   SeriesBuilder sb;
   std::ofstream cmds;
   uint64_t commands = 0, truth_seen = 0;
-  int64_t first_ns = 0, last_ns = 0;  // wall time of the first and last plant step seen
+  int64_t first_ns = 0, last_ns = 0;  // when the plant wrote the first and the last step seen (source timestamps)
   bool done = false;                  // its plant, controller (and rls) have finished
   bool has_estimate = false;
   double theta[5] = {0, 0, 0, 0, 0};
@@ -463,7 +463,7 @@ RunResult run_scenario(const RunOptions& o) {
     started = true;
     // Until the run ends and says otherwise, the folder says it is not complete (even if killed).
     write_file(dir / "measures.json", "{\n  \"complete\": false,\n  \"reason\": \"the run was killed before it ended\"\n}\n");
-    for (const auto& c : launch.component()) {
+    auto start = [&](const config::ComponentLaunch& c) {
       ChildSpec spec = child_for(launch, c, dir.string());
       if (c.kind() == "plant" || c.kind() == "gateway") {
         spec.argv.insert(spec.argv.end(), {"--wait-for", "monitor"});  // discovery of the monitor
@@ -471,6 +471,35 @@ RunResult run_scenario(const RunOptions& o) {
         spec.env[kLatencyFileEnv] = (dir / cfg_dir / "latency.json").string();
       }
       group.start(spec);
+    };
+    if (n_arms == 1) {
+      for (const auto& c : launch.component()) start(c);
+    } else {
+      // Several arms start one after another, each once the previous one's processes are READY, so
+      // that discovery meets a few new participants at a time: 81 processes started at once on 2
+      // cores left writers blocked (dds_write timed out) on readers that had not yet discovered them.
+      for (const auto& c : launch.component())
+        if (component_name(c).find('@') == std::string::npos) start(c);  // the recorder
+      dds::WaitSet ready_ws(p);
+      ready_ws.attach(mon.health_reader());
+      StopWake ready_wake(&ready_ws);
+      for (uint32_t r = 1; r <= n_arms && !stop_requested(); ++r) {
+        const std::string tag = "@" + std::to_string(r);
+        std::vector<std::string> roles;
+        for (const auto& c : launch.component()) {
+          const std::string name = component_name(c);
+          if (name.size() <= tag.size() || name.compare(name.size() - tag.size(), tag.size(), tag) != 0) continue;
+          start(c);
+          if (c.kind() != "emulator") roles.push_back(name.substr(0, name.size() - tag.size()));  // no Health
+        }
+        const int64_t until = steady_now_ns() + static_cast<int64_t>(plant.runtime().start_timeout_s() * 1e9);
+        auto all_ready = [&] {
+          for (const auto& role : roles)
+            if (mon.state_of(role, r) < LifeState::kReady) return false;
+          return true;
+        };
+        while (r < n_arms && !all_ready() && steady_now_ns() < until && !stop_requested()) ready_ws.wait(DDS_MSECS(50));
+      }
     }
 
     std::string conflict;  // set by the watcher: a second writer of a single-writer topic
@@ -495,16 +524,18 @@ RunResult run_scenario(const RunOptions& o) {
       std::copy_n(e.covariance, 25, a->covariance);
       a->estimate_updates = e.updates;
     };
-    auto on_truth = [&](const foresight_msg_PlantTruth& s) {
+    // The rate comes from the plant's own write times (the samples' source timestamps), not from
+    // when the monitor took them: a monitor behind many arms takes in bursts.
+    auto on_truth = [&](const foresight_msg_PlantTruth& s, const dds_sample_info_t& info) {
       ArmWatch* a = arm_of(s.robot_id);
-      if (!a) return;
+      if (!a || !info.valid_data) return;
       a->sb.on_truth(s);
       a->truth_seen = std::max(a->truth_seen, s.seq);
-      a->last_ns = steady_now_ns();
-      if (a->first_ns == 0) a->first_ns = a->last_ns;
+      a->first_ns = a->first_ns == 0 ? info.source_timestamp : std::min(a->first_ns, info.source_timestamp);
+      a->last_ns = std::max(a->last_ns, info.source_timestamp);
     };
     auto drain = [&] {
-      tr_r.take_each(on_truth);
+      tr_r.take_each_with_info(on_truth);
       ref_r.take_each([&](const foresight_msg_Reference& s) { if (ArmWatch* a = arm_of(s.robot_id)) a->sb.on_reference(s); });
       st_r.take_each([&](const foresight_msg_ControllerStatus& s) { if (ArmWatch* a = arm_of(s.robot_id)) a->sb.on_status(s); });
       if (js_r) js_r->take_each([&](const foresight_msg_JointState& s) { if (ArmWatch* a = arm_of(s.robot_id)) a->sb.on_joint_state(s); });

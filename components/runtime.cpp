@@ -165,8 +165,14 @@ void Node::drain_health() {
   health_r_.take_each([this](const foresight_msg_Health& h) {
     // Another arm's components are not this one's (a process serving several arms tracks each).
     if (std::find(robots_.begin(), robots_.end(), h.robot_id) == robots_.end()) return;
-    seen_[{h.robot_id, h.component}] = {static_cast<LifeState>(h.state), h.last_seq, h.deadline_misses,
-                                        std::string(h.message)};
+    Seen& seen = seen_[{h.robot_id, h.component}];
+    // The first failure reported is the run's reason (the others often follow from it).
+    if (h.state == static_cast<uint8_t>(LifeState::kFailed) && seen.state != LifeState::kFailed)
+      seen.failed_order = ++failures_;
+    seen.state = static_cast<LifeState>(h.state);
+    seen.last_seq = h.last_seq;
+    seen.deadline_misses = h.deadline_misses;
+    seen.message = h.message;
   });
 }
 
@@ -188,12 +194,13 @@ uint64_t Node::last_seq_of(const std::string& c, uint32_t robot) {
 
 std::string Node::first_failure() {
   drain_health();
-  for (const auto& [key, s] : seen_) {
-    if (s.state != LifeState::kFailed) continue;
-    const std::string who = robots_.size() > 1 ? key.second + " of robot " + std::to_string(key.first) : key.second;
-    return who + " failed" + (s.message.empty() ? "" : ": " + s.message);
-  }
-  return "";
+  const std::pair<const std::pair<uint32_t, std::string>, Seen>* first = nullptr;
+  for (const auto& e : seen_)
+    if (e.second.state == LifeState::kFailed && (!first || e.second.failed_order < first->second.failed_order)) first = &e;
+  if (!first) return "";
+  const auto& [key, s] = *first;
+  const std::string who = robots_.size() > 1 ? key.second + " of robot " + std::to_string(key.first) : key.second;
+  return who + " failed" + (s.message.empty() ? "" : ": " + s.message);
 }
 
 uint64_t Node::deadline_misses_seen() {

@@ -108,11 +108,13 @@ class Node {
   Counters counters_;
   uint64_t health_seq_ = 0;
   struct Seen {
-    LifeState state;
-    uint64_t last_seq;
-    uint64_t deadline_misses;
+    LifeState state = LifeState::kStarting;
+    uint64_t last_seq = 0;
+    uint64_t deadline_misses = 0;
     std::string message;
+    uint64_t failed_order = 0;  // 1 for the first component seen FAILED, 2 for the next, ...
   };
+  uint64_t failures_ = 0;
   std::map<std::pair<uint32_t, std::string>, Seen> seen_;  // by (robot, component)
   std::vector<uint32_t> robots_;                            // robots served: the own first
 };

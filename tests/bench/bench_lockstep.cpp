@@ -91,7 +91,7 @@ void BM_LockstepArms(benchmark::State& st) {
   // the last step the run's monitor saw, so the start (discovery) is not in them.
   const double duration_s = arms <= 4 ? 1.0 : 0.5;
   char set[128];
-  std::snprintf(set, sizeof set, "runtime { duration_s: %.1f start_timeout_s: 120 }", duration_s);
+  std::snprintf(set, sizeof set, "runtime { duration_s: %.1f start_timeout_s: 120 step_timeout_s: 60 }", duration_s);
   std::string log;
   for (auto _ : st) {
     log = run_capture(std::string(FORESIGHT_BIN) + " run --scenario thesis --quiet --no-record --arms " +
