@@ -258,6 +258,8 @@ RunResult run_scenario(const RunOptions& o) {
     validate(plant, o.plant_overrides.empty() ? nullptr : &plant_src);
     validate(sc, plant.arm(), nullptr);  // the arm a --plant-set gives must reach the scenario too
     duration = plant.runtime().duration_s();  // a --plant-set may change the run's length
+    // Several arms start one after another (below), and each plant waits until all have.
+    if (n_arms > 1) plant.mutable_runtime()->set_start_timeout_s(std::max(plant.runtime().start_timeout_s(), 10.0 * n_arms));
     // Every component knows the run's length: the RLS leaves the plant's final state out.
     auto same_run = [&](config::RuntimeConfig* rt) {
       rt->set_duration_s(duration);
@@ -458,7 +460,6 @@ RunResult run_scenario(const RunOptions& o) {
       return robot >= 1 && robot <= n_arms ? arms[robot - 1].get() : nullptr;
     };
 
-    mon.publish_health(LifeState::kReady);
     ProcessGroup group(launch_env(dds));
     started = true;
     // Until the run ends and says otherwise, the folder says it is not complete (even if killed).
@@ -501,6 +502,8 @@ RunResult run_scenario(const RunOptions& o) {
         while (r < n_arms && !all_ready() && steady_now_ns() < until && !stop_requested()) ready_ws.wait(DDS_MSECS(50));
       }
     }
+    // Every plant waits for the monitor: with several arms, they all take their first step together.
+    mon.publish_health(LifeState::kReady);
 
     std::string conflict;  // set by the watcher: a second writer of a single-writer topic
     std::atomic<bool> group_done{false};

@@ -106,7 +106,12 @@ void BM_LockstepArms(benchmark::State& st) {
   std::stringstream ms;
   ms << mf.rdbuf();
   if (!(total > 0) || ms.str().find("\"complete\": true") == std::string::npos) {
-    st.SkipWithError(("run failed: " + log.substr(log.size() > 3000 ? log.size() - 3000 : 0)).c_str());
+    // The log's lines that say what failed (the run's own reason comes last).
+    std::string why;
+    std::istringstream lines(log);
+    for (std::string line; std::getline(lines, line);)
+      if (line.find("error") != std::string::npos || line.find("failed") != std::string::npos) why += line + "\n";
+    st.SkipWithError(("run failed:\n" + why.substr(why.size() > 3000 ? why.size() - 3000 : 0)).c_str());
   } else {
     // Every arm's latency percentiles: their mean p50, their largest p99.
     double p50_sum = 0, p99_max = 0;
