@@ -1,4 +1,4 @@
-// `foresight measure FILE [--out measures.json]`: the measures of docs/design.md §6 computed from a
+// `foresight measure FILE [--robot R] [--out measures.json]`: the measures of docs/design.md §6 computed from a
 // recording by the same function as the live run.
 #include <CLI/CLI.hpp>
 
@@ -15,9 +15,12 @@ int measure(int argc, char** argv) {
   std::string file, out;
   app.add_option("file", file, "MCAP recording")->required();
   app.add_option("--out", out, "also write the JSON here");
+  uint32_t robot = 0;
+  app.add_option("--robot", robot, "the measures of this arm's samples only (a recording of `foresight run --arms N`); "
+                 "default: every sample");
   CLI11_PARSE(app, argc, argv);
   const rec::Recording r = rec::read_recording_for("foresight measure", "measuring", file);
-  const std::string j = measures_json(rec::measure_recording(r));
+  const std::string j = measures_json(rec::measure_recording(r, robot));
   std::printf("%s\n", j.c_str());
   if (!out.empty()) {
     std::ofstream f(out);

@@ -28,12 +28,13 @@ double textproto_number(const std::string& text, const std::string& name, double
   return fallback;
 }
 
-Measures measure_recording(const Recording& r) {
+Measures measure_recording(const Recording& r, uint32_t robot_id) {
   SeriesBuilder b;
   Decoders dec(r);
   for (const auto& m : r.messages) {
     Sample* s = dec.decode(m);
     if (!s) continue;
+    if (robot_id > 0 && dec.topic(m.channel_id)->robot_id(s->get()) != robot_id) continue;  // another arm's
     const std::string name = dec.topic(m.channel_id)->short_name;
     if (name == "plant_truth") b.on_truth(s->as<foresight_msg_PlantTruth>());
     else if (name == "reference") b.on_reference(s->as<foresight_msg_Reference>());

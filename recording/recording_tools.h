@@ -14,8 +14,9 @@
 namespace foresight::rec {
 
 // The measures of docs/design.md §6 from a recording's PlantTruth, Reference and ControllerStatus
-// (lost samples counted by sequence number over every step stream).
-Measures measure_recording(const Recording& r);
+// (lost samples counted by sequence number over every step stream); with `robot_id` (> 0), of that
+// arm's samples only (a recording of several arms), else of every sample.
+Measures measure_recording(const Recording& r, uint32_t robot_id = 0);
 
 // Writes one CSV per topic into dir (created): `<short_name>.csv`, a header row of field names
 // (log_time_ns first, arrays as name_0, name_1), one row per sample. Returns the files written.

@@ -104,6 +104,11 @@ TEST(ManyArms, EachOfThreeArmsEqualsTheSingleArmRunAndSeesNoOtherArm) {
       EXPECT_EQ(b.at(r), a.at("1")) << "robot " << r << "'s " << topic << " differs from the single arm's";
     }
   }
+  // `foresight measure --robot R` measures one arm of the recording: the single arm's recording's measures.
+  std::string m1, m3;
+  ASSERT_EQ(sh(kBin + " measure " + (one / "run.mcap").string(), &m1, false), 0) << m1;
+  ASSERT_EQ(sh(kBin + " measure " + (three / "run.mcap").string() + " --robot 3", &m3, false), 0) << m3;
+  EXPECT_EQ(deterministic(nlohmann::json::parse(m3)), deterministic(nlohmann::json::parse(m1)));
   ASSERT_EQ(sh(kBin + " info " + (three / "run.mcap").string(), &out), 0) << out;
   EXPECT_NE(out.find("recorder counted 0"), std::string::npos) << out;
 
