@@ -45,7 +45,7 @@ config::PlantConfig recorded_plant(const Recording& r) {
   return p;
 }
 
-Measures measure_recording(const Recording& r) {
+Measures measure_recording(const Recording& r, uint32_t robot_id) {
   // Without truth (a gateway run) the tip comes from the measured joints through the recorded arm.
   const plant::ArmParams arm = plant::arm_params(recorded_plant(r).arm());
   SeriesBuilder b([arm](const double q[2], double tip[2]) {
@@ -57,6 +57,7 @@ Measures measure_recording(const Recording& r) {
   for (const auto& m : r.messages) {
     Sample* s = dec.decode(m);
     if (!s) continue;
+    if (robot_id > 0 && dec.topic(m.channel_id)->robot_id(s->get()) != robot_id) continue;  // another arm's
     const std::string name = dec.topic(m.channel_id)->short_name;
     if (name == "plant_truth") b.on_truth(s->as<foresight_msg_PlantTruth>());
     else if (name == "reference") b.on_reference(s->as<foresight_msg_Reference>());

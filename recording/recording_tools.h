@@ -16,8 +16,9 @@ namespace foresight::rec {
 
 // The measures of docs/design.md §6 from a recording's PlantTruth, Reference and ControllerStatus,
 // or without truth (a gateway run) from its JointState and filtered (else raw) wrench, as the live
-// run measures (lost samples counted by sequence number over every step stream).
-Measures measure_recording(const Recording& r);
+// run measures (lost samples counted by sequence number over every step stream); with `robot_id`
+// (> 0), of that arm's samples only (a recording of several arms), else of every sample.
+Measures measure_recording(const Recording& r, uint32_t robot_id = 0);
 
 // The plant configuration a recording carries (its "plant" configuration over the defaults).
 config::PlantConfig recorded_plant(const Recording& r);
