@@ -169,7 +169,6 @@ void EmpiController::reset() {
   p_prev_ = Vec2(1.0, 0.0);
   c_prev_.setZero();
   v_pred_.setZero();
-  have_pred_ = false;
   clamped_ = 0;
 }
 
@@ -457,8 +456,9 @@ void EmpiController::step(const ControllerInput& in, ControllerOutput* out) {
       force_bias_n_ = 0.0;
     }
   }
-  if (disturbance_gain_ > 0 && have_pred_) {
+  if (disturbance_gain_ > 0) {
     // Velocity innovation over the last period → constant disturbance acceleration (integral action).
+    // Before the first step the prediction is the arm at rest (reset()), as every run starts.
     prob_.dist_m_s2 += disturbance_gain_ * (v0 - v_pred_) / period_s_;
     const double cap = 20.0;
     prob_.dist_m_s2 = prob_.dist_m_s2.cwiseMax(Vec2(-cap, -cap)).cwiseMin(Vec2(cap, cap));
@@ -519,7 +519,6 @@ void EmpiController::step(const ControllerInput& in, ControllerOutput* out) {
   const double cost = rollout_cost(prob_, c, &info, period_steps_) + q2_cost(tau);
   ++evals;
   v_pred_ = info.v_first_m_s;
-  have_pred_ = true;
 
   out->tau_nm = tau;
   out->cost = cost;

@@ -93,8 +93,7 @@ class EmpiController final : public Controller {
   PredictorProblem prob_;
   Vec2 p_prev_ = Vec2(1.0, 0.0);
   Vec2 c_prev_ = Vec2::Zero();
-  Vec2 v_pred_ = Vec2::Zero();
-  bool have_pred_ = false;
+  Vec2 v_pred_ = Vec2::Zero();  // tip velocity predicted for now by the last step (zero: at rest)
   uint64_t clamped_ = 0;
 };
 
