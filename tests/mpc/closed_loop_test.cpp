@@ -81,16 +81,16 @@ TEST(EmpiClosedLoop, MeetsTheSlideGoalsOnTheMeanOverSeeds) {
   EXPECT_LT(mean(ms, &Measures::slide_track_rms_mm), 0.5);
 }
 
-// The hold goal (< 0.3 N) on the mean over seeds (single seeds reach 0.7 N: joint stiction and the
-// 8-bit amplifier of joint 1, 3 N of wall force a step, move the force by stick-slip). NOT MET on
-// the judging seeds: 0.33 N mean (0.21 N on the tuning seeds 1-20). Enable once it is.
-TEST(EmpiClosedLoop, DISABLED_MeetsTheHoldGoalOnTheMeanOverSeeds) {
+// The hold goal (< 0.3 N) on the mean over seeds (single seeds reach 0.5 N: joint stiction and the
+// 8-bit amplifier of joint 1, 3 N of wall force a step, move the force by stick-slip). Today on
+// the judging seeds: 0.28 N mean, 0.50 N max (0.21 N mean on the tuning seeds 1-20).
+TEST(EmpiClosedLoop, MeetsTheHoldGoalOnTheMeanOverSeeds) {
   EXPECT_LT(mean(seeds(0.0, 1.0), &Measures::hold_force_rms_n), 0.3);
 }
 
-// What the hold is today on the judging seeds (a regression bound, not the goal): mean < 0.4 N.
-TEST(EmpiClosedLoop, HoldsTheForceWithinTodaysBoundOnTheMean) {
-  EXPECT_LT(mean(seeds(0.0, 1.0), &Measures::hold_force_rms_n), 0.4);
+// No single judging seed holds worse than 0.6 N RMS (today's largest: 0.50 N; a regression bound).
+TEST(EmpiClosedLoop, HoldsTheForceWithinTodaysBoundOnEverySeed) {
+  for (const Measures& m : seeds(0.0, 1.0)) EXPECT_LT(m.hold_force_rms_n, 0.6) << fixtures::measures_line(m);
 }
 
 // Issue 13: no contact lost while a force is requested, on every seed.
@@ -102,10 +102,10 @@ TEST(EmpiClosedLoop, NeverLosesContactWhileAForceIsRequested) {
 }
 
 // Issue 13: the force step overshoots at most 10 % and the slide starts within 1 N, on every seed.
-// NOT MET on the judging seeds: overshoot 8.3 % mean, 22.6 % max; slide-start error 1.3 N mean,
-// 2.9 N max (the overshoot comes late in the step, from stick-slip of joint 1 whose amplifier's
-// step is 3 N of wall force, not from the step's shape: the request is prefiltered). Enable once
-// it is.
+// NOT MET on the judging seeds: overshoot 10.5 % mean, 18.8 % max, above 10 % on 11 of 20 seeds;
+// slide-start error 1.31 N mean, 2.89 N max (the overshoot comes late in the step, from stick-slip
+// of joint 1 whose amplifier's step is 3 N of wall force, not from the step's shape: the request
+// is prefiltered). Enable once it is.
 TEST(EmpiClosedLoop, DISABLED_MeetsTheStepAndSlideStartGoalsOnEverySeed) {
   for (const Measures& m : seeds(0.0, 1.0)) {
     SCOPED_TRACE(fixtures::measures_line(m));
@@ -160,7 +160,8 @@ TEST(EmpiClosedLoop, MeetsTheSoftWallGoalsOnEverySeed) {
 
 // Stiffness ×4 (unknown to the controller, estimated in contact; the touch asks at least K̂ × 20 µm
 // of depth): no bounce on any seed. NOT MET on the judging seeds: seed 40 bounces once, where the
-// tip stuck at the slide start breaks away (the tangential Brent search's push). Enable once it is.
+// tip stuck at the slide start breaks away (the tangential Brent search's push; over seeds 21-40
+// impact 12.1 N mean, hold 0.46 N mean). Enable once it is.
 TEST(EmpiClosedLoop, DISABLED_MeetsTheStiffWallGoalsOnEverySeed) {
   for (const Measures& m : seeds(0.0, 4.0)) {
     SCOPED_TRACE(fixtures::measures_line(m));
