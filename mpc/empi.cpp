@@ -126,6 +126,7 @@ EmpiController::EmpiController(const config::ControllerConfig& c, Mode mode)
       surface_search_(mode == Mode::kImproved && c.empi().surface_search()),
       estimate_stiffness_(mode == Mode::kImproved && c.empi().estimate_stiffness()),
       gap_cost_n_(mode == Mode::kImproved ? c.empi().gap_cost_n() : 0.0),
+      wall_reset_sigma_m_(c.empi().wall_reset_sigma_m() > 0 ? c.empi().wall_reset_sigma_m() : 6e-4),
       contact_force_n_(c.empi().contact_force_n() > 0 ? c.empi().contact_force_n() : 1.0),
       release_decay_(std::exp(-period_s_ / (c.empi().contact_release_s() > 0 ? c.empi().contact_release_s() : 0.05))),
       wall_est_(wall_estimator_params(c, wall0_)) {
@@ -225,10 +226,29 @@ void EmpiController::update_wall(const ControllerInput& in, const Vec2& x0, cons
     // Stiffness and wall together from (tip x, measured force); nothing here reads the force
     // estimator's contact decision: the estimator's own force floor (1 N) decides which pairs it
     // learns from, and the estimates move only as the data move them.
-    if (wall_est_.update(x0[0], v0[0], fn, true)) {
+    const bool moved = wall_est_.update(x0[0], v0[0], fn, true);
+    if (moved) {
       w.stiffness_n_m = wall_est_.stiffness_n_m();
       w.x_wall_m = wall_est_.wall_x_m();
-    } else if (fn < 0.5 && x0[0] + w.radius_m > w.x_wall_m) {
+    }
+    if (fn > 1.0) {
+      // A measured force says the ball was at least f/K_max deep a filter lag ago, K_max = 20 K̂ (the
+      // estimator's max_ratio: a wall 20 times stiffer than believed), hence the wall is no farther
+      // out than x_w ≤ max x + R − f/K_max, the deepest tip position over that lag. A belief beyond it
+      // (a wall met before it was believed: the predictor would press on through a force it does
+      // not see, the fit learns only from quasi-static pairs) is moved there at once, and the fit
+      // restarted with the position uncertain (wall_reset_sigma_m, at least the f/K̂ of depth it
+      // may be), so that the data move the wall rather than K̂. Continuous in the data: the bound
+      // moves only as the force and the tip do.
+      const double bound = wall_est_.max_recent_x_m(lag_steps_ + 1) + w.radius_m - fn / (wall_est_.max_ratio() * w.stiffness_n_m);
+      // Only a belief more than 4 N short of the measurement moves: below that, a stiffer wall
+      // than believed explains the force as well, and the fit is left to find K̂ (on seeds 1-20 a
+      // 0.5-2 N margin made K ×4 and K ×10 bounce).
+      if (w.x_wall_m > bound + 4.0 / w.stiffness_n_m) {
+        w.x_wall_m = bound;
+        wall_est_.restart(w.x_wall_m, std::max(wall_reset_sigma_m_, fn / w.stiffness_n_m));
+      }
+    } else if (!moved && fn < 0.5 && x0[0] + w.radius_m > w.x_wall_m) {
       w.x_wall_m = x0[0] + w.radius_m;  // no force measured: the wall is at least where the ball is
       wall_est_.restart(w.x_wall_m);
     }

@@ -77,6 +77,7 @@ class EmpiController final : public Controller {
   bool joint_friction_, surface_search_;
   bool estimate_stiffness_;
   double gap_cost_n_;
+  double wall_reset_sigma_m_;  // the wall's uncertainty when a measured force moves it in, m
   double contact_force_n_, release_decay_;  // χ: force at which its target is 1, N; decay per step
   double rise_w_;                           // force prefilter's natural frequency ω, rad/s (0: none)
   int lag_steps_;                           // the force filter's lag in control periods

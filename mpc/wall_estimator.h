@@ -57,10 +57,13 @@ class WallEstimator {
 
   // A new contact began with the wall believed at `wall_x_m`: keeps what was
   // learnt of K, the position is uncertain again.
-  void restart(double wall_x_m) {
+  void restart(double wall_x_m) { restart(wall_x_m, p_.wall_sigma_m); }
+
+  // …with the position known only to `wall_sigma_m` (standard deviation, m).
+  void restart(double wall_x_m, double wall_sigma_m) {
     xbar_m_ = wall_x_m - p_.radius_m;
     c_ = 0.0;
-    const double sk = p_.stiffness_sigma * k_, sc = k_ * p_.wall_sigma_m;
+    const double sk = p_.stiffness_sigma * k_, sc = k_ * wall_sigma_m;
     pm_ = {sk * sk, 0.0, 0.0, sc * sc};
   }
 
@@ -122,6 +125,18 @@ class WallEstimator {
     ++updates_;
     return true;
   }
+
+  // Largest tip x over the last `steps` updates (this one included; at most the history held), m:
+  // where the tip was at its deepest over the force filter's lag.
+  double max_recent_x_m(int steps) const {
+    const int n = std::clamp(steps, 1, std::max(1, filled_));
+    double m = xs_[(head_ - 1 + kMaxDelaySteps) % kMaxDelaySteps];
+    for (int i = 1; i < n; ++i) m = std::max(m, xs_[(head_ - 1 - i + 2 * kMaxDelaySteps) % kMaxDelaySteps]);
+    return m;
+  }
+
+  // Largest ratio of the stiffness to its prior the estimate admits.
+  double max_ratio() const { return p_.max_ratio; }
 
   // Estimated contact stiffness K̂, N/m.
   double stiffness_n_m() const { return k_; }

@@ -148,6 +148,21 @@ TEST(EmpiClosedLoop, KeepsContactWithTheWallOffOnEverySeed) {
   }
 }
 
+// The wall 1 mm nearer than believed (met at the approach speed, 95 mm/s): the measured force moves
+// the wall estimate in at once, so the law does not press on through a force it does not see. No
+// bounce, no contact lost, hold error below 1.5 N on every judging seed (before: 54 N, two bounces
+// on seed 21). The impact itself stays above 1.5 × the request (the grid's goal): it is met at
+// full speed.
+TEST(EmpiClosedLoop, HoldsAWallNearerThanBelievedOnEverySeed) {
+  for (const Measures& m : seeds(-0.001, 1.0)) {
+    SCOPED_TRACE(fixtures::measures_line(m));
+    EXPECT_EQ(m.bounces, 0);
+    EXPECT_EQ(m.contact_lost_s, 0.0);
+    EXPECT_LT(m.hold_force_rms_n, 1.5);
+    EXPECT_LT(m.max_force_n, 30.0);
+  }
+}
+
 // Stiffness ÷5 (unknown to the controller, estimated from the light touch already): no bounce and
 // the hold error below 1.5 N on every seed.
 TEST(EmpiClosedLoop, MeetsTheSoftWallGoalsOnEverySeed) {
