@@ -170,6 +170,7 @@ void EmpiController::reset() {
   p_prev_ = Vec2(1.0, 0.0);
   c_prev_.setZero();
   v_pred_.setZero();
+  have_pred_ = false;
   clamped_ = 0;
 }
 
@@ -244,7 +245,9 @@ void EmpiController::update_wall(const ControllerInput& in, const Vec2& x0, cons
       // Only a belief more than 4 N short of the measurement moves: below that, a stiffer wall
       // than believed explains the force as well, and the fit is left to find K̂ (on seeds 1-20 a
       // 0.5-2 N margin made K ×4 and K ×10 bounce).
-      if (w.x_wall_m > bound + 4.0 / w.stiffness_n_m) {
+      // A force read far from the believed wall (more than 3 wall_reset_sigma_m, 1.8 mm, before
+      // it: a filter transient, a push in free space) is not taken for the wall.
+      if (w.x_wall_m > bound + 4.0 / w.stiffness_n_m && w.x_wall_m - bound < 3.0 * wall_reset_sigma_m_) {
         w.x_wall_m = bound;
         wall_est_.restart(w.x_wall_m, std::max(wall_reset_sigma_m_, fn / w.stiffness_n_m));
       }
@@ -476,9 +479,8 @@ void EmpiController::step(const ControllerInput& in, ControllerOutput* out) {
       force_bias_n_ = 0.0;
     }
   }
-  if (disturbance_gain_ > 0) {
+  if (disturbance_gain_ > 0 && have_pred_) {
     // Velocity innovation over the last period → constant disturbance acceleration (integral action).
-    // Before the first step the prediction is the arm at rest (reset()), as every run starts.
     prob_.dist_m_s2 += disturbance_gain_ * (v0 - v_pred_) / period_s_;
     const double cap = 20.0;
     prob_.dist_m_s2 = prob_.dist_m_s2.cwiseMax(Vec2(-cap, -cap)).cwiseMin(Vec2(cap, cap));
@@ -539,6 +541,7 @@ void EmpiController::step(const ControllerInput& in, ControllerOutput* out) {
   const double cost = rollout_cost(prob_, c, &info, period_steps_) + q2_cost(tau);
   ++evals;
   v_pred_ = info.v_first_m_s;
+  have_pred_ = true;
 
   out->tau_nm = tau;
   out->cost = cost;

@@ -94,7 +94,10 @@ class EmpiController final : public Controller {
   PredictorProblem prob_;
   Vec2 p_prev_ = Vec2(1.0, 0.0);
   Vec2 c_prev_ = Vec2::Zero();
-  Vec2 v_pred_ = Vec2::Zero();  // tip velocity predicted for now by the last step (zero: at rest)
+  Vec2 v_pred_ = Vec2::Zero();  // tip velocity predicted for now by the last step
+  // Whether v_pred_ holds a prediction (false only before the first step after reset(): the first
+  // innovation is not taken against a made-up one). Not a contact mode: it never changes again.
+  bool have_pred_ = false;
   uint64_t clamped_ = 0;
 };
 

@@ -9,7 +9,7 @@ for controller in stiffness empi; do
   # stiffness reads the raw force; empi the force estimator's (it refuses the raw, biased force).
   est=--estimators
   [[ $controller == stiffness ]] && est=--no-estimators
-  "$bin" run --scenario thesis --controller "$controller" $est --quiet --domain 37 --out "$tmp" > "$tmp/run.log" 2>&1 \
+  "$bin" run --scenario thesis --controller "$controller" $est --quiet --domain "${FORESIGHT_DOMAIN:-37}" --out "$tmp" > "$tmp/run.log" 2>&1 \
     || { cat "$tmp/run.log"; exit 1; }
   # The first 4 s hold free motion, the impact and the force hold; inputs and commands only.
   "$bin" recover "$tmp/run.mcap" --out "$here/$controller.mcap" --until 4 --zstd-level 19 \

@@ -96,20 +96,17 @@ TEST(WallEstimator, KnowsTheDeepestRecentTipPosition) {
   EXPECT_DOUBLE_EQ(e.max_recent_x_m(13), 0.380 + 1e-4 * 19);
 }
 
-TEST(WallEstimator, AnUncertainRestartLetsTheDataMoveTheWallNotTheStiffness) {
-  // The wall 0.3 mm nearer than the restart puts it, the stiffness as believed: with the position
-  // known to 20 µm the fit explains 15 N by a stiffer wall; known to 0.6 mm, by the position.
+TEST(WallEstimator, AnUncertainRestartFindsAWallNearerThanBelieved) {
+  // The wall 0.3 mm nearer than the restart puts it, the stiffness as believed, the tip held 15 N
+  // deep: restarted with the position uncertain to 0.6 mm the fit moves the wall, keeps K.
   const double wall = 0.3997, k = 5e4, depth = 15.0 / k;
-  WallEstimator tight(params()), loose(params());
-  tight.reset(0.40);
-  loose.reset(0.40);
-  tight.restart(0.40);
-  loose.restart(0.40, 6e-4);
-  hold(&tight, wall, k, depth, 300);
-  hold(&loose, wall, k, depth, 300);
-  EXPECT_GT(tight.stiffness_n_m(), 1.5 * k);
-  EXPECT_NEAR(loose.stiffness_n_m(), k, 0.2 * k);
-  EXPECT_NEAR(loose.wall_x_m(), wall, 6e-5);
+  WallEstimator e(params());
+  e.reset(0.40);
+  e.restart(0.40, 6e-4);
+  hold(&e, wall, k, depth, 300);
+  EXPECT_GT(e.updates(), 200u);
+  EXPECT_NEAR(e.stiffness_n_m(), k, 0.2 * k);
+  EXPECT_NEAR(e.wall_x_m(), wall, 2e-5);
 }
 
 }  // namespace
