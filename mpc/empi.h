@@ -77,6 +77,7 @@ class EmpiController final : public Controller {
   bool joint_friction_, surface_search_;
   bool estimate_stiffness_;
   double gap_cost_n_;
+  double wall_reset_sigma_m_;  // the wall's uncertainty when a measured force moves it in, m
   double contact_force_n_, release_decay_;  // χ: force at which its target is 1, N; decay per step
   double rise_w_;                           // force prefilter's natural frequency ω, rad/s (0: none)
   int lag_steps_;                           // the force filter's lag in control periods
@@ -93,7 +94,9 @@ class EmpiController final : public Controller {
   PredictorProblem prob_;
   Vec2 p_prev_ = Vec2(1.0, 0.0);
   Vec2 c_prev_ = Vec2::Zero();
-  Vec2 v_pred_ = Vec2::Zero();
+  Vec2 v_pred_ = Vec2::Zero();  // tip velocity predicted for now by the last step
+  // Whether v_pred_ holds a prediction (false only before the first step after reset(): the first
+  // innovation is not taken against a made-up one). Not a contact mode: it never changes again.
   bool have_pred_ = false;
   uint64_t clamped_ = 0;
 };
