@@ -1,5 +1,9 @@
 #include "dds.h"
 
+#include <signal.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -15,6 +19,8 @@ void Entity::reset() {
 }
 
 void apply_profile(Profile p, dds_qos_t* qos, bool is_writer, bool flow_control) {
+  // Readers request no liveliness (infinite), so they match any writer; writers offer their lease.
+  if (is_writer) dds_qset_liveliness(qos, DDS_LIVELINESS_AUTOMATIC, DDS_MSECS(kLivelinessLeaseMs));
   switch (p) {
     case Profile::kStream:
       // Streams: reliable, and a reader keeps all. The writer retains the last 4096 samples for
@@ -90,35 +96,100 @@ std::string describe(const WriterIdentity& w) {
   return "'" + w.component + "' (pid " + std::to_string(w.pid) + " on host " + w.host + ")";
 }
 
+std::optional<WriterIdentity> matched_writer(dds_entity_t reader, dds_instance_handle_t h) {
+  dds_builtintopic_endpoint_t* e = dds_get_matched_publication_data(reader, h);
+  if (!e) return std::nullopt;  // unmatched meanwhile
+  void* data = nullptr;
+  size_t size = 0;
+  WriterIdentity w;
+  if (e->qos && dds_qget_userdata(e->qos, &data, &size) && data) {
+    w = decode_identity(std::string_view(static_cast<const char*>(data), size));
+    dds_free(data);
+  }
+  char id[40];
+  const unsigned char* v = e->participant_key.v;
+  std::snprintf(id, sizeof id, "%02x%02x%02x%02x:%02x%02x%02x%02x:%02x%02x%02x%02x", v[0], v[1], v[2], v[3], v[4],
+                v[5], v[6], v[7], v[8], v[9], v[10], v[11]);
+  w.participant = id;
+  w.handle = h;
+  dds_builtintopic_free_endpoint(e);
+  return w;
+}
+
 std::vector<WriterIdentity> matched_writers(dds_entity_t reader) {
   std::vector<WriterIdentity> out;
   dds_instance_handle_t hs[64];
   const int32_t n = dds_get_matched_publications(reader, hs, 64);
-  for (int32_t i = 0; i < std::min<int32_t>(n, 64); ++i) {
-    dds_builtintopic_endpoint_t* e = dds_get_matched_publication_data(reader, hs[i]);
-    if (!e) continue;  // unmatched meanwhile
-    void* data = nullptr;
-    size_t size = 0;
-    WriterIdentity w;
-    if (e->qos && dds_qget_userdata(e->qos, &data, &size) && data) {
-      w = decode_identity(std::string_view(static_cast<const char*>(data), size));
-      dds_free(data);
-    }
-    char id[40];
-    const unsigned char* v = e->participant_key.v;
-    std::snprintf(id, sizeof id, "%02x%02x%02x%02x:%02x%02x%02x%02x:%02x%02x%02x%02x", v[0], v[1], v[2], v[3], v[4],
-                  v[5], v[6], v[7], v[8], v[9], v[10], v[11]);
-    w.participant = id;
-    dds_builtintopic_free_endpoint(e);
-    out.push_back(std::move(w));
-  }
+  for (int32_t i = 0; i < std::min<int32_t>(n, 64); ++i)
+    if (auto w = matched_writer(reader, hs[i])) out.push_back(std::move(*w));
   return out;
 }
 
-std::string second_writer(dds_entity_t reader, const std::string& topic, uint32_t robot_id) {
+namespace {
+// This machine's host name, as node identities carry it.
+const std::string& this_host() {
+  static const std::string h = [] {
+    char buf[256] = {0};
+    return gethostname(buf, sizeof buf - 1) == 0 ? std::string(buf) : std::string();
+  }();
+  return h;
+}
+
+// A writer of this host whose process no longer exists (a dead process's writer stays matched until
+// its participant's lease runs out).
+bool process_gone(const WriterIdentity& w) {
+  return w.pid > 0 && !w.host.empty() && w.host == this_host() && kill(static_cast<pid_t>(w.pid), 0) != 0 &&
+         errno == ESRCH;
+}
+}  // namespace
+
+void WriterWatch::attach(dds_entity_t reader) {
+  dds_listener_t* l = dds_create_listener(this);
+  dds_lset_subscription_matched(l, on_matched);
+  dds_lset_liveliness_changed(l, on_liveliness);
+  const dds_return_t rc = dds_set_listener(reader, l);
+  dds_delete_listener(l);
+  check(rc, "dds_set_listener");
+  changed_.store(true, std::memory_order_release);
+}
+
+void WriterWatch::on_matched(dds_entity_t, dds_subscription_matched_status_t, void* arg) {
+  static_cast<WriterWatch*>(arg)->changed_.store(true, std::memory_order_release);
+}
+
+void WriterWatch::on_liveliness(dds_entity_t, dds_liveliness_changed_status_t st, void* arg) {
+  auto* self = static_cast<WriterWatch*>(arg);
+  std::lock_guard<std::mutex> lock(self->mu_);
+  const dds_instance_handle_t h = st.last_publication_handle;
+  if (st.alive_count_change < 0 && st.not_alive_count_change > 0) {
+    // Alive to not alive: its lease ran out (a writer that left with a goodbye only leaves the count).
+    if (self->not_alive_.insert(h).second) self->events_.push_back({h, false});
+  } else if (st.alive_count_change > 0 && self->not_alive_.erase(h) > 0) {
+    self->events_.push_back({h, true});
+  } else if (st.not_alive_count_change < 0 && st.alive_count_change == 0) {
+    self->not_alive_.erase(h);  // a not-alive writer unmatched (its participant's lease ran out)
+  }
+  self->changed_.store(true, std::memory_order_release);
+}
+
+std::set<dds_instance_handle_t> WriterWatch::not_alive() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return not_alive_;
+}
+
+std::vector<WriterWatch::Event> WriterWatch::take_events() {
+  std::lock_guard<std::mutex> lock(mu_);
+  std::vector<Event> out;
+  out.swap(events_);
+  return out;
+}
+
+std::string second_writer(dds_entity_t reader, const std::string& topic, uint32_t robot_id, const WriterWatch* watch) {
+  const std::set<dds_instance_handle_t> dead = watch ? watch->not_alive() : std::set<dds_instance_handle_t>();
   std::vector<WriterIdentity> same;
   for (auto& w : matched_writers(reader))
-    if (w.component.empty() || w.robot_id == robot_id) same.push_back(std::move(w));
+    if ((w.component.empty() || w.robot_id == robot_id) && !dead.count(w.handle) && !process_gone(w))
+      same.push_back(std::move(w));
   if (same.size() <= 1) return "";
   std::string who;
   for (size_t i = 0; i < same.size(); ++i)

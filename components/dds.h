@@ -8,7 +8,9 @@
 #include <atomic>
 #include <cstdint>
 #include <limits>
+#include <mutex>
 #include <optional>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -80,6 +82,13 @@ enum class Profile {
   kBestEffort  // best effort, keep-last 1: high-rate diagnostics that may drop
 };
 
+// Liveliness lease of every writer, ms (AUTOMATIC: Cyclone's own threads assert it, any message of
+// the writer's participant renews it). A process that dies without a goodbye (kill -9, a crash) has
+// its writers marked not alive this long after its last message: 1 s is 1000 periods of the loop,
+// long enough that a loaded machine's scheduling hiccup does not lose a live writer, and short
+// enough that a restarted controller (launch restart back-off 1 s) is not taken for a second one.
+constexpr int kLivelinessLeaseMs = 1000;
+
 // Fills qos with the profile's policies for a writer (is_writer) or a reader. With flow_control, a
 // kStream writer keeps every unacknowledged sample and blocks while a reliable reader lags
 // (lockstep: nothing may be lost, a slow recorder slows the run); without, it keeps the last 4096
@@ -110,6 +119,7 @@ struct WriterIdentity {
   long pid = 0;           // process id on its host
   std::string host;       // host name
   std::string participant;  // GUID prefix of its participant, hex
+  dds_instance_handle_t handle = 0;  // the writer's instance handle on the reader that matched it
 };
 
 // The USER_DATA text of a writer identity ("component=…;robot=…;pid=…;host=…").
@@ -122,9 +132,47 @@ std::string describe(const WriterIdentity& w);
 // The writers `reader` is matched with, each with its identity (decode_identity of its USER_DATA).
 std::vector<WriterIdentity> matched_writers(dds_entity_t reader);
 
-// If `reader` is matched with more than one writer for robot `robot_id` (writers of other robots are
-// other arms on the domain), a message naming `topic` and every such writer; "" otherwise.
-std::string second_writer(dds_entity_t reader, const std::string& topic, uint32_t robot_id);
+// The matched writer of handle `h` on `reader` (nullopt once it is unmatched).
+std::optional<WriterIdentity> matched_writer(dds_entity_t reader, dds_instance_handle_t h);
+
+// Follows the writers of one reader from Cyclone's listener thread: that the matched set changed,
+// and which writers lost their liveliness (their process died or hangs) or regained it.
+// Copy/move deleted: the listener holds its address.
+class WriterWatch {
+ public:
+  WriterWatch() = default;
+  WriterWatch(const WriterWatch&) = delete;
+  WriterWatch& operator=(const WriterWatch&) = delete;
+  // Installs the listener on `reader` (replacing any) and marks the set changed once, so that the
+  // first check runs at once. The watch must outlive the reader.
+  void attach(dds_entity_t reader);
+  // True once after the matched set or a writer's liveliness changed.
+  bool take_changed() { return changed_.exchange(false, std::memory_order_acq_rel); }
+  // Writers currently matched whose liveliness was lost.
+  std::set<dds_instance_handle_t> not_alive() const;
+  // A liveliness change of one writer: lost (alive false) or regained.
+  struct Event {
+    dds_instance_handle_t handle;
+    bool alive;
+  };
+  // The liveliness changes since the last call, oldest first.
+  std::vector<Event> take_events();
+
+ private:
+  static void on_matched(dds_entity_t, dds_subscription_matched_status_t, void* arg);
+  static void on_liveliness(dds_entity_t, dds_liveliness_changed_status_t st, void* arg);
+  std::atomic<bool> changed_{false};
+  mutable std::mutex mu_;
+  std::set<dds_instance_handle_t> not_alive_;
+  std::vector<Event> events_;
+};
+
+// If `reader` is matched with more than one live writer for robot `robot_id` (writers of other
+// robots are other arms on the domain), a message naming `topic` and every such writer; "" otherwise.
+// A writer does not count once it is known dead: its liveliness lost (`watch`, when given), or, on
+// this host, its process gone (its pid no longer exists) — a restarted component is not a second one.
+std::string second_writer(dds_entity_t reader, const std::string& topic, uint32_t robot_id,
+                          const WriterWatch* watch = nullptr);
 
 // Installs a subscription-matched listener on `reader` that sets *changed, and sets it once now.
 void watch_matched_writers(dds_entity_t reader, std::atomic<bool>* changed);

@@ -10,6 +10,9 @@ namespace {
 
 // Refusals printed per input before they are only counted.
 constexpr uint64_t kReportedRefusals = 10;
+// Real time: a first answered step at least this far into the run is a join of a run in progress
+// (a restart); an ordinary start answers one of the first few steps.
+constexpr uint64_t kJoinedLateSteps = 100;
 
 template <typename T>
 class TypedFeed final : public DdsBinder::Feed {
@@ -19,7 +22,7 @@ class TypedFeed final : public DdsBinder::Feed {
         in_(in),
         component_(component) {
     ws.attach(r_);
-    r_.watch_writers(&writers_changed);
+    watch.attach(r_.get());
   }
   int poll(int chunk) override {
     return r_.take_each(
@@ -59,12 +62,28 @@ DdsBinder::DdsBinder(const dds::Participant& p, dds::WaitSet& ws, std::string co
 
 std::string DdsBinder::writer_conflict() {
   for (auto& f : feeds_) {
-    if (!f->writers_changed.load(std::memory_order_acquire)) continue;
-    f->writers_changed.store(false, std::memory_order_relaxed);
-    std::string why = dds::second_writer(f->reader(), "foresight/" + f->port().topic(), robot_id_);
+    if (!f->watch.take_changed()) continue;
+    std::string why = dds::second_writer(f->reader(), "foresight/" + f->port().topic(), robot_id_, &f->watch);
     if (!why.empty()) return why;
   }
   return "";
+}
+
+void DdsBinder::report_liveliness() {
+  for (auto& f : feeds_) {
+    for (const auto& e : f->watch.take_events()) {
+      const auto w = dds::matched_writer(f->reader(), e.handle);
+      const std::string who = w ? dds::describe(*w) : "a writer (unmatched since)";
+      if (e.alive)
+        std::fprintf(stderr, "%s: %s, writer of foresight/%s, is alive again\n", component_.c_str(), who.c_str(),
+                     f->port().topic().c_str());
+      else
+        std::fprintf(stderr,
+                     "%s: %s, writer of foresight/%s, lost its liveliness: no sign of life for %d ms (its process "
+                     "died or hangs); it no longer counts as a writer\n",
+                     component_.c_str(), who.c_str(), f->port().topic().c_str(), dds::kLivelinessLeaseMs);
+    }
+  }
 }
 
 DdsBinder::~DdsBinder() = default;
@@ -103,8 +122,10 @@ int run_component(Component& c, const config::RuntimeConfig& rt, const config::D
   int64_t finished_seen_ns = 0;
   uint64_t done_at_finish = 0;
   std::string end_note;
+  bool joined = false;  // the first step was answered
   while (!stop_requested()) {
     ws.wait(DDS_MSECS(500));
+    binder.report_liveliness();
     if (const std::string why = binder.writer_conflict(); !why.empty()) {
       // Obeying either writer would corrupt the run: fail it at once, naming both.
       std::fprintf(stderr, "%s: %s\n", c.name().c_str(), why.c_str());
@@ -112,10 +133,27 @@ int run_component(Component& c, const config::RuntimeConfig& rt, const config::D
       return 1;
     }
     int taken = 0;
+    // Real time answers only the newest step: everything waiting is taken first (a restarted
+    // component gets thousands of historical samples; step by step it would answer stale steps).
     do {
       taken = binder.poll([&](const InputBase& in) { return engine.may_take(in); }, chunk);
-      engine.run_ready();
+      if (lockstep) engine.run_ready();
     } while (taken > 0 && !stop_requested());
+    if (!lockstep) engine.run_ready();
+    if (!joined && engine.any()) {
+      joined = true;
+      // Real time, a run already going (a restarted or late component): it answers the newest step
+      // and takes the latest samples of its kLatest inputs, which transient-local durability gave it.
+      if (!lockstep && engine.last_done() >= kJoinedLateSteps) {
+        std::string latest;
+        for (const InputBase* in : c.inputs())
+          if (in->join() == Join::kLatest && in->have_any())
+            latest += ", " + in->topic() + " of step " + std::to_string(in->newest_seq());
+        std::fprintf(stderr, "%s: joined the run in progress at step %llu%s\n", c.name().c_str(),
+                     static_cast<unsigned long long>(engine.last_done()),
+                     latest.empty() ? "" : ("; latest" + latest.substr(1)).c_str());
+      }
+    }
     const LifeState plant = node.state_of("plant");
     if (plant == LifeState::kFailed) {
       end_note = "plant failed";

@@ -40,6 +40,9 @@ class DdsBinder final : public Binder {
   // the topic and both writers' components; "" otherwise. Cheap when nothing changed (one atomic
   // load per input), so drivers call it every step.
   std::string writer_conflict();
+  // Says on stderr which writers of the inputs lost their liveliness (a dead process, found within
+  // dds::kLivelinessLeaseMs) or regained it since the last call. Cheap when nothing changed.
+  void report_liveliness();
 
   // One input's reader.
   class Feed {
@@ -48,7 +51,7 @@ class DdsBinder final : public Binder {
     virtual int poll(int chunk) = 0;
     virtual const InputBase& port() const = 0;
     virtual dds_entity_t reader() const = 0;
-    std::atomic<bool> writers_changed{false};  // set by the reader's matched listener
+    dds::WriterWatch watch;  // the reader's writers: matched set and liveliness (outlives the reader)
   };
   // One output's writer.
   class Writer {

@@ -39,6 +39,20 @@ void validate(const config::LaunchFile& l, const ConfigSource* src) {
     for (uint32_t cpu : r.cpu())
       if (cpu > 1023) c.fail("component", at + ".cpu must be in [0, 1023] (got " + std::to_string(cpu) + ")");
   }
+  for (int i = 0; i < l.component_size(); ++i) {
+    const auto& r = l.component(i).restart();
+    const std::string at = "component " + std::to_string(i) + " ('" + component_name(l.component(i)) + "') restart";
+    if (!(r.backoff_s() >= 0) || !(r.max_backoff_s() >= 0))
+      c.fail("component", at + ".backoff_s and max_backoff_s must be >= 0 s (got " + std::to_string(r.backoff_s()) +
+                              ", " + std::to_string(r.max_backoff_s()) + ")");
+    if (r.max_backoff_s() > 0 && r.backoff_s() > r.max_backoff_s())
+      c.fail("component", at + ".backoff_s must not exceed max_backoff_s (got " + std::to_string(r.backoff_s()) + " > " +
+                              std::to_string(r.max_backoff_s()) + ")");
+    if (r.max_restarts() > 1000)
+      c.fail("component", at + ".max_restarts must be at most 1000 (got " + std::to_string(r.max_restarts()) + ")");
+    if (r.policy() == config::RESTART_NEVER && (r.max_restarts() > 0 || r.backoff_s() > 0))
+      c.fail("component", at + " sets max_restarts or backoff_s, but its policy is RESTART_NEVER");
+  }
   c.all_finite().throw_if_any();
 }
 

@@ -13,7 +13,8 @@ namespace foresight {
 config::LaunchFile default_launch();
 
 // Checks a launch file (domain, timeout, 1 to 64 components each with a kind and a unique name,
-// real-time priorities in [0, 98] and CPUs in [0, 1023]); throws ConfigError.
+// real-time priorities in [0, 98] and CPUs in [0, 1023], restart back-offs >= 0 and at most 1000
+// restarts); throws ConfigError.
 void validate(const config::LaunchFile& c, const ConfigSource* src);
 
 // A component's name in a launch (log prefix, Health key): its `name`, else its kind (a gateway is "plant").

@@ -1,5 +1,6 @@
 #include "launcher.h"
 
+#include <algorithm>
 #include <filesystem>
 
 #include <fcntl.h>
@@ -27,13 +28,67 @@ extern char** environ;
 
 namespace foresight {
 
-ProcessGroup::ProcessGroup(std::map<std::string, std::string> env) : env_(std::move(env)) {}
+double restart_delay_s(const config::RestartSettings& r, uint32_t n) {
+  const double first = r.backoff_s() > 0 ? r.backoff_s() : 1.0;
+  const double most = r.max_backoff_s() > 0 ? r.max_backoff_s() : 30.0;
+  double d = first;
+  for (uint32_t i = 1; i < n && d < most; ++i) d *= 2.0;
+  return std::min(d, most);
+}
+
+uint32_t restart_limit(const config::RestartSettings& r) {
+  if (r.policy() == config::RESTART_NEVER) return 0;
+  return r.max_restarts() > 0 ? r.max_restarts() : 3;
+}
+
+bool restart_wanted(const config::RestartSettings& r, int exit_code, int signal, uint32_t used) {
+  if (used >= restart_limit(r)) return false;
+  const bool failed = signal > 0 || exit_code != 0;
+  return r.policy() == config::RESTART_ALWAYS || (r.policy() == config::RESTART_ON_FAILURE && failed);
+}
+
+ProcessGroup::ProcessGroup(std::map<std::string, std::string> env) : env_(std::move(env)), tty_(isatty(STDERR_FILENO) == 1) {}
 
 ProcessGroup::~ProcessGroup() {
   if (running() > 0) terminate_all(1.0);
+  for (auto& c : children_)
+    if (c.out_fd >= 0) close(c.out_fd);
 }
 
 void ProcessGroup::start(const ChildSpec& spec) {
+  Child c;
+  c.spec = spec;
+  children_.push_back(std::move(c));
+  fork_child(children_.back());
+}
+
+void ProcessGroup::fork_child(Child& c) {
+  // Everything the child needs is made here: between fork and exec it may only call
+  // async-signal-safe functions (other threads of the launcher may hold the allocator's locks).
+  std::map<std::string, std::string> env;
+  for (char** e = environ; *e; ++e) {
+    const std::string kv = *e;
+    const size_t eq = kv.find('=');
+    if (eq != std::string::npos) env[kv.substr(0, eq)] = kv.substr(eq + 1);
+  }
+  for (const auto& [k, v] : env_) env[k] = v;
+  for (const auto& [k, v] : c.spec.env) env[k] = v;
+  std::vector<std::string> env_text;
+  for (const auto& [k, v] : env) env_text.push_back(k + "=" + v);
+  std::vector<char*> envp, args;
+  for (auto& e : env_text) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  for (const auto& a : c.spec.argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  static const char kExecFailed[] = "exec failed\n";
+
+  if (c.out_fd >= 0) {  // the previous process's output, to its end
+    pump(0);
+    if (c.out_fd >= 0) {
+      close(c.out_fd);
+      c.out_fd = -1;
+    }
+  }
   int fds[2];
   if (pipe(fds) != 0) throw std::runtime_error("pipe failed: " + std::string(std::strerror(errno)));
   std::fflush(stdout);
@@ -50,24 +105,104 @@ void ProcessGroup::start(const ChildSpec& spec) {
     dup2(fds[1], STDERR_FILENO);
     close(fds[0]);
     close(fds[1]);
-    for (const auto& [k, v] : env_) setenv(k.c_str(), v.c_str(), 1);
-    for (const auto& [k, v] : spec.env) setenv(k.c_str(), v.c_str(), 1);
-    std::vector<char*> args;
-    for (const auto& a : spec.argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    execv(args[0], args.data());
-    std::fprintf(stderr, "exec %s failed: %s\n", args[0], std::strerror(errno));
+    execve(args[0], args.data(), envp.data());
+    if (write(STDERR_FILENO, kExecFailed, sizeof kExecFailed - 1) < 0) _exit(127);
     _exit(127);
   }
   close(fds[1]);
   fcntl(fds[0], F_SETFL, O_NONBLOCK);
-  children_.push_back({spec, pid, fds[0], "", false});
+  c.pid = pid;
+  c.out_fd = fds[0];
+  c.partial.clear();
+  c.exited = false;
+  c.restart_at_ns = 0;
+  c.started_ns = steady_now_ns();
+  c.health_at_start = health_ ? health_(c.spec.name) : -1;
 }
 
 int ProcessGroup::running() const {
   int n = 0;
-  for (const auto& c : children_) n += !c.done;
+  for (const auto& c : children_) n += !c.exited;
   return n;
+}
+
+void ProcessGroup::erase_block() {
+  if (block_lines_ == 0) return;
+  std::fprintf(stderr, "\x1b[%dA\x1b[J", block_lines_);
+  block_lines_ = 0;
+}
+
+void ProcessGroup::draw_block() {
+  for (const auto& c : children_) std::fprintf(stderr, "launch: %-12s %s\x1b[K\n", c.spec.name.c_str(), status_of(c).c_str());
+  block_lines_ = static_cast<int>(children_.size());
+  drawn_ns_ = steady_now_ns();
+}
+
+void ProcessGroup::log_line(const std::string& name, const std::string& text) {
+  const bool block = show_status_ && tty_;
+  if (block) erase_block();
+  if (name.empty()) std::fprintf(stderr, "%s\n", text.c_str());
+  else std::fprintf(stderr, "[%s] %s\n", name.c_str(), text.c_str());
+  if (block) draw_block();
+}
+
+std::string ProcessGroup::status_of(const Child& c) const {
+  char b[160];
+  if (c.restart_at_ns != 0) {
+    const double left_s = std::max(0.0, 1e-9 * static_cast<double>(c.restart_at_ns - steady_now_ns()));
+    // On a terminal the countdown moves; as plain lines, the delay is said once.
+    std::snprintf(b, sizeof b, "restarting in %.1f s (restart %u of %u)",
+                  tty_ ? left_s : restart_delay_s(c.spec.restart, c.restarts + 1), c.restarts + 1,
+                  restart_limit(c.spec.restart));
+    return b;
+  }
+  if (c.exited) {
+    if (c.last.signal) std::snprintf(b, sizeof b, "killed by signal %d (%s)", c.last.signal, strsignal(c.last.signal));
+    else if (c.last.exit_code == 0) std::snprintf(b, sizeof b, "exited rc 0");
+    else std::snprintf(b, sizeof b, "failed: exited rc %d", c.last.exit_code);
+    return b;
+  }
+  int h = health_ ? health_(c.spec.name) : -1;
+  if (c.restarts > 0 && h == c.health_at_start) h = -1;  // still its predecessor's Health
+  std::string s;
+  switch (h) {
+    case static_cast<int>(LifeState::kReady):
+      // A component stays READY through the run; the plant alone says RUNNING.
+      s = health_("plant") == static_cast<int>(LifeState::kRunning) ? "running" : "ready";
+      break;
+    case static_cast<int>(LifeState::kRunning): s = "running"; break;
+    case static_cast<int>(LifeState::kFinished): s = "finished, exiting"; break;
+    case static_cast<int>(LifeState::kFailed): s = "failed (its Health), exiting"; break;
+    case kNotAlive: s = "not alive: no sign of life on DDS (hung?)"; break;
+    default: s = "alive"; break;  // no Health yet (or a process without one)
+  }
+  std::snprintf(b, sizeof b, "%s (pid %d)", s.c_str(), static_cast<int>(c.pid));
+  s = b;
+  if (c.restarts > 0) s += ", restarted " + std::to_string(c.restarts) + "x";
+  return s;
+}
+
+void ProcessGroup::update_status(bool force) {
+  if (!show_status_) return;
+  if (tty_) {
+    bool changed = force;
+    for (auto& c : children_) {
+      const std::string s = status_of(c);
+      changed = changed || s != c.shown;
+      c.shown = s;
+    }
+    if (changed || steady_now_ns() - drawn_ns_ > 1'000'000'000) {
+      erase_block();
+      draw_block();
+    }
+    return;
+  }
+  for (auto& c : children_) {
+    const std::string s = status_of(c);
+    if (s == c.shown) continue;
+    c.shown = s;
+    std::fprintf(stderr, "launch: %s: %s\n", c.spec.name.c_str(), s.c_str());
+  }
 }
 
 void ProcessGroup::pump(int timeout_ms) {
@@ -94,13 +229,13 @@ void ProcessGroup::pump(int timeout_ms) {
         c.partial.append(buf, static_cast<size_t>(n));
         size_t pos;
         while ((pos = c.partial.find('\n')) != std::string::npos) {
-          std::fprintf(stderr, "[%s] %s\n", c.spec.name.c_str(), c.partial.substr(0, pos).c_str());
+          log_line(c.spec.name, c.partial.substr(0, pos));
           c.partial.erase(0, pos + 1);
         }
         continue;
       }
       if (n == 0) {  // end of file: the child closed its output
-        if (!c.partial.empty()) std::fprintf(stderr, "[%s] %s\n", c.spec.name.c_str(), c.partial.c_str());
+        if (!c.partial.empty()) log_line(c.spec.name, c.partial);
         c.partial.clear();
         close(c.out_fd);
         c.out_fd = -1;
@@ -110,23 +245,52 @@ void ProcessGroup::pump(int timeout_ms) {
   }
 }
 
-void ProcessGroup::reap() {
+void ProcessGroup::reap(bool stopping) {
   for (auto& c : children_) {
-    if (c.done) continue;
+    if (c.exited) continue;
     int status = 0;
     rusage ru{};
     const pid_t r = wait4(c.pid, &status, WNOHANG, &ru);
     if (r != c.pid) continue;
-    c.done = true;
+    c.exited = true;
     ChildResult res;
     res.name = c.spec.name;
     res.required = c.spec.required;
+    res.restarts = c.restarts;
+    res.stopped_at_end = over_;
     if (WIFEXITED(status)) res.exit_code = WEXITSTATUS(status);
     if (WIFSIGNALED(status)) res.signal = WTERMSIG(status);
     res.cpu_s = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
                 1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
     res.context_switches = static_cast<uint64_t>(ru.ru_nvcsw + ru.ru_nivcsw);
+    c.last = res;
+    const double ran_s = 1e-9 * static_cast<double>(steady_now_ns() - c.started_ns);
+    if (!stopping && restart_wanted(c.spec.restart, res.exit_code, res.signal, c.restarts)) {
+      const double wait_s = restart_delay_s(c.spec.restart, c.restarts + 1);
+      c.restart_at_ns = steady_now_ns() + static_cast<int64_t>(wait_s * 1e9);
+      char b[256];
+      std::snprintf(b, sizeof b, "launch: %s (pid %d) %s %d after %.1f s; restarting in %.1f s (restart %u of %u)",
+                    c.spec.name.c_str(), static_cast<int>(c.pid), res.signal ? "ended by signal" : "exited with code",
+                    res.signal ? res.signal : res.exit_code, ran_s, wait_s, c.restarts + 1,
+                    restart_limit(c.spec.restart));
+      log_line("", b);
+      continue;
+    }
+    c.done = true;
     results_.push_back(res);
+  }
+}
+
+void ProcessGroup::restart_due() {
+  const int64_t now = steady_now_ns();
+  for (auto& c : children_) {
+    if (c.restart_at_ns == 0 || now < c.restart_at_ns) continue;
+    ++c.restarts;
+    fork_child(c);
+    char b[160];
+    std::snprintf(b, sizeof b, "launch: %s started again (pid %d, restart %u of %u)", c.spec.name.c_str(),
+                  static_cast<int>(c.pid), c.restarts, restart_limit(c.spec.restart));
+    log_line("", b);
   }
 }
 
@@ -134,50 +298,81 @@ bool ProcessGroup::wait_all(double timeout_s) {
   const int64_t deadline = steady_now_ns() + static_cast<int64_t>(timeout_s * 1e9);
   bool ok = true;
   bool stopping = false;
-  while (running() > 0) {
+  auto stop = [&](const std::string& why) {
+    log_line("", why);
+    ok = false;
+    stopping = true;
+    terminate_all();
+  };
+  update_status(true);
+  for (;;) {
     pump(100);
-    reap();
+    reap(stopping);
+    if (!stopping) restart_due();
     for (const auto& r : results_) {
-      if (r.required && r.exit_code != 0 && !stopping) {
-        std::fprintf(stderr, "launch: %s failed (%s %d); stopping the others\n", r.name.c_str(),
-                     r.signal ? "signal" : "exit code", r.signal ? r.signal : r.exit_code);
-        ok = false;
-        stopping = true;
-        terminate_all();
+      if (r.required && !r.stopped_at_end && (r.exit_code != 0 || r.signal) && !stopping) {
+        char b[200];
+        std::snprintf(b, sizeof b, "launch: %s failed (%s %d%s); stopping the others", r.name.c_str(),
+                      r.signal ? "signal" : "exit code", r.signal ? r.signal : r.exit_code,
+                      r.restarts > 0 ? ", no restart left" : "");
+        stop(b);
       }
     }
-    if (!stopping && stop_requested()) {
-      std::fprintf(stderr, "launch: stop requested; stopping every component\n");
-      ok = false;
-      stopping = true;
-      terminate_all();
-    }
+    if (!stopping && stop_requested()) stop("launch: stop requested; stopping every component");
     if (!stopping && steady_now_ns() > deadline) {
-      std::fprintf(stderr, "launch: timeout after %.0f s; stopping every component\n", timeout_s);
-      ok = false;
+      char b[120];
+      std::snprintf(b, sizeof b, "launch: timeout after %.0f s; stopping every component", timeout_s);
+      stop(b);
+    }
+    // The launch is over once every child without RESTART_ALWAYS has ended for good.
+    bool others = false, others_left = false, always_left = false;
+    for (const auto& c : children_) {
+      const bool always = c.spec.restart.policy() == config::RESTART_ALWAYS;
+      if (!always) others = true;
+      if (!c.done) (always ? always_left : others_left) = true;
+    }
+    if (!stopping && others && !others_left && always_left) {
       stopping = true;
+      over_ = true;
+      log_line("", "launch: every other component has ended; stopping those restarted always");
       terminate_all();
     }
+    update_status(false);
+    if (stopping || !others_left) {
+      // Pending restarts are cancelled: their last end is their result.
+      for (auto& c : children_) {
+        if (c.done || !c.exited) continue;
+        c.restart_at_ns = 0;
+        c.done = true;
+        results_.push_back(c.last);
+      }
+    }
+    bool all_done = true;
+    for (const auto& c : children_) all_done = all_done && c.done;
+    if (all_done) break;
   }
   for (int i = 0; i < 5; ++i) pump(10);  // last lines
+  update_status(true);
   for (const auto& r : results_)
-    if (r.required && r.exit_code != 0) ok = false;
+    if (r.required && !r.stopped_at_end && (r.exit_code != 0 || r.signal)) ok = false;
   return ok;
 }
 
 void ProcessGroup::terminate_all(double grace_s) {
-  for (auto& c : children_)
-    if (!c.done) kill(c.pid, SIGTERM);
+  for (auto& c : children_) {
+    c.restart_at_ns = 0;
+    if (!c.exited) kill(c.pid, SIGTERM);
+  }
   const int64_t deadline = steady_now_ns() + static_cast<int64_t>(grace_s * 1e9);
   while (running() > 0 && steady_now_ns() < deadline) {
     pump(50);
-    reap();
+    reap(true);
   }
   for (auto& c : children_)
-    if (!c.done) kill(c.pid, SIGKILL);
+    if (!c.exited) kill(c.pid, SIGKILL);
   while (running() > 0) {
     pump(20);
-    reap();
+    reap(true);
   }
 }
 
@@ -194,6 +389,7 @@ ChildSpec child_for(const config::LaunchFile& l, const config::ComponentLaunch& 
   }
   s.name = component_name(c);
   s.required = true;
+  s.restart = c.restart();
   s.argv = {self_exe(), c.kind()};
   if (!c.config().empty()) {
     s.argv.push_back("--config");
@@ -237,9 +433,10 @@ void start_components(ProcessGroup& group, const config::LaunchFile& launch, con
 int finish_components(ProcessGroup& group, double timeout_s) {
   const bool ok = group.wait_all(timeout_s);
   for (const auto& r : group.results())
-    std::fprintf(stderr, "launch: %s exited %s %d (CPU %.2f s, %llu context switches)\n", r.name.c_str(),
+    std::fprintf(stderr, "launch: %s exited %s %d (CPU %.2f s, %llu context switches%s)\n", r.name.c_str(),
                  r.signal ? "by signal" : "with code", r.signal ? r.signal : r.exit_code, r.cpu_s,
-                 static_cast<unsigned long long>(r.context_switches));
+                 static_cast<unsigned long long>(r.context_switches),
+                 r.restarts > 0 ? (", after " + std::to_string(r.restarts) + " restarts").c_str() : "");
   return ok ? 0 : 1;
 }
 
@@ -264,6 +461,14 @@ int run_launch(const config::LaunchFile& launch, const std::string& launch_dir) 
   install_stop_handlers();
   ProcessGroup group(launch_env(resolved_dds(launch.dds(), launch_dir)));
   start_components(group, launch, launch_dir);
+  // The status lines read every component's Health (a participant without identity cannot join a
+  // secured domain: there the lines say only what the processes do).
+  std::unique_ptr<HostWatch> watch;
+  if (launch.dds().security_dir().empty()) {
+    watch = std::make_unique<HostWatch>(launch.dds(), "", component_hosts(launch));
+    group.set_health_source([w = watch.get()](const std::string& c) { return w->state_of(c); });
+  }
+  group.show_status(true);
   return finish_components(group, launch.timeout_s());
 }
 
@@ -295,7 +500,16 @@ void HostWatch::run() {
     dds_->reader.take_each_with_info([this](const foresight_msg_Health& h, const dds_sample_info_t& info) {
       const std::string name = h.component;  // a key field: set in invalid samples too
       const auto it = hosts_.find(name);
-      if (it != hosts_.end() && it->second == host_) return;  // this host's own: its log says enough
+      if (it != hosts_.end() && it->second == host_) {
+        // This host's own: its log and status lines say enough; the state feeds the status lines.
+        std::lock_guard<std::mutex> lock(mu_);
+        const auto seen = own_.find(name);
+        if (info.valid_data) own_[name] = h.state;
+        else if (info.instance_state != DDS_IST_ALIVE && seen != own_.end() &&
+                 seen->second < static_cast<int>(LifeState::kFinished))
+          own_[name] = kNotAlive;  // its writer lost its liveliness (or left) before it finished
+        return;
+      }
       const std::string where = it == hosts_.end() ? std::string("not in the launch file") : "on host " + it->second;
       std::lock_guard<std::mutex> lock(mu_);
       const auto seen = state_.find(name);
@@ -306,8 +520,9 @@ void HostWatch::run() {
             seen->second >= static_cast<int>(LifeState::kFinished))
           return;
         std::fprintf(stderr, "launch[%s]: %s (%s) is gone: its Health writer vanished while %s (its process or "
-                     "host stopped; found within the %d s lease)\n",
-                     host_.c_str(), name.c_str(), where.c_str(), state_name(seen->second), kLeaseDurationS);
+                     "host stopped; found within the %d ms liveliness lease, at most the %d s participant lease)\n",
+                     host_.c_str(), name.c_str(), where.c_str(), state_name(seen->second), dds::kLivelinessLeaseMs,
+                     kLeaseDurationS);
         state_[name] = kGone;
         return;
       }
@@ -321,6 +536,15 @@ void HostWatch::run() {
       state_[name] = h.state;
     });
   }
+}
+
+int HostWatch::state_of(const std::string& component) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  for (const auto* m : {&own_, &state_}) {
+    const auto it = m->find(component);
+    if (it != m->end()) return it->second == kGone ? kNotAlive : it->second;
+  }
+  return -1;
 }
 
 std::string HostWatch::summary() const {
@@ -343,8 +567,10 @@ int run_launch_host(const config::LaunchFile& launch, const std::string& launch_
                mine.dds().interfaces().empty() ? "lo" : mine.dds().interfaces(0).c_str());
   ProcessGroup group(launch_env(resolved_dds(mine.dds(), launch_dir)));
   start_components(group, mine, launch_dir);
-  // After the children are forked: no DDS threads exist while they are.
   HostWatch watch(mine.dds(), host, component_hosts(launch));
+  if (mine.dds().security_dir().empty())
+    group.set_health_source([w = &watch](const std::string& c) { return w->state_of(c); });
+  group.show_status(true);
   const int rc = finish_components(group, launch.timeout_s());
   std::fprintf(stderr, "%s", watch.summary().c_str());
   return rc;

@@ -5,6 +5,7 @@
 #include <sys/types.h>
 
 #include <atomic>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -24,6 +25,7 @@ struct ChildSpec {
   std::vector<std::string> argv;
   bool required = true;
   std::map<std::string, std::string> env;  // set in this child's environment only (over the group's)
+  config::RestartSettings restart;         // when it is started again after it ends (default: never)
 };
 
 // How a child ended.
@@ -34,9 +36,20 @@ struct ChildResult {
   bool required = true;
   double cpu_s = 0.0;             // user + system CPU time of the child (and its threads), s
   uint64_t context_switches = 0;  // voluntary + involuntary
+  uint32_t restarts = 0;          // times it was started again before this end
+  bool stopped_at_end = false;    // a RESTART_ALWAYS child stopped because the launch was over (not a failure)
 };
 
-// A group of child processes with a log pump thread. Move/copy deleted: it owns processes.
+// The wait before restart number n (1, 2, ...) of a policy: backoff_s doubling up to max_backoff_s, s.
+double restart_delay_s(const config::RestartSettings& r, uint32_t n);
+// Whether a policy starts a process again after this end (exit code, or signal when > 0), given
+// the restarts it has used; a clean end (0) restarts only under RESTART_ALWAYS.
+bool restart_wanted(const config::RestartSettings& r, int exit_code, int signal, uint32_t used);
+// The restarts a policy allows (its max_restarts, 3 when 0; 0 under RESTART_NEVER).
+uint32_t restart_limit(const config::RestartSettings& r);
+
+// A group of child processes whose log lines it prefixes with their names, restarted by their
+// policies. Move/copy deleted: it owns processes.
 class ProcessGroup {
  public:
   // `env` entries are set (overriding) in every child's environment.
@@ -44,10 +57,20 @@ class ProcessGroup {
   ProcessGroup(const ProcessGroup&) = delete;
   ProcessGroup& operator=(const ProcessGroup&) = delete;
   ~ProcessGroup();
-  // Forks and execs a child with stdout/stderr piped to the log pump.
+  // Forks and execs a child with stdout/stderr piped to the log pump. The child calls only
+  // async-signal-safe functions before exec, so a group may fork while other threads run.
   void start(const ChildSpec& spec);
-  // Blocks until every child has exited, a required one failed (the others are then stopped), a
-  // stop was requested, or timeout_s passed. Returns true if every required child exited 0.
+  // Where a component's Health state comes from (LifeState as int; -1 none seen; kNotAlive when its
+  // Health writer lost its liveliness), for the status lines.
+  void set_health_source(std::function<int(const std::string&)> f) { health_ = std::move(f); }
+  // Shows one status line per child on stderr (alive, ready, running, failed, exited rc, restarting
+  // in N s): on a terminal a block updated in place under the log, otherwise a line at each change.
+  void show_status(bool on) { show_status_ = on; }
+  // Blocks until every child has ended for good, a required one failed with no restart left (the
+  // others are then stopped), a stop was requested, or timeout_s passed. A child whose policy
+  // restarts it is started again after its back-off. When only RESTART_ALWAYS children remain (and
+  // others ran), the launch is over and they are stopped. Returns true if every required child's
+  // last end was exit code 0.
   bool wait_all(double timeout_s);
   // SIGTERM to every running child; SIGKILL after grace_s.
   void terminate_all(double grace_s = 3.0);
@@ -56,19 +79,42 @@ class ProcessGroup {
   int running() const;
 
  private:
-  void pump(int timeout_ms);
-  void reap();
   struct Child {
     ChildSpec spec;
-    pid_t pid;
-    int out_fd;
+    pid_t pid = 0;
+    int out_fd = -1;
     std::string partial;
-    bool done;
+    bool done = false;           // ended for good (its result is in results_)
+    bool exited = false;         // the current process ended (a restart may be pending)
+    int64_t restart_at_ns = 0;   // a restart is pending until then (0: none)
+    uint32_t restarts = 0;
+    int64_t started_ns = 0;
+    ChildResult last;            // how the current process ended
+    std::string shown;           // the status line last shown
+    int health_at_start = -1;    // the Health state seen when it was (re)started: its predecessor's
   };
+  void fork_child(Child& c);
+  void pump(int timeout_ms);
+  void reap(bool stopping);
+  void restart_due();
+  void log_line(const std::string& name, const std::string& text);
+  std::string status_of(const Child& c) const;
+  void update_status(bool force);
+  void erase_block();
+  void draw_block();
   std::map<std::string, std::string> env_;
   std::vector<Child> children_;
   std::vector<ChildResult> results_;
+  std::function<int(const std::string&)> health_;
+  bool show_status_ = false;
+  bool tty_ = false;
+  bool over_ = false;            // every child without RESTART_ALWAYS has ended
+  int block_lines_ = 0;          // status lines drawn under the log (terminal)
+  int64_t drawn_ns_ = 0;
 };
+
+// ProcessGroup's health-source value of a component whose Health writer lost its liveliness.
+constexpr int kNotAlive = 101;
 
 // The argv of a launch file's component: `foresight <kind> --config <config> --name <name> args`,
 // and its real-time settings (its own, else the launch file's; components/realtime.h) in its
@@ -96,13 +142,17 @@ class HostWatch {
   ~HostWatch();
   // One line per component of the other hosts: its host and the last state seen ("never seen").
   std::string summary() const;
+  // Latest Health state of any component, this host's too (LifeState as int, -1 if never seen,
+  // kNotAlive once its writer lost its liveliness before it finished).
+  int state_of(const std::string& component) const;
 
  private:
   void run();
   std::string host_;
   std::map<std::string, std::string> hosts_;
   mutable std::mutex mu_;
-  std::map<std::string, int> state_;  // component -> latest Health.state seen
+  std::map<std::string, int> state_;  // component -> latest Health.state seen (other hosts)
+  std::map<std::string, int> own_;    // component -> latest Health.state seen (this host)
   std::atomic<bool> done_{false};
   struct Dds;
   std::unique_ptr<Dds> dds_;

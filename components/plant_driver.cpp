@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <ctime>
+#include <optional>
 
 #include "driver.h"
 #include "realtime.h"
@@ -45,8 +46,13 @@ int run_plant(PlantInterface& plant, const config::RuntimeConfig& rt, const conf
   std::string why;
   auto take = [&] { return binder.poll([](const InputBase&) { return true; }, 64); };
   StepLatency latency(o.name, lockstep ? 0 : steps);  // sensor samples out -> command in (real time)
+  // Real time: the step of the newest command applied, and whether one came this period (else the
+  // held one is applied again; before the first, the torque is 0).
+  std::optional<uint64_t> applied_seq;
+  bool fresh = true;
 
   for (; k <= steps && !stop_requested(); ++k) {
+    binder.report_liveliness();
     // A second controller (or any second writer of an input) would move the arm too: stop.
     if (std::string conflict = binder.writer_conflict(); !conflict.empty()) {
       why = std::move(conflict);
@@ -76,19 +82,23 @@ int run_plant(PlantInterface& plant, const config::RuntimeConfig& rt, const conf
       // Real time: the command of step k must come before the next tick; else the last is held.
       next_tick_ns += period_ns;
       bool exact = false, any = false;
+      uint64_t seq = 0;
       for (;;) {
         take();
-        exact = ports.newest_command(k, tau, &any);
+        exact = ports.newest_command(k, tau, &any, &seq);
         const int64_t left = next_tick_ns - steady_now_ns();
         if (exact || left <= 0 || stop_requested()) break;
         ws.wait(left);
       }
       if (!exact) ++node.counters().deadline_misses;
       else latency.answered(k, steady_now_ns());
+      fresh = !any || !applied_seq || seq > *applied_seq;
+      if (any && fresh) applied_seq = seq;
     }
     // The command goes out as soon as it is in (a gateway sends its frame now, not a period late);
     // the next state is read at the next tick.
-    plant.write(tau);
+    if (fresh) plant.write(tau);
+    else plant.hold(tau);
     if (!lockstep) {
       const int64_t left = next_tick_ns - steady_now_ns();
       if (left > 0) {

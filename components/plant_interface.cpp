@@ -28,13 +28,14 @@ bool PlantPorts::command_for(uint64_t k, double tau_nm[2]) {
   return true;
 }
 
-bool PlantPorts::newest_command(uint64_t k, double tau_nm[2], bool* any) {
+bool PlantPorts::newest_command(uint64_t k, double tau_nm[2], bool* any, uint64_t* seq) {
   cmd_.select(k, false);  // step k's, else the newest before it (held)
   const foresight_msg_JointTorqueCommand* c = cmd_.get();
   *any = c != nullptr;
   if (!c) return false;
   tau_nm[0] = c->tau_nm[0];
   tau_nm[1] = c->tau_nm[1];
+  if (seq) *seq = c->seq;
   const bool exact = c->seq == k;
   cmd_.release(k);
   return exact;

@@ -36,6 +36,9 @@ class PlantInterface {
   virtual void read(PlantReading* r) = 0;
   // Applies the command of the current step, N·m; the sim integrates one control period.
   virtual void write(const double tau_nm[2]) = 0;
+  // Real time, a period in which no new command came: applies the held one again (the sim, as
+  // write); a gateway counts the period toward its watchdog (no valid command).
+  virtual void hold(const double tau_nm[2]) { write(tau_nm); }
   // Whether read() fills the truth (the sim does; hardware cannot).
   virtual bool has_truth() const = 0;
   virtual PlantHealth health() const = 0;
@@ -50,8 +53,9 @@ class PlantPorts final : public Component {
   void publish(PlantReading& r, uint64_t k, int64_t stamp_ns);
   // The command of step k (lockstep), into tau_nm; false if it has not come.
   bool command_for(uint64_t k, double tau_nm[2]);
-  // Real time: the newest command of a step ≤ k into tau_nm; true if it is step k's.
-  bool newest_command(uint64_t k, double tau_nm[2], bool* any);
+  // Real time: the newest command of a step ≤ k into tau_nm (its step into *seq when given); true if
+  // it is step k's.
+  bool newest_command(uint64_t k, double tau_nm[2], bool* any, uint64_t* seq = nullptr);
   bool step(const StepInfo&) override { return false; }
   uint64_t rejected() const { return cmd_.rejected(); }
 

@@ -20,7 +20,9 @@ namespace foresight::gateway {
 namespace {
 
 std::atomic<bool> g_estop_signal{false};
+std::atomic<bool> g_reset_signal{false};
 extern "C" void on_estop_signal(int) { g_estop_signal.store(true); }
+extern "C" void on_reset_signal(int) { g_reset_signal.store(true); }
 
 double at(const google::protobuf::RepeatedField<double>& f, int i, double dflt) {
   return f.size() > i ? f.Get(i) : dflt;
@@ -28,7 +30,10 @@ double at(const google::protobuf::RepeatedField<double>& f, int i, double dflt) 
 
 }  // namespace
 
-void install_estop_signal() { std::signal(SIGUSR1, on_estop_signal); }
+void install_estop_signal() {
+  std::signal(SIGUSR1, on_estop_signal);
+  std::signal(SIGUSR2, on_reset_signal);
+}
 
 config::GatewayCalibration default_calibration() {
   const config::PlantConfig p = default_plant();
@@ -181,9 +186,17 @@ void Gateway::read(PlantReading* r) {
   ++reads_;
   const uint32_t wd = cfg_.watchdog_periods() > 0 ? cfg_.watchdog_periods() : 2;
   // The previous period's command never came when this is the wd-th read without one.
-  if (++reads_since_valid_ >= wd && !wd_latched_) {
+  // Armed once the loop runs (a cold start's first periods are slow); the wall-clock one always is.
+  const bool armed = !realtime_ || valid_commands_ >= cfg_.watchdog_arm_commands();
+  if (++reads_since_valid_ >= wd && armed && !wd_latched_) {
     wd_latched_ = true;
     ++n_.watchdog_trips;
+    refused_reported_ = false;
+    std::fprintf(stderr,
+                 "gateway: watchdog latched in period %llu: no valid command for %u periods (the last in period "
+                 "%llu); torque 0 until an explicit reset\n",
+                 static_cast<unsigned long long>(reads_ - 1), reads_since_valid_,
+                 static_cast<unsigned long long>(last_valid_read_ == 0 ? 0 : last_valid_read_ - 1));
   }
   if (reads_ > 1) {
     // Real time: the robot's frame of this period, waited for a fraction of the period only.
@@ -214,8 +227,34 @@ bool Gateway::estop_engaged() {
   return estop_latched_;
 }
 
-void Gateway::write(const double tau_in_nm[2]) {
+bool Gateway::reset_requested() {
+  bool r = g_reset_signal.exchange(false);
+  if (!cfg_.reset_file().empty() && ::access(cfg_.reset_file().c_str(), F_OK) == 0) {
+    ::unlink(cfg_.reset_file().c_str());  // one reset per appearance
+    r = true;
+  }
+  return r;
+}
+
+void Gateway::clear_latches() {
+  wd_latched_ = false;
+  estop_latched_ = false;
+  g_estop_signal.store(false);
+  reads_since_valid_ = 0;
+  valid_since_reset_ = false;
+  last_tau_nm_[0] = last_tau_nm_[1] = 0.0;
+  ++n_.resets;
+  std::fprintf(stderr, "gateway: reset in period %llu: watchdog and emergency-stop latches cleared; torque from the "
+               "next valid command\n", static_cast<unsigned long long>(reads_ == 0 ? 0 : reads_ - 1));
+}
+
+void Gateway::write(const double tau_nm[2]) { apply(tau_nm, true); }
+
+void Gateway::hold(const double tau_nm[2]) { apply(tau_nm, false); }
+
+void Gateway::apply(const double tau_in_nm[2], bool fresh) {
   const int64_t now = steady_now_ns();
+  if (reset_requested()) clear_latches();
   double tau[2] = {tau_in_nm[0], tau_in_nm[1]};
   bool valid = true;
   for (double& t : tau)
@@ -224,15 +263,28 @@ void Gateway::write(const double tau_in_nm[2]) {
       valid = false;
     }
   if (!valid) ++n_.nonfinite;
+  // A held command is not a new one: it does not feed the watchdog, and after a reset it is not sent.
+  if (!fresh && !valid_since_reset_) valid = false;
   // Real time: a driver that stalls longer than watchdog_timeout_s has lost the loop.
   if (realtime_ && last_valid_ns_ != 0 && cfg_.watchdog_timeout_s() > 0 &&
       now - last_valid_ns_ > static_cast<int64_t>(cfg_.watchdog_timeout_s() * 1e9) && !wd_latched_) {
     wd_latched_ = true;
     ++n_.watchdog_trips;
   }
-  if (valid) {
+  if (valid && fresh) {
     reads_since_valid_ = 0;
     last_valid_ns_ = now;
+    last_valid_read_ = reads_;
+    ++valid_commands_;
+    if (!valid_since_reset_ && !wd_latched_)
+      std::fprintf(stderr, "gateway: torque enabled again in period %llu (the first valid command after the reset)\n",
+                   static_cast<unsigned long long>(reads_ == 0 ? 0 : reads_ - 1));
+    valid_since_reset_ = valid_since_reset_ || !wd_latched_;
+    if (wd_latched_ && !refused_reported_) {
+      refused_reported_ = true;
+      std::fprintf(stderr, "gateway: valid commands again in period %llu, refused: the watchdog stays latched until "
+                   "an explicit reset\n", static_cast<unsigned long long>(reads_ == 0 ? 0 : reads_ - 1));
+    }
   }
   const bool estop = estop_engaged();
   if (estop) ++n_.estop;
@@ -340,7 +392,7 @@ PlantHealth Gateway::health() const {
   std::snprintf(b, sizeof b,
                 "%slink: frames %llu, bad checksum %llu, bad version %llu, bad frame %llu, out of order %llu, missing %llu, "
                 "frozen %llu; safety: non-finite %llu, torque clamped %llu, rate clamped %llu, joint limited %llu, "
-                "workspace limited %llu, wall limited %llu, watchdog trips %llu, estop steps %llu, safe commands %llu",
+                "workspace limited %llu, wall limited %llu, watchdog trips %llu, estop steps %llu, safe commands %llu, resets %llu",
                 link_dead_ ? "link dead (no state frame) - " : "", (unsigned long long)n_.state_frames,
                 (unsigned long long)n_.bad_checksum, (unsigned long long)n_.bad_version,
                 (unsigned long long)n_.bad_frame, (unsigned long long)n_.out_of_order, (unsigned long long)n_.missing,
@@ -348,7 +400,7 @@ PlantHealth Gateway::health() const {
                 (unsigned long long)n_.torque_clamped, (unsigned long long)n_.rate_clamped,
                 (unsigned long long)n_.joint_limited, (unsigned long long)n_.workspace_limited,
                 (unsigned long long)n_.wall_limited, (unsigned long long)n_.watchdog_trips,
-                (unsigned long long)n_.estop, (unsigned long long)n_.safe_commands);
+                (unsigned long long)n_.estop, (unsigned long long)n_.safe_commands, (unsigned long long)n_.resets);
   h.message = b;
   return h;
 }

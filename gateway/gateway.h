@@ -34,6 +34,7 @@ struct GatewayCounters {
   uint64_t watchdog_trips = 0;    // watchdog latched (no valid command for watchdog_periods)
   uint64_t estop = 0;             // steps with the emergency stop engaged
   uint64_t safe_commands = 0;     // commands sent as torque 0, disabled
+  uint64_t resets = 0;            // explicit resets (reset_file, SIGUSR2) that cleared the latches
 };
 
 // The gateway: a PlantInterface talking to the robot over UDP.
@@ -48,6 +49,9 @@ class Gateway final : public PlantInterface {
   void reset() override;
   void read(PlantReading* r) override;
   void write(const double tau_nm[2]) override;
+  // No new command this period: the held one again, counted toward the watchdog; torque 0 after a
+  // reset until a new valid command comes.
+  void hold(const double tau_nm[2]) override;
   bool has_truth() const override { return false; }
   PlantHealth health() const override;
   const GatewayCounters& counters() const { return n_; }
@@ -58,11 +62,16 @@ class Gateway final : public PlantInterface {
   const std::vector<int64_t>& latencies_ns() const { return latency_ns_; }
   // "p50 … p99 … max …" of latencies_ns(), µs.
   std::string latency_summary() const;
-  // Engages the emergency stop (as the estop file or SIGUSR1 do); cleared only by reset().
+  // Engages the emergency stop (as the estop file or SIGUSR1 do); cleared only by a reset.
   void emergency_stop() { estop_latched_ = true; }
+  // The explicit reset (as the reset file or SIGUSR2 do): clears the watchdog and emergency-stop
+  // latches; torque flows again from the next valid command.
+  void clear_latches();
 
  private:
   bool receive(int64_t timeout_ns);  // takes every waiting frame; true if a new one was accepted
+  void apply(const double tau_nm[2], bool fresh);  // write (fresh) or hold
+  bool reset_requested();                          // the reset file appeared or SIGUSR2 came (consumed)
   void accept(const StateFrame& f, int64_t rx_ns);
   void send_command(const double tau_nm[2], bool enable);
   bool estop_engaged();
@@ -92,6 +101,10 @@ class Gateway final : public PlantInterface {
   int64_t last_valid_ns_ = 0;
   bool wd_latched_ = false;
   bool estop_latched_ = false;
+  bool valid_since_reset_ = true;  // a valid command came since the last explicit reset (else hold sends 0)
+  bool refused_reported_ = false;  // said once per latch that valid commands are refused until a reset
+  uint64_t last_valid_read_ = 0;   // reads_ at the last valid command
+  uint64_t valid_commands_ = 0;    // valid commands so far (the period watchdog arms after watchdog_arm_commands)
   uint64_t reads_ = 0;
   std::vector<int64_t> latency_ns_;
 };
@@ -100,7 +113,7 @@ class Gateway final : public PlantInterface {
 // encoders' counts per revolution, the force ADC's and the torque DAC's steps.
 config::GatewayCalibration default_calibration();
 
-// Raised by SIGUSR1: the emergency stop of the gateway process.
+// SIGUSR1 raises the emergency stop of the gateway process, SIGUSR2 resets its latches.
 void install_estop_signal();
 
 }  // namespace foresight::gateway

@@ -18,6 +18,7 @@ config::GatewayConfig default_gateway() {
   g.set_reply_timeout_s(0.02);
   g.set_dead_link_frames(50);
   g.set_watchdog_periods(2);
+  g.set_watchdog_arm_commands(50);
   *g.mutable_arm() = default_arm();
   // The thesis cell (docs/design.md §5): the tip stays in front of the base, short of full reach
   // (a singular arm), and at most 10 mm into the wall (the scenario's contact is ~0.2 mm at 10 N).

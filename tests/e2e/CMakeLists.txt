@@ -26,3 +26,18 @@ gtest_discover_tests(two_host_tests PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE LABEL
 add_executable(launch_hosts_tests launch_hosts_test.cpp)
 target_link_libraries(launch_hosts_tests PRIVATE foresight_launcher GTest::gtest_main foresight_warnings)
 gtest_discover_tests(launch_hosts_tests PROPERTIES TIMEOUT 30)
+
+# Supervision with real processes: a killed controller reported, torque safe, restart and reset (real time).
+add_executable(supervise_tests supervise_test.cpp)
+target_link_libraries(supervise_tests PRIVATE GTest::gtest_main foresight_warnings)
+target_include_directories(supervise_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+target_compile_definitions(supervise_tests PRIVATE FORESIGHT_BIN="$<TARGET_FILE:foresight>")
+add_dependencies(supervise_tests foresight)
+gtest_discover_tests(supervise_tests PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
+
+# The launcher's restart policy and status lines with small shell children.
+add_executable(restart_policy_tests restart_policy_test.cpp)
+target_link_libraries(restart_policy_tests PRIVATE foresight_launcher GTest::gtest_main foresight_warnings)
+target_include_directories(restart_policy_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+target_compile_definitions(restart_policy_tests PRIVATE FORESIGHT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+gtest_discover_tests(restart_policy_tests PROPERTIES TIMEOUT 60)

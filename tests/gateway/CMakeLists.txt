@@ -1,6 +1,6 @@
 # Gateway tests (tests/gateway mirrors gateway/): the protocol, the emulator and the gateway's safety,
 # and the real-time settings and step discipline of the processes around it.
-add_executable(gateway_tests protocol_test.cpp gateway_test.cpp realtime_test.cpp)
+add_executable(gateway_tests protocol_test.cpp gateway_test.cpp realtime_test.cpp watchdog_reset_test.cpp)
 target_link_libraries(gateway_tests PRIVATE foresight_gateway foresight_sim_plant foresight_launcher GTest::gtest_main
   foresight_warnings)
 target_compile_definitions(gateway_tests PRIVATE GATEWAY_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}"

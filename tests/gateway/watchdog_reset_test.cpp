@@ -1,0 +1,96 @@
+// The gateway's watchdog against held commands and its explicit reset (issue 10): a period in which
+// no new command came (the plant driver's hold) does not feed the watchdog, valid commands are
+// refused while it is latched, and the reset file or SIGUSR2 clears the latch; torque flows again
+// from the next valid command, never from the held one. Lockstep, against the emulator, no DDS.
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "emulator.h"
+#include "gateway.h"
+#include "gateway_config.h"
+
+namespace foresight::gateway {
+namespace {
+
+struct Robot {
+  explicit Robot(const config::EmulatorConfig& c) : emu(c), th([this] { emu.run(nullptr); }) {}
+  ~Robot() { th.join(); }
+  Emulator emu;
+  std::thread th;
+};
+
+config::EmulatorConfig emulator_config() {
+  config::EmulatorConfig e = default_emulator();
+  e.set_listen_port(0);
+  e.set_lockstep(true);
+  e.set_idle_exit_s(0.3);
+  return e;
+}
+
+bool enabled(const Gateway& gw) { return (gw.last_command().flags & kCommandEnable) != 0; }
+
+TEST(GatewayWatchdog, HeldCommandsLatchAfterTwoPeriodsAndOnlyAResetThenANewCommandReEnable) {
+  Robot robot(emulator_config());
+  config::GatewayConfig g = default_gateway();
+  g.set_robot_address("127.0.0.1:" + std::to_string(robot.emu.port()));
+  g.set_listen_port(0);
+  g.set_reply_timeout_s(0.005);
+  const std::string reset = std::string(GATEWAY_TEST_TMP) + "/reset";
+  std::remove(reset.c_str());
+  g.set_reset_file(reset);
+  install_estop_signal();
+  Gateway gw(g, false);
+  PlantReading r;
+  const double tau[2] = {10.0, 1.0};
+  gw.read(&r);
+  gw.write(tau);  // period 0: a valid command
+  EXPECT_TRUE(enabled(gw));
+  gw.read(&r);
+  gw.hold(tau);   // period 1: none came; the held one still goes out
+  EXPECT_TRUE(enabled(gw));
+  EXPECT_FALSE(gw.watchdog_latched());
+  gw.read(&r);    // period 2: the second without one
+  EXPECT_TRUE(gw.watchdog_latched());
+  gw.hold(tau);
+  EXPECT_FALSE(enabled(gw));
+  EXPECT_EQ(gw.last_command().torque_dac_counts[0], 0);
+  // A new controller's valid commands are refused while latched.
+  for (int k = 0; k < 5; ++k) {
+    gw.read(&r);
+    gw.write(tau);
+    EXPECT_FALSE(enabled(gw));
+  }
+  EXPECT_EQ(gw.counters().watchdog_trips, 1u);
+  // The reset file: latch cleared, the file consumed; the held command is not sent after it.
+  { std::ofstream(reset) << ""; }
+  gw.read(&r);
+  gw.hold(tau);
+  EXPECT_FALSE(std::filesystem::exists(reset));
+  EXPECT_EQ(gw.counters().resets, 1u);
+  EXPECT_FALSE(gw.watchdog_latched());
+  EXPECT_FALSE(enabled(gw));
+  gw.read(&r);
+  gw.write(tau);  // the next valid command: torque again
+  EXPECT_TRUE(enabled(gw));
+  // Latched again (no command for 2 periods), then reset by SIGUSR2.
+  gw.read(&r);
+  gw.hold(tau);
+  gw.read(&r);
+  gw.hold(tau);
+  EXPECT_TRUE(gw.watchdog_latched());
+  std::raise(SIGUSR2);
+  gw.read(&r);
+  gw.write(tau);
+  EXPECT_FALSE(gw.watchdog_latched());
+  EXPECT_TRUE(enabled(gw));
+  EXPECT_EQ(gw.counters().watchdog_trips, 2u);
+  EXPECT_EQ(gw.counters().resets, 2u);
+}
+
+}  // namespace
+}  // namespace foresight::gateway
