@@ -123,6 +123,9 @@ int run_component(Component& c, const config::RuntimeConfig& rt, const config::D
   uint64_t done_at_finish = 0;
   std::string end_note;
   bool joined = false;  // the first step was answered
+  bool late = false;    // ... far into a run in progress (real time)
+  bool latest_done = false;       // every kLatest input's sample was reported after a late join
+  std::vector<bool> latest_said;  // per input: its latest sample was reported
   while (!stop_requested()) {
     ws.wait(DDS_MSECS(500));
     binder.report_liveliness();
@@ -142,16 +145,27 @@ int run_component(Component& c, const config::RuntimeConfig& rt, const config::D
     if (!lockstep) engine.run_ready();
     if (!joined && engine.any()) {
       joined = true;
-      // Real time, a run already going (a restarted or late component): it answers the newest step
-      // and takes the latest samples of its kLatest inputs, which transient-local durability gave it.
-      if (!lockstep && engine.last_done() >= kJoinedLateSteps) {
-        std::string latest;
-        for (const InputBase* in : c.inputs())
-          if (in->join() == Join::kLatest && in->have_any())
-            latest += ", " + in->topic() + " of step " + std::to_string(in->newest_seq());
-        std::fprintf(stderr, "%s: joined the run in progress at step %llu%s\n", c.name().c_str(),
-                     static_cast<unsigned long long>(engine.last_done()),
-                     latest.empty() ? "" : ("; latest" + latest.substr(1)).c_str());
+      // Real time, a run already going (a restarted or late component): it answers the newest step.
+      late = !lockstep && engine.last_done() >= kJoinedLateSteps;
+      if (late)
+        std::fprintf(stderr, "%s: joined the run in progress at step %llu\n", c.name().c_str(),
+                     static_cast<unsigned long long>(engine.last_done()));
+    }
+    if (late && !latest_done) {
+      // Its kLatest inputs (parameters) come from the writers' transient-local history, each once
+      // matched: said as they arrive.
+      latest_said.resize(c.inputs().size(), false);
+      latest_done = true;
+      for (size_t i = 0; i < c.inputs().size(); ++i) {
+        const InputBase* in = c.inputs()[i];
+        if (in->join() != Join::kLatest || latest_said[i]) continue;
+        if (!in->have_any()) {
+          latest_done = false;
+          continue;
+        }
+        latest_said[i] = true;
+        std::fprintf(stderr, "%s: rejoined with the latest %s (of step %llu)\n", c.name().c_str(), in->topic().c_str(),
+                     static_cast<unsigned long long>(in->newest_seq()));
       }
     }
     const LifeState plant = node.state_of("plant");

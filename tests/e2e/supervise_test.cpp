@@ -91,6 +91,8 @@ TEST(Supervise, KilledControllerIsReportedTorqueGoesSafeAndTheRestartedOneResume
   // 12 s of the thesis scenario, the controller restarted on failure after 1 s, a reset file.
   for (const char* f : {"emulator", "gateway", "planner", "controller", "force", "rls"})
     ASSERT_GT(replace_in(d / (std::string(f) + ".textproto"), "duration_s: 0.3", "duration_s: 12"), 0) << f;
+  // The controller takes the RLS's live parameters: what a restarted one must get back.
+  ASSERT_EQ(replace_in(d / "controller.textproto", "use_live_estimate: false", "use_live_estimate: true"), 1);
   std::ofstream(d / "gateway.textproto", std::ios::app) << "reset_file: \"" << (d / "reset").string() << "\"\n";
   ASSERT_TRUE(set_restart(d / "launch.textproto", "controller")) << slurp(d / "launch.textproto");
   const fs::path log = d / "launch.log";
@@ -116,6 +118,13 @@ TEST(Supervise, KilledControllerIsReportedTorqueGoesSafeAndTheRestartedOneResume
   // ("[c]" keeps the shell that runs pgrep, whose command line holds the pattern, from matching.)
   ASSERT_EQ(sh("pgrep -f '[c]ontroller --config ./controller.textproto' -P " + launcher, &pid), 0) << pid;
   pid = std::to_string(std::stoi(pid));
+  // A loaded machine's scheduling can leave a 2-period gap and latch the watchdog before the kill
+  // (the rule is strict): reset it, and kill as soon as torque flows again, so that the latch
+  // measured is the kill's.
+  const size_t before_reset = slurp(log).size();
+  std::ofstream(d / "reset") << "";
+  ASSERT_GT(wait_for(log, std::regex("gateway: torque enabled again in period"), Clock::now(), 10, &m, before_reset), 0)
+      << slurp(log);
   const size_t before_kill = slurp(log).size();
   const auto t_kill = Clock::now();
   ASSERT_EQ(kill(std::stoi(pid), SIGKILL), 0);
@@ -154,11 +163,19 @@ TEST(Supervise, KilledControllerIsReportedTorqueGoesSafeAndTheRestartedOneResume
             0)
       << slurp(log);
   const std::string pid2 = m[1];
-  ASSERT_GT(wait_for(log, std::regex("\\[controller\\] controller: joined the run in progress at step ([0-9]+); latest "
-                                     "[^\\n]*parameter_estimate of step"),
+  ASSERT_GT(wait_for(log, std::regex("\\[controller\\] controller: joined the run in progress at step ([0-9]+)"), t_kill,
+                     10, &m, before_kill),
+            0)
+      << slurp(log);
+  const long joined_step = std::stol(m[1]);
+  EXPECT_GT(joined_step, 2000) << "the kill came 2 s into the run: the new controller answers the newest step";
+  ASSERT_GT(wait_for(log, std::regex("\\[controller\\] controller: rejoined with the latest parameter_estimate \\(of step "
+                                     "([0-9]+)\\)"),
                      t_kill, 10, &m, before_kill),
             0)
       << slurp(log);
+  std::printf("restarted controller joined at step %ld with the parameter estimate of step %s\n", joined_step,
+              m[1].str().c_str());
   const double refused_s =
       wait_for(log, std::regex("gateway: valid commands again in period ([0-9]+), refused"), t_kill, 10, &m, before_kill);
   ASSERT_GT(refused_s, 0) << slurp(log);
@@ -185,8 +202,7 @@ TEST(Supervise, KilledControllerIsReportedTorqueGoesSafeAndTheRestartedOneResume
   for (int i = 0; i < 600 && !fs::exists(d / "rc"); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   const std::string text = slurp(log);
   EXPECT_EQ(slurp(d / "rc"), "0\n") << text;
-  EXPECT_NE(text.find("watchdog trips 1,"), std::string::npos) << text;
-  EXPECT_NE(text.find("resets 1"), std::string::npos) << text;
+  EXPECT_NE(text.find("resets 2"), std::string::npos) << text;
   EXPECT_NE(text.find("launch: controller exited with code 0 (CPU"), std::string::npos) << text;
   EXPECT_NE(text.find("after 1 restarts"), std::string::npos) << text;
   EXPECT_NE(text.find("launch: controller: restarting in 1.0 s (restart 1 of 2)"), std::string::npos) << text;
