@@ -10,6 +10,9 @@ namespace {
 
 // Refusals printed per input before they are only counted.
 constexpr uint64_t kReportedRefusals = 10;
+// Real time: a first answered step at least this far into the run is a join of a run in progress
+// (a restart); an ordinary start answers one of the first few steps.
+constexpr uint64_t kJoinedLateSteps = 100;
 
 template <typename T>
 class TypedFeed final : public DdsBinder::Feed {
@@ -20,7 +23,7 @@ class TypedFeed final : public DdsBinder::Feed {
         component_(component),
         robot_id_(robot_id) {
     ws.attach(r_);
-    r_.watch_writers(&writers_changed);
+    watch.attach(r_.get());
   }
   int poll(int chunk) override {
     return r_.take_each(
@@ -66,9 +69,8 @@ DdsBinder::DdsBinder(const dds::Participant& p, dds::WaitSet& ws, std::string co
 
 std::string DdsBinder::writer_conflict() {
   for (auto& f : feeds_) {
-    if (!f->writers_changed.load(std::memory_order_acquire)) continue;
-    f->writers_changed.store(false, std::memory_order_relaxed);
-    std::string why = dds::second_writer(f->reader(), "foresight/" + f->port().topic(), robot_id_);
+    if (!f->watch.take_changed()) continue;
+    std::string why = dds::second_writer(f->reader(), "foresight/" + f->port().topic(), robot_id_, &f->watch);
     if (!why.empty()) return why;
   }
   return "";
@@ -83,6 +85,23 @@ uint64_t DdsBinder::foreign_samples() const {
 std::string DdsBinder::foreign_note() const {
   const uint64_t n = foreign_samples();
   return n == 0 ? "" : std::to_string(n) + " samples of other robots reached its inputs (ignored)";
+}
+
+void DdsBinder::report_liveliness() {
+  for (auto& f : feeds_) {
+    for (const auto& e : f->watch.take_events()) {
+      const auto w = dds::matched_writer(f->reader(), e.handle);
+      const std::string who = w ? dds::describe(*w) : "a writer (unmatched since)";
+      if (e.alive)
+        std::fprintf(stderr, "%s: %s, writer of foresight/%s, is alive again\n", component_.c_str(), who.c_str(),
+                     f->port().topic().c_str());
+      else
+        std::fprintf(stderr,
+                     "%s: %s, writer of foresight/%s, lost its liveliness: no sign of life for %d ms (its process "
+                     "died or hangs); it no longer counts as a writer\n",
+                     component_.c_str(), who.c_str(), f->port().topic().c_str(), dds::kLivelinessLeaseMs);
+    }
+  }
 }
 
 DdsBinder::~DdsBinder() = default;
@@ -121,8 +140,13 @@ int run_component(Component& c, const config::RuntimeConfig& rt, const config::D
   int64_t finished_seen_ns = 0;
   uint64_t done_at_finish = 0;
   std::string end_note;
+  bool joined = false;  // the first step was answered
+  bool late = false;    // ... far into a run in progress (real time)
+  bool latest_done = false;       // every kLatest input's sample was reported after a late join
+  std::vector<bool> latest_said;  // per input: its latest sample was reported
   while (!stop_requested()) {
     ws.wait(DDS_MSECS(500));
+    binder.report_liveliness();
     if (const std::string why = binder.writer_conflict(); !why.empty()) {
       // Obeying either writer would corrupt the run: fail it at once, naming both.
       std::fprintf(stderr, "%s: %s\n", c.name().c_str(), why.c_str());
@@ -130,10 +154,38 @@ int run_component(Component& c, const config::RuntimeConfig& rt, const config::D
       return 1;
     }
     int taken = 0;
+    // Real time answers only the newest step: everything waiting is taken first (a restarted
+    // component gets thousands of historical samples; step by step it would answer stale steps).
     do {
       taken = binder.poll([&](const InputBase& in) { return engine.may_take(in); }, chunk);
-      engine.run_ready();
+      if (lockstep) engine.run_ready();
     } while (taken > 0 && !stop_requested());
+    if (!lockstep) engine.run_ready();
+    if (!joined && engine.any()) {
+      joined = true;
+      // Real time, a run already going (a restarted or late component): it answers the newest step.
+      late = !lockstep && engine.last_done() >= kJoinedLateSteps;
+      if (late)
+        std::fprintf(stderr, "%s: joined the run in progress at step %llu\n", c.name().c_str(),
+                     static_cast<unsigned long long>(engine.last_done()));
+    }
+    if (late && !latest_done) {
+      // Its kLatest inputs (parameters) come from the writers' transient-local history, each once
+      // matched: said as they arrive.
+      latest_said.resize(c.inputs().size(), false);
+      latest_done = true;
+      for (size_t i = 0; i < c.inputs().size(); ++i) {
+        const InputBase* in = c.inputs()[i];
+        if (in->join() != Join::kLatest || latest_said[i]) continue;
+        if (!in->have_any()) {
+          latest_done = false;
+          continue;
+        }
+        latest_said[i] = true;
+        std::fprintf(stderr, "%s: rejoined with the latest %s (of step %llu)\n", c.name().c_str(), in->topic().c_str(),
+                     static_cast<unsigned long long>(in->newest_seq()));
+      }
+    }
     const LifeState plant = node.state_of("plant");
     if (plant == LifeState::kFailed) {
       end_note = "plant failed";

@@ -89,7 +89,7 @@ bool MemLoop::run(uint64_t steps, std::string* why) {
       return false;
     }
     plant_.write(tau);
-    if (plant_.health().failed) {
+    if (plant_.failed()) {
       if (why) *why = plant_.health().message;
       return false;
     }
