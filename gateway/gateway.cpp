@@ -184,20 +184,7 @@ bool Gateway::receive(int64_t timeout_ns) {
 void Gateway::read(PlantReading* r) {
   if (!armed_) reset();
   ++reads_;
-  const uint32_t wd = cfg_.watchdog_periods() > 0 ? cfg_.watchdog_periods() : 2;
-  // The previous period's command never came when this is the wd-th read without one.
-  // Armed once the loop runs (a cold start's first periods are slow); the wall-clock one always is.
-  const bool armed = !realtime_ || valid_commands_ >= cfg_.watchdog_arm_commands();
-  if (++reads_since_valid_ >= wd && armed && !wd_latched_) {
-    wd_latched_ = true;
-    ++n_.watchdog_trips;
-    refused_reported_ = false;
-    std::fprintf(stderr,
-                 "gateway: watchdog latched in period %llu: no valid command for %u periods (the last in period "
-                 "%llu); torque 0 until an explicit reset\n",
-                 static_cast<unsigned long long>(reads_ - 1), reads_since_valid_,
-                 static_cast<unsigned long long>(last_valid_read_ == 0 ? 0 : last_valid_read_ - 1));
-  }
+  ++reads_since_valid_;  // the watchdog looks at it when this period's command is applied (apply)
   if (reads_ > 1) {
     // Real time: the robot's frame of this period, waited for a fraction of the period only.
     const double wait_s = realtime_ ? std::min(cfg_.reply_timeout_s(), 0.5 * period_s_) : cfg_.reply_timeout_s();
@@ -284,6 +271,24 @@ void Gateway::apply(const double tau_in_nm[2], bool fresh) {
       refused_reported_ = true;
       std::fprintf(stderr, "gateway: valid commands again in period %llu, refused: the watchdog stays latched until "
                    "an explicit reset\n", static_cast<unsigned long long>(reads_ == 0 ? 0 : reads_ - 1));
+    }
+  }
+  if (!(valid && fresh)) {
+    // This period ends without a new valid command: the wd-th such period in a row latches. (At the
+    // read it is too early: a late command of the period before may still come before this one ends,
+    // and a single late command is a deadline miss, not a dead controller.) Armed once the loop runs
+    // (a cold start's first periods are slow); the wall-clock check above always is.
+    const uint32_t wd = cfg_.watchdog_periods() > 0 ? cfg_.watchdog_periods() : 2;
+    const bool armed = !realtime_ || valid_commands_ >= cfg_.watchdog_arm_commands();
+    if (reads_since_valid_ >= wd && armed && !wd_latched_) {
+      wd_latched_ = true;
+      ++n_.watchdog_trips;
+      refused_reported_ = false;
+      std::fprintf(stderr,
+                   "gateway: watchdog latched in period %llu: no valid command for %u periods (the last in period "
+                   "%llu); torque 0 until an explicit reset\n",
+                   static_cast<unsigned long long>(reads_ - 1), reads_since_valid_,
+                   static_cast<unsigned long long>(last_valid_read_ == 0 ? 0 : last_valid_read_ - 1));
     }
   }
   const bool estop = estop_engaged();

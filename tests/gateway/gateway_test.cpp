@@ -151,6 +151,24 @@ TEST(Gateway, EachInjectedFaultIsDetectedCountedAndSafe) {
   }
 }
 
+// One period without a new command is a deadline miss (the held command goes out); the next
+// period's command keeps the watchdog quiet.
+TEST(Gateway, ASingleMissedPeriodDoesNotLatchTheWatchdog) {
+  Robot robot(emulator_config());
+  const config::GatewayConfig g = gateway_config(robot.emu.port());
+  Gateway gw(g, false);
+  PlantReading r;
+  const double tau[2] = {10.0, 1.0};
+  for (int k = 0; k < 20; ++k) {
+    gw.read(&r);
+    if (k % 2) gw.hold(tau);  // every other period late
+    else gw.write(tau);
+    EXPECT_FALSE(gw.watchdog_latched()) << "period " << k;
+    EXPECT_NE(gw.last_command().flags & kCommandEnable, 0) << "period " << k;
+  }
+  EXPECT_EQ(gw.counters().watchdog_trips, 0u);
+}
+
 TEST(Gateway, WatchdogLatchesOnAMissingCommandUntilReset) {
   Robot robot(emulator_config());
   const config::GatewayConfig g = gateway_config(robot.emu.port());
@@ -160,10 +178,16 @@ TEST(Gateway, WatchdogLatchesOnAMissingCommandUntilReset) {
   gw.read(&r);
   gw.write(tau);
   EXPECT_NE(gw.last_command().flags & kCommandEnable, 0);
-  gw.read(&r);  // one period without a command: still armed
+  gw.read(&r);  // one period without a command (the driver holds the last): still armed
+  gw.hold(tau);
   EXPECT_FALSE(gw.watchdog_latched());
-  gw.read(&r);  // two: latched
+  EXPECT_NE(gw.last_command().flags & kCommandEnable, 0);
+  gw.read(&r);  // two: latched at its end, and the torque goes to 0 in that period
+  EXPECT_FALSE(gw.watchdog_latched()) << "a late command of the period before may still come";
+  gw.hold(tau);
   EXPECT_TRUE(gw.watchdog_latched());
+  EXPECT_EQ(gw.last_command().flags & kCommandEnable, 0);
+  gw.read(&r);
   for (int k = 0; k < 5; ++k) {
     gw.write(tau);
     EXPECT_EQ(gw.last_command().flags & kCommandEnable, 0);

@@ -54,9 +54,9 @@ TEST(GatewayWatchdog, HeldCommandsLatchAfterTwoPeriodsAndOnlyAResetThenANewComma
   gw.hold(tau);   // period 1: none came; the held one still goes out
   EXPECT_TRUE(enabled(gw));
   EXPECT_FALSE(gw.watchdog_latched());
-  gw.read(&r);    // period 2: the second without one
-  EXPECT_TRUE(gw.watchdog_latched());
+  gw.read(&r);    // period 2: the second without one: latched when it ends without a command
   gw.hold(tau);
+  EXPECT_TRUE(gw.watchdog_latched());
   EXPECT_FALSE(enabled(gw));
   EXPECT_EQ(gw.last_command().torque_dac_counts[0], 0);
   // A new controller's valid commands are refused while latched.
