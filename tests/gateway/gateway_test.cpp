@@ -11,6 +11,7 @@
 #include <sstream>
 #include <thread>
 
+#include "emulated_robot.h"
 #include "emulator.h"
 #include "gateway.h"
 #include <Eigen/LU>
@@ -24,13 +25,8 @@
 namespace foresight::gateway {
 namespace {
 
-config::EmulatorConfig emulator_config() {
-  config::EmulatorConfig e = default_emulator();
-  e.set_listen_port(0);
-  e.set_lockstep(true);
-  e.set_idle_exit_s(0.3);
-  return e;
-}
+using test_robot::emulator_config;
+using test_robot::Robot;
 
 config::GatewayConfig gateway_config(uint16_t port) {
   config::GatewayConfig g = default_gateway();
@@ -42,13 +38,6 @@ config::GatewayConfig gateway_config(uint16_t port) {
 }
 
 // The emulator served on its own thread for one test.
-struct Robot {
-  explicit Robot(const config::EmulatorConfig& c) : emu(c), th([this] { emu.run(nullptr); }) {}
-  ~Robot() { th.join(); }
-  Emulator emu;
-  std::thread th;
-};
-
 double torque(int k, int j) { return j == 0 ? 20.0 * std::sin(0.01 * k) : 3.0 * std::cos(0.013 * k); }
 
 // Every command the gateway sent is within the DAC's range and the torque limits.

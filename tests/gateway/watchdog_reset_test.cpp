@@ -10,6 +10,7 @@
 #include <fstream>
 #include <thread>
 
+#include "emulated_robot.h"
 #include "emulator.h"
 #include "gateway.h"
 #include "gateway_config.h"
@@ -17,20 +18,8 @@
 namespace foresight::gateway {
 namespace {
 
-struct Robot {
-  explicit Robot(const config::EmulatorConfig& c) : emu(c), th([this] { emu.run(nullptr); }) {}
-  ~Robot() { th.join(); }
-  Emulator emu;
-  std::thread th;
-};
-
-config::EmulatorConfig emulator_config() {
-  config::EmulatorConfig e = default_emulator();
-  e.set_listen_port(0);
-  e.set_lockstep(true);
-  e.set_idle_exit_s(0.3);
-  return e;
-}
+using test_robot::emulator_config;
+using test_robot::Robot;
 
 bool enabled(const Gateway& gw) { return (gw.last_command().flags & kCommandEnable) != 0; }
 
