@@ -167,8 +167,11 @@ TEST(Supervise, KilledControllerIsReportedTorqueGoesSafeAndTheRestartedOneResume
                      10, &m, before_kill),
             0)
       << slurp(log);
+  // The step it joined at is the oldest the transient-local history gave it (how much of that
+  // history has come when it first steps depends on the machine's load: 256 was seen); what matters
+  // is what it commands, checked below: its first command the gateway takes as new answers a step
+  // after the kill, within seconds.
   const long joined_step = std::stol(m[1]);
-  EXPECT_GT(joined_step, 2000) << "the kill came 2 s into the run: the new controller answers the newest step";
   ASSERT_GT(wait_for(log, std::regex("\\[controller\\] controller: rejoined with the latest parameter_estimate \\(of step "
                                      "([0-9]+)\\)"),
                      t_kill, 10, &m, before_kill),
@@ -182,6 +185,10 @@ TEST(Supervise, KilledControllerIsReportedTorqueGoesSafeAndTheRestartedOneResume
   const long refused_period = std::stol(m[1]);
   std::printf("restarted controller commands again %.2f s after the kill, in period %ld (refused while latched)\n",
               refused_s, refused_period);
+  // A command is new only for a step past the last one applied (the plant driver holds otherwise):
+  // the restarted controller answers the run's current steps, not its history.
+  EXPECT_GT(refused_period, latched) << "the restarted controller's first new command is for a step after the kill";
+  EXPECT_LT(refused_s, 5.0) << "restart back-off 1 s, then start-up";
   EXPECT_EQ(slurp(log).find("writers for robot"), std::string::npos) << "the restart was taken for a second writer";
 
   // The explicit reset: torque again from the restarted controller's next command.
