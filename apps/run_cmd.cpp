@@ -31,7 +31,7 @@
 #include "mpc/controller.h"
 #include "mpc/controller_config.h"
 #include "planner/planner_config.h"
-#include "plant/arm.h"
+#include "recording/recording_tools.h"
 #include "plant/plant_config.h"
 #include "progress.h"
 #include "recorder_config.h"
@@ -440,12 +440,7 @@ RunResult run_scenario(const RunOptions& o) {
     ws.attach(mon.health_reader());
     StopWake wake(&ws);
 
-    const plant::ArmParams arm = plant::arm_params(plant.arm());
-    auto tip = [arm](const double q[2], double tip_m[2]) {
-      const plant::Vec2 x = plant::forward_kinematics(arm, plant::Vec2(q[0], q[1]));
-      tip_m[0] = x[0];
-      tip_m[1] = x[1];
-    };
+    const SeriesBuilder::TipOf tip = rec::arm_tip(plant.arm());
     std::vector<std::unique_ptr<ArmWatch>> arms;
     for (uint32_t r = 1; r <= n_arms; ++r) {
       arms.push_back(std::make_unique<ArmWatch>(tip));

@@ -45,14 +45,17 @@ config::PlantConfig recorded_plant(const Recording& r) {
   return p;
 }
 
+SeriesBuilder::TipOf arm_tip(const config::ArmConfig& arm) {
+  return [p = plant::arm_params(arm)](const double q_rad[2], double tip_m[2]) {
+    const plant::Vec2 x = plant::forward_kinematics(p, plant::Vec2(q_rad[0], q_rad[1]));
+    tip_m[0] = x[0];
+    tip_m[1] = x[1];
+  };
+}
+
 Measures measure_recording(const Recording& r, uint32_t robot_id) {
   // Without truth (a gateway run) the tip comes from the measured joints through the recorded arm.
-  const plant::ArmParams arm = plant::arm_params(recorded_plant(r).arm());
-  SeriesBuilder b([arm](const double q[2], double tip[2]) {
-    const plant::Vec2 x = plant::forward_kinematics(arm, plant::Vec2(q[0], q[1]));
-    tip[0] = x[0];
-    tip[1] = x[1];
-  });
+  SeriesBuilder b(arm_tip(recorded_plant(r).arm()));
   Decoders dec(r);
   for (const auto& m : r.messages) {
     Sample* s = dec.decode(m);
@@ -160,12 +163,13 @@ std::vector<StepRow> step_rows(const Recording& r) {
       }
     return out;
   }
-  const plant::ArmParams arm = plant::arm_params(recorded_plant(r).arm());
+  const SeriesBuilder::TipOf tip_of = arm_tip(recorded_plant(r).arm());
   for (auto& [seq, w] : rows) {
     const auto it = measured.find(seq);
     if (it == measured.end() || !it->second.js) continue;
     const Measured& v = it->second;
-    const plant::Vec2 tip = plant::forward_kinematics(arm, plant::Vec2(v.q[0], v.q[1]));
+    double tip[2];
+    tip_of(v.q, tip);
     w.t_s = v.t_s;
     w.q1 = v.q[0];
     w.q2 = v.q[1];

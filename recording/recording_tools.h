@@ -11,6 +11,7 @@
 #include "config.pb.h"
 #include "measures.h"
 #include "recording.h"
+#include "series.h"
 
 namespace foresight::rec {
 
@@ -22,6 +23,10 @@ Measures measure_recording(const Recording& r, uint32_t robot_id = 0);
 
 // The plant configuration a recording carries (its "plant" configuration over the defaults).
 config::PlantConfig recorded_plant(const Recording& r);
+
+// The tip position (m) of joint angles (rad) through `arm`'s forward kinematics: how a run without
+// truth is measured (the live run's monitor and the recording tools).
+SeriesBuilder::TipOf arm_tip(const config::ArmConfig& arm);
 
 // Writes one CSV per topic into dir (created): `<short_name>.csv`, a header row of field names
 // (log_time_ns first, arrays as name_0, name_1), one row per sample. Returns the files written.
