@@ -156,6 +156,8 @@ LatencyStats read_latency(const fs::path& p) {
     s.p50_us = j.at("latency_us_p50").get<double>();
     s.p99_us = j.at("latency_us_p99").get<double>();
     s.max_us = j.at("latency_us_max").get<double>();
+    s.late = j.value("latency_late", uint64_t{0});
+    s.unanswered = j.value("latency_unanswered", uint64_t{0});
   } catch (const std::exception& e) {
     std::fprintf(stderr, "foresight run: %s is not a latency file (%s); no latency reported\n", p.string().c_str(), e.what());
     return {};
@@ -793,10 +795,11 @@ int run(int argc, char** argv) {
   if (o.realtime)
     std::fprintf(stderr,
                  "foresight run: real time: %llu deadline misses of %zu steps (%.2f %%); sensor -> command latency "
-                 "p50 %.1f us, p99 %.1f us, max %.1f us\n",
+                 "p50 %.1f us, p99 %.1f us, max %.1f us (late answers included: %llu; never answered: %llu)\n",
                  static_cast<unsigned long long>(r.measures.deadline_misses), r.series.size(),
                  r.series.size() ? 100.0 * static_cast<double>(r.measures.deadline_misses) / static_cast<double>(r.series.size()) : 0.0,
-                 r.latency.p50_us, r.latency.p99_us, r.latency.max_us);
+                 r.latency.p50_us, r.latency.p99_us, r.latency.max_us, static_cast<unsigned long long>(r.latency.late),
+                 static_cast<unsigned long long>(r.latency.unanswered));
   return 0;
 }
 

@@ -1,6 +1,7 @@
 #include "plant_driver.h"
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <ctime>
 #include <optional>
@@ -39,13 +40,14 @@ int run_plant(PlantInterface& plant, const config::RuntimeConfig& rt, const conf
   const bool lockstep = rt.clock() == config::LOCKSTEP;
   const int64_t step_timeout_ns = static_cast<int64_t>(rt.step_timeout_s() * 1e9);
   const int64_t period_ns = static_cast<int64_t>(period_s * 1e9 + 0.5);
-  int64_t next_tick_ns = steady_now_ns();
+  PeriodClock clock(steady_now_ns(), period_ns);  // real time
   double tau[2] = {0.0, 0.0};
   PlantReading reading;
   uint64_t k = 0;
   std::string why;
   auto take = [&] { return binder.poll([](const InputBase&) { return true; }, 64); };
   StepLatency latency(o.name, steps);  // sensor samples out -> command in (reported only, never fed back)
+  uint64_t skipped = 0;                // real time: periods passed while the loop itself was not running
   // Real time: the step of the newest command applied, and whether one came this period (else the
   // held one is applied again; before the first, the torque is 0).
   std::optional<uint64_t> applied_seq;
@@ -58,9 +60,16 @@ int run_plant(PlantInterface& plant, const config::RuntimeConfig& rt, const conf
       why = std::move(conflict);
       break;
     }
+    if (!lockstep) {
+      // Whole periods passed while this process was not scheduled: deadline misses, and the step
+      // starts in the current period (a gateway would count catch-up steps toward its watchdog).
+      const uint64_t n = clock.catch_up(steady_now_ns());
+      node.counters().deadline_misses += n;
+      skipped += n;
+    }
     plant.read(&reading);
     ports.publish(reading, k, step_stamp_ns(k, period_s));
-    latency.sent(k, steady_now_ns());
+    latency.sent(k, steady_now_ns(), lockstep ? INT64_MAX : clock.deadline_ns());
     if (k == steps) break;
     if (lockstep) {
       // Wait for the command that answers step k; nothing else moves the plant on.
@@ -81,18 +90,20 @@ int run_plant(PlantInterface& plant, const config::RuntimeConfig& rt, const conf
       }
     } else {
       // Real time: the command of step k must come before the next tick; else the last is held.
-      next_tick_ns += period_ns;
-      bool exact = false, any = false;
+      const int64_t deadline_ns = clock.deadline_ns();
+      bool exact = false, any = false, in_time = false;
       uint64_t seq = 0;
       for (;;) {
         take();
         exact = ports.newest_command(k, tau, &any, &seq);
-        const int64_t left = next_tick_ns - steady_now_ns();
+        const int64_t now = steady_now_ns();
+        if (any) latency.answered(seq, now);  // a late answer to an earlier step counts too
+        const int64_t left = deadline_ns - now;
+        in_time = exact && left >= 0;  // taken after the tick (this process ran late): applied, but a miss
         if (exact || left <= 0 || stop_requested()) break;
         ws.wait(left);
       }
-      if (!exact) ++node.counters().deadline_misses;
-      else latency.answered(k, steady_now_ns());
+      if (!in_time) ++node.counters().deadline_misses;
       fresh = !any || !applied_seq || seq > *applied_seq;
       if (any && fresh) applied_seq = seq;
     }
@@ -101,7 +112,8 @@ int run_plant(PlantInterface& plant, const config::RuntimeConfig& rt, const conf
     if (fresh) plant.write(tau);
     else plant.hold(tau);
     if (!lockstep) {
-      const int64_t left = next_tick_ns - steady_now_ns();
+      clock.next();
+      const int64_t left = clock.start_ns() - steady_now_ns();
       if (left > 0) {
         timespec ts{static_cast<time_t>(left / 1000000000), static_cast<long>(left % 1000000000)};
         nanosleep(&ts, nullptr);
@@ -113,6 +125,12 @@ int run_plant(PlantInterface& plant, const config::RuntimeConfig& rt, const conf
       break;
     }
   }
+  if (skipped > 0)
+    std::fprintf(stderr, "%s: %llu periods passed while the loop itself was not scheduled (counted as deadline misses)\n",
+                 o.name.c_str(), static_cast<unsigned long long>(skipped));
+  // A run that ends in a safety latch (a gateway's watchdog or emergency stop, never reset) held
+  // the arm at zero torque: it did not do its scenario.
+  if (why.empty() && !stop_requested()) why = plant.end_fault();
   const PlantHealth h = plant.health();
   node.counters().clamped = h.clamped;
   node.counters().rejected = ports.rejected();

@@ -45,6 +45,9 @@ class PlantInterface {
   virtual bool failed() const = 0;
   // Counters and a message (formatted: for Health at the end, or once it failed).
   virtual PlantHealth health() const = 0;
+  // At the end of a run: why it cannot count as done although the plant went on (a gateway still
+  // latched in its safe state); empty if nothing.
+  virtual std::string end_fault() const { return ""; }
 };
 
 // The plant side of the loop's topics: publishes a reading as step k and finds the command that

@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
+#include <cstdint>
 #include <cstring>
 #include <fstream>
 
@@ -90,38 +91,91 @@ LatencyStats latency_stats(const std::vector<int64_t>& ns) {
   return s;
 }
 
-std::string latency_json(const LatencyStats& s) {
-  char b[256];
+std::string latency_json(const LatencyStats& s, const std::vector<std::pair<uint64_t, int64_t>>& misses) {
+  char b[384];
   std::snprintf(b, sizeof b,
                 "{\n  \"latency_samples\": %llu,\n  \"latency_us_p50\": %.1f,\n  \"latency_us_p99\": %.1f,\n"
-                "  \"latency_us_max\": %.1f\n}\n",
-                static_cast<unsigned long long>(s.samples), s.p50_us, s.p99_us, s.max_us);
-  return b;
+                "  \"latency_us_max\": %.1f,\n  \"latency_late\": %llu,\n  \"latency_unanswered\": %llu",
+                static_cast<unsigned long long>(s.samples), s.p50_us, s.p99_us, s.max_us,
+                static_cast<unsigned long long>(s.late), static_cast<unsigned long long>(s.unanswered));
+  std::string j = b;
+  if (!misses.empty()) {
+    j += ",\n  \"missed_steps\": [";
+    for (size_t i = 0; i < misses.size(); ++i) {
+      std::snprintf(b, sizeof b, "%s[%llu, %.1f]", i ? ", " : "", static_cast<unsigned long long>(misses[i].first),
+                    misses[i].second < 0 ? -1.0 : static_cast<double>(misses[i].second) * 1e-3);
+      j += b;
+    }
+    j += "]";
+  }
+  return j + "\n}\n";
 }
 
-StepLatency::StepLatency(std::string who, uint64_t steps) : who_(std::move(who)) { lat_ns_.reserve(steps + 1); }
+uint64_t PeriodClock::catch_up(int64_t now_ns) {
+  const int64_t behind_ns = now_ns - start_ns_;
+  if (behind_ns < period_ns_) return 0;
+  const int64_t n = behind_ns / period_ns_;
+  start_ns_ += n * period_ns_;
+  return static_cast<uint64_t>(n);
+}
+
+StepLatency::StepLatency(std::string who, uint64_t steps)
+    : who_(std::move(who)), sent_ns_(steps + 1, -1), due_ns_(steps + 1, INT64_MAX), answer_ns_(steps + 1, -1) {}
 
 StepLatency::~StepLatency() {
-  if (lat_ns_.empty()) return;
-  const LatencyStats s = latency_stats(lat_ns_);
-  std::fprintf(stderr, "%s: sensor -> command latency over %llu steps: p50 %.1f us, p99 %.1f us, max %.1f us\n",
-               who_.c_str(), static_cast<unsigned long long>(s.samples), s.p50_us, s.p99_us, s.max_us);
+  if (sent_count_ == 0) return;
+  const LatencyStats s = stats();
+  std::fprintf(stderr,
+               "%s: sensor -> command latency over %llu answered steps: p50 %.1f us, p99 %.1f us, max %.1f us; "
+               "%llu answered late, %llu never\n",
+               who_.c_str(), static_cast<unsigned long long>(s.samples), s.p50_us, s.p99_us, s.max_us,
+               static_cast<unsigned long long>(s.late), static_cast<unsigned long long>(s.unanswered));
   const char* path = std::getenv(kLatencyFileEnv);
   if (!path || !*path) return;
   std::ofstream f(path);
-  f << latency_json(s);
+  // The first step's time on CLOCK_MONOTONIC: a step's misses can be found in a system trace
+  // (perf record -k CLOCK_MONOTONIC) at start + k periods.
+  std::string j = latency_json(s, misses(1000));
+  j.insert(j.size() - 3, ",\n  \"start_monotonic_ns\": " + std::to_string(sent_ns_[0] >= 0 ? sent_ns_[0] : 0));
+  f << j;
   if (!f) std::fprintf(stderr, "%s: %s cannot be written\n", who_.c_str(), path);
 }
 
-void StepLatency::sent(uint64_t k, int64_t now_ns) {
-  sent_k_ = k;
-  sent_ns_ = now_ns;
+void StepLatency::sent(uint64_t k, int64_t now_ns, int64_t deadline_ns) {
+  if (k >= sent_ns_.size() || sent_ns_[k] >= 0) return;
+  sent_ns_[k] = now_ns;
+  due_ns_[k] = deadline_ns;
+  last_sent_ = k;
+  ++sent_count_;
 }
 
 void StepLatency::answered(uint64_t k, int64_t now_ns) {
-  if (k != sent_k_ || lat_ns_.size() == lat_ns_.capacity()) return;
-  lat_ns_.push_back(now_ns - sent_ns_);
-  sent_k_ = UINT64_MAX;
+  if (k >= sent_ns_.size() || sent_ns_[k] < 0 || answer_ns_[k] >= 0) return;
+  answer_ns_[k] = now_ns;
+}
+
+std::vector<int64_t> StepLatency::samples_ns() const {
+  std::vector<int64_t> ns;
+  for (size_t k = 0; k < sent_ns_.size(); ++k)
+    if (sent_ns_[k] >= 0 && answer_ns_[k] >= 0) ns.push_back(answer_ns_[k] - sent_ns_[k]);
+  return ns;
+}
+
+LatencyStats StepLatency::stats() const {
+  LatencyStats s = latency_stats(samples_ns());
+  for (const auto& [k, ns] : misses(SIZE_MAX)) (ns < 0 ? s.unanswered : s.late) += 1;
+  return s;
+}
+
+std::vector<std::pair<uint64_t, int64_t>> StepLatency::misses(size_t max) const {
+  std::vector<std::pair<uint64_t, int64_t>> m;
+  for (size_t k = 0; k < sent_ns_.size() && m.size() < max; ++k) {
+    // The last step sent ends the run (or was cut by a stop): nothing is due to answer it.
+    if (sent_ns_[k] < 0 || (k == last_sent_ && answer_ns_[k] < 0)) continue;
+    if (answer_ns_[k] < 0) m.emplace_back(k, -1);
+    else if (answer_ns_[k] > due_ns_[k]) m.emplace_back(k, answer_ns_[k] - sent_ns_[k]);
+  }
+  return m;
 }
 
 }  // namespace foresight

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "config.pb.h"
@@ -32,40 +33,71 @@ std::vector<std::string> apply_realtime(const config::RealtimeSettings& s);
 // every refusal, prefixed by `who`. Returns the number of refusals (0 also when unset).
 int apply_realtime_from_env(const std::string& who);
 
-// Latency percentiles of a series of samples, µs.
+// Latency percentiles of a series of samples, µs, and how the steps were answered.
 struct LatencyStats {
-  uint64_t samples = 0;
+  uint64_t samples = 0;     // steps answered (in time or late)
   double p50_us = 0, p99_us = 0, max_us = 0;
+  uint64_t late = 0;        // answered after their deadline (a deadline miss, counted in the stats)
+  uint64_t unanswered = 0;  // sent, but no command of theirs ever came (superseded or lost)
 };
 
 // Nearest-rank percentiles (p50, p99; measures.h percentile) and the max of ns samples, in µs.
 LatencyStats latency_stats(const std::vector<int64_t>& ns);
 
 // Sensor-to-command latency of a plant in real time: from publishing step k's sensor samples to
-// taking step k's command. Preallocated for the run's steps: no allocation in the step.
+// the first command of step k, in time or after its deadline. Preallocated for the run's steps: no
+// allocation in the step. A late answer counts at its real latency, so a miss shows in p99 and max.
 class StepLatency {
  public:
-  // Room for `steps` steps; `who` prefixes the summary line.
+  // Room for steps 0..steps; `who` prefixes the summary line.
   StepLatency(std::string who, uint64_t steps);
   StepLatency(const StepLatency&) = delete;
   StepLatency& operator=(const StepLatency&) = delete;
-  // Prints the summary and writes $FORESIGHT_LATENCY_FILE (when set and samples exist).
+  // Prints the summary and writes $FORESIGHT_LATENCY_FILE (when set and steps were sent).
   ~StepLatency();
-  // Step k's sensor samples left at now_ns.
-  void sent(uint64_t k, int64_t now_ns);
-  // Step k's command was taken at now_ns (the first time only counts).
+  // Step k's sensor samples left at now_ns; its command is due by deadline_ns (steady clock, ns).
+  void sent(uint64_t k, int64_t now_ns, int64_t deadline_ns = INT64_MAX);
+  // A command of step k was taken at now_ns (the first time only counts; steps not sent are ignored).
   void answered(uint64_t k, int64_t now_ns);
-  // The answered steps' latencies, ns.
-  const std::vector<int64_t>& samples_ns() const { return lat_ns_; }
+  // Every answered step's latency, ns, in step order (allocates: for the end of a run).
+  std::vector<int64_t> samples_ns() const;
+  // The stats of the steps sent so far (allocates: for the end of a run).
+  LatencyStats stats() const;
+  // Up to `max` steps whose answer came after their period, or never: (step, latency ns; -1 never).
+  std::vector<std::pair<uint64_t, int64_t>> misses(size_t max) const;
 
  private:
   std::string who_;
-  uint64_t sent_k_ = UINT64_MAX;
-  int64_t sent_ns_ = 0;
-  std::vector<int64_t> lat_ns_;
+  std::vector<int64_t> sent_ns_;    // per step, -1 until sent
+  std::vector<int64_t> due_ns_;     // per step, its deadline
+  std::vector<int64_t> answer_ns_;  // per step, -1 until answered
+  uint64_t sent_count_ = 0;
+  uint64_t last_sent_ = 0;
 };
 
-// The JSON text of latency stats, as the latency file holds it.
-std::string latency_json(const LatencyStats& s);
+// The period clock of a real-time loop: the current period's start and end, steady-clock ns. A
+// step that starts a whole period or more after its tick starts in the current period instead: the
+// periods passed are skipped (and counted), not run as a burst of catch-up steps no one could answer.
+class PeriodClock {
+ public:
+  // The first period starts at start_ns.
+  PeriodClock(int64_t start_ns, int64_t period_ns) : start_ns_(start_ns), period_ns_(period_ns) {}
+  // At a step's start: moves to the period now_ns is in when whole periods have passed; returns how many.
+  uint64_t catch_up(int64_t now_ns);
+  // The current period's start.
+  int64_t start_ns() const { return start_ns_; }
+  // The current period's end: the deadline of its step's command.
+  int64_t deadline_ns() const { return start_ns_ + period_ns_; }
+  // To the next period.
+  void next() { start_ns_ += period_ns_; }
+
+ private:
+  int64_t start_ns_;
+  int64_t period_ns_;
+};
+
+// The JSON text of latency stats, as the latency file holds it; `misses` (step, latency ns or -1)
+// are listed after the stats.
+std::string latency_json(const LatencyStats& s, const std::vector<std::pair<uint64_t, int64_t>>& misses = {});
 
 }  // namespace foresight

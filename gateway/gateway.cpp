@@ -256,6 +256,7 @@ void Gateway::apply(const double tau_in_nm[2], bool fresh) {
   if (realtime_ && last_valid_ns_ != 0 && cfg_.watchdog_timeout_s() > 0 &&
       now - last_valid_ns_ > static_cast<int64_t>(cfg_.watchdog_timeout_s() * 1e9) && !wd_latched_) {
     wd_latched_ = true;
+    wd_latched_read_ = reads_;
     ++n_.watchdog_trips;
   }
   if (valid && fresh) {
@@ -282,6 +283,7 @@ void Gateway::apply(const double tau_in_nm[2], bool fresh) {
     const bool armed = !realtime_ || valid_commands_ >= cfg_.watchdog_arm_commands();
     if (reads_since_valid_ >= wd && armed && !wd_latched_) {
       wd_latched_ = true;
+      wd_latched_read_ = reads_;
       ++n_.watchdog_trips;
       refused_reported_ = false;
       std::fprintf(stderr,
@@ -409,6 +411,15 @@ PlantHealth Gateway::health() const {
     if (n > 0) m += std::string(", ") + what + " " + std::to_string(n);
   h.message = std::move(m);
   return h;
+}
+
+std::string Gateway::end_fault() const {
+  const auto period = [](uint64_t reads) { return std::to_string(reads == 0 ? 0 : reads - 1); };
+  if (wd_latched_)
+    return "the watchdog latched in period " + period(wd_latched_read_) + " and was not reset: torque 0 for the last " +
+           std::to_string(reads_ - wd_latched_read_ + 1) + " of " + std::to_string(reads_) + " periods";
+  if (estop_latched_) return "the emergency stop was engaged at the end of the run (torque 0; not reset)";
+  return "";
 }
 
 std::string Gateway::latency_summary() const {

@@ -55,6 +55,8 @@ class Gateway final : public PlantInterface {
   bool has_truth() const override { return false; }
   bool failed() const override { return link_dead_; }
   PlantHealth health() const override;
+  // A watchdog or emergency-stop latch still set: the arm was held at zero torque to the end.
+  std::string end_fault() const override;
   const GatewayCounters& counters() const { return n_; }
   bool watchdog_latched() const { return wd_latched_; }
   // The last command frame sent (what the robot was told).
@@ -105,6 +107,7 @@ class Gateway final : public PlantInterface {
   bool valid_since_reset_ = true;  // a valid command came since the last explicit reset (else hold sends 0)
   bool refused_reported_ = false;  // said once per latch that valid commands are refused until a reset
   uint64_t last_valid_read_ = 0;   // reads_ at the last valid command
+  uint64_t wd_latched_read_ = 0;   // reads_ when the watchdog last latched
   uint64_t valid_commands_ = 0;    // valid commands so far (the period watchdog arms after watchdog_arm_commands)
   uint64_t reads_ = 0;
   std::vector<int64_t> latency_ns_;

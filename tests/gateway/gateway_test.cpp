@@ -133,8 +133,8 @@ TEST(Gateway, EachInjectedFaultIsDetectedCountedAndSafe) {
     EXPECT_GT(gw.health().faults, 0u);
     // Health carries 255 characters: the cause comes first and only counters that moved follow.
     EXPECT_LE(gw.health().message.size(), 255u) << gw.health().message;
-    if (fc.fails) EXPECT_EQ(gw.health().message.rfind("link dead", 0), 0u) << gw.health().message;
     if (fc.fails) {
+      EXPECT_EQ(gw.health().message.rfind("link dead", 0), 0u) << gw.health().message;
       EXPECT_EQ(gw.last_command().flags & kCommandEnable, 0);
     }
   }
@@ -184,11 +184,14 @@ TEST(Gateway, WatchdogLatchesOnAMissingCommandUntilReset) {
     gw.read(&r);
   }
   EXPECT_EQ(gw.counters().watchdog_trips, 1u);
+  // A run that ended here held the arm at zero torque: it says so, with the period it latched in.
+  EXPECT_EQ(gw.end_fault(), "the watchdog latched in period 2 and was not reset: torque 0 for the last 7 of 9 periods");
   gw.reset();
   gw.read(&r);
   gw.write(tau);
   EXPECT_FALSE(gw.watchdog_latched());
   EXPECT_NE(gw.last_command().flags & kCommandEnable, 0);
+  EXPECT_EQ(gw.end_fault(), "") << "reset: the run may end well";
 }
 
 TEST(Gateway, LimitsNonFiniteAndEmergencyStop) {
@@ -227,6 +230,7 @@ TEST(Gateway, LimitsNonFiniteAndEmergencyStop) {
   gw.write(big);  // latched: the file's removal does not re-arm
   EXPECT_EQ(gw.last_command().flags & kCommandEnable, 0);
   EXPECT_GE(gw.counters().estop, 2u);
+  EXPECT_NE(gw.end_fault().find("emergency stop"), std::string::npos) << gw.end_fault();
 }
 
 TEST(Gateway, LockstepRunsAreBitIdentical) {

@@ -68,7 +68,7 @@ TEST(NoAllocation, StepLatencyAllocatesNothingInTheStep) {
   StepLatency l("test", 1000);
   g_counting = true;
   for (uint64_t k = 0; k < 1000; ++k) {
-    l.sent(k, static_cast<int64_t>(k) * 1000);
+    l.sent(k, static_cast<int64_t>(k) * 1000, static_cast<int64_t>(k + 1) * 1000);
     l.answered(k, static_cast<int64_t>(k) * 1000 + 50);
   }
   g_counting = false;

@@ -98,15 +98,83 @@ TEST(Realtime, LatencyPercentilesAreNearestRank) {
   EXPECT_EQ(latency_stats({}).samples, 0u);
 }
 
-TEST(Realtime, StepLatencyCountsOnlyTheAnswerToTheStepSent) {
+TEST(Realtime, StepLatencyCountsTheFirstAnswerOfEachStepSent) {
   StepLatency l("test", 4);
   l.sent(0, 1000);
   l.answered(0, 5000);
   l.answered(0, 9000);  // a second answer to the same step: not counted
   l.sent(1, 10000);
   l.answered(2, 12000);  // an answer to a step not sent yet: not counted
-  ASSERT_EQ(l.samples_ns().size(), 1u);
-  EXPECT_EQ(l.samples_ns()[0], 4000);
+  const std::vector<int64_t> ns = l.samples_ns();
+  ASSERT_EQ(ns.size(), 1u);
+  EXPECT_EQ(ns[0], 4000);
+}
+
+// A late answer is a deadline miss, and its latency is in the stats: a miss is not invisible in
+// p99 and max. A step no command ever answered is counted apart; the last step sent is not due.
+TEST(Realtime, StepLatencyCountsLateAnswersAtTheirLatencyAndUnansweredSteps) {
+  const int64_t period = 1000000;
+  StepLatency l("test", 200);
+  for (uint64_t k = 0; k < 100; ++k) {
+    const int64_t t = static_cast<int64_t>(k) * period;
+    l.sent(k, t, t + period);
+    if (k == 10) continue;                 // never answered: step 11's command came first
+    if (k == 20) l.answered(k, t + 3 * period);  // 3 ms late
+    else l.answered(k, t + 200000);
+  }
+  const LatencyStats s = l.stats();
+  EXPECT_EQ(s.samples, 99u);  // 100 sent, step 10 never answered
+  EXPECT_EQ(s.late, 1u);
+  EXPECT_EQ(s.unanswered, 1u);
+  EXPECT_DOUBLE_EQ(s.max_us, 3000.0);
+  EXPECT_DOUBLE_EQ(s.p50_us, 200.0);
+  const auto m = l.misses(10);
+  ASSERT_EQ(m.size(), 2u);
+  EXPECT_EQ(m[0].first, 10u);
+  EXPECT_EQ(m[0].second, -1);
+  EXPECT_EQ(m[1].first, 20u);
+  EXPECT_EQ(m[1].second, 3 * period);
+  // The file's text carries them.
+  const std::string j = latency_json(s, m);
+  EXPECT_NE(j.find("\"latency_late\": 1"), std::string::npos) << j;
+  EXPECT_NE(j.find("\"missed_steps\": [[10, -1.0], [20, 3000.0]]"), std::string::npos) << j;
+}
+
+// Late is after the step's deadline (the next tick), not a period after its samples left: a
+// step sent 0.6 ms into its period and answered 0.5 ms later missed it.
+TEST(Realtime, StepLatencyJudgesLatenessByTheDeadline) {
+  StepLatency l("test", 10);
+  l.sent(0, 600000, 1000000);
+  l.answered(0, 1100000);
+  l.sent(1, 1000000, 2000000);
+  l.answered(1, 1900000);
+  const LatencyStats s = l.stats();
+  EXPECT_EQ(s.late, 1u);
+  EXPECT_DOUBLE_EQ(s.max_us, 900.0);
+}
+
+// A step that starts within its period keeps it; one that starts whole periods late starts in the
+// current period, and the periods passed are counted (they are deadline misses, not catch-up steps).
+TEST(Realtime, PeriodClockSkipsThePeriodsAStalledLoopMissedAndCountsThem) {
+  const int64_t p = 1000000;
+  PeriodClock c(0, p);
+  EXPECT_EQ(c.catch_up(999999), 0u);  // late within the period: same period
+  EXPECT_EQ(c.deadline_ns(), p);
+  c.next();
+  EXPECT_EQ(c.start_ns(), p);
+  EXPECT_EQ(c.catch_up(p + 3500000), 3u);  // 3.5 periods late: periods 1, 2, 3 passed
+  EXPECT_EQ(c.start_ns(), 4 * p);
+  EXPECT_EQ(c.deadline_ns(), 5 * p);
+  EXPECT_EQ(c.catch_up(4 * p + 10), 0u);
+}
+
+TEST(Realtime, StepLatencyDoesNotCountTheLastStepSentAsUnanswered) {
+  StepLatency l("test", 10);
+  l.sent(0, 0, 1000000);
+  l.answered(0, 100);
+  l.sent(1, 1000000, 2000000);  // the run ends here
+  EXPECT_EQ(l.stats().unanswered, 0u);
+  EXPECT_TRUE(l.misses(10).empty());
 }
 
 }  // namespace
