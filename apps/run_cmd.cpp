@@ -780,6 +780,8 @@ int run(int argc, char** argv) {
   o.with_estimators = !no_estimators;
   o.progress = !quiet;
   o.auto_domain = domain->count() == 0;
+  if (o.realtime)
+    for (const std::string& n : realtime_host_notes()) std::fprintf(stderr, "foresight run: real time: note: %s\n", n.c_str());
   const RunResult r = run_scenario(o);
   std::printf("%s", o.arms > 1 && !r.arms.empty() ? arms_measures_file(r, r.ok, r.error).c_str()
                                                   : measures_file(r.measures, r.ok, r.error, r.latency).c_str());

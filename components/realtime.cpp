@@ -79,6 +79,26 @@ int apply_realtime_from_env(const std::string& who) {
   return static_cast<int>(refused.size());
 }
 
+std::vector<std::string> realtime_host_notes(const std::string& sysfs_root) {
+  std::vector<std::string> notes;
+  const std::string dir = sysfs_root + "/kernel/mm/damon/admin/kdamonds";
+  std::ifstream nf(dir + "/nr_kdamonds");
+  int n = 0;
+  if (!(nf >> n)) return notes;
+  for (int i = 0; i < n; ++i) {
+    const std::string k = dir + "/" + std::to_string(i);
+    std::string state;
+    std::ifstream(k + "/state") >> state;
+    if (state != "on") continue;
+    std::string ops;
+    std::ifstream(k + "/contexts/0/operations") >> ops;
+    notes.push_back("DAMON kdamond " + std::to_string(i) + " is on (" + (ops.empty() ? "?" : ops) +
+                    " monitoring): its scans stall real-time processes for up to a few hundred us every sample "
+                    "interval; a real-time host turns it off (echo off > " + k + "/state)");
+  }
+  return notes;
+}
+
 LatencyStats latency_stats(const std::vector<int64_t>& ns) {
   LatencyStats s;
   s.samples = ns.size();

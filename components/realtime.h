@@ -33,6 +33,12 @@ std::vector<std::string> apply_realtime(const config::RealtimeSettings& s);
 // every refusal, prefixed by `who`. Returns the number of refusals (0 also when unset).
 int apply_realtime_from_env(const std::string& who);
 
+// What of this host is known to stall real-time processes, one note each (empty: nothing found).
+// Read only: DAMON's kdamond threads (a paddr monitor with a reclaim scheme scans every page's
+// accessed bit every sample interval, and its bursts coincided with 4 in 10 deadline misses here).
+// `sysfs_root` is /sys (a test passes its own tree).
+std::vector<std::string> realtime_host_notes(const std::string& sysfs_root = "/sys");
+
 // Latency percentiles of a series of samples, µs, and how the steps were answered.
 struct LatencyStats {
   uint64_t samples = 0;     // steps answered (in time or late)

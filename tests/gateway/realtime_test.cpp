@@ -1,11 +1,14 @@
 // Real-time settings of the launch file (components/realtime.h): checks, what a launch hands each
-// child, refusals reported with the setting and errno, and the latency statistics.
+// child, refusals reported with the setting and errno, the latency statistics, the period clock
+// and the host check.
 #include <gtest/gtest.h>
 
 #include <sched.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "config.h"
@@ -166,6 +169,24 @@ TEST(Realtime, PeriodClockSkipsThePeriodsAStalledLoopMissedAndCountsThem) {
   EXPECT_EQ(c.start_ns(), 4 * p);
   EXPECT_EQ(c.deadline_ns(), 5 * p);
   EXPECT_EQ(c.catch_up(4 * p + 10), 0u);
+}
+
+// The host check reads DAMON's sysfs tree: a kdamond that is on gets a note naming how to turn it
+// off; one that is off, or no DAMON at all, none.
+TEST(Realtime, HostNotesNameARunningKdamond) {
+  const std::string root = std::string(::testing::TempDir()) + "/sys_damon";
+  const std::string k = root + "/kernel/mm/damon/admin/kdamonds";
+  std::filesystem::create_directories(k + "/0/contexts/0");
+  std::filesystem::create_directories(k + "/1/contexts/0");
+  std::ofstream(k + "/nr_kdamonds") << "2\n";
+  std::ofstream(k + "/0/state") << "off\n";
+  std::ofstream(k + "/1/state") << "on\n";
+  std::ofstream(k + "/1/contexts/0/operations") << "paddr\n";
+  const auto notes = realtime_host_notes(root);
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_NE(notes[0].find("kdamond 1 is on (paddr"), std::string::npos) << notes[0];
+  EXPECT_NE(notes[0].find(k + "/1/state"), std::string::npos) << notes[0];
+  EXPECT_TRUE(realtime_host_notes(root + "/none").empty());
 }
 
 TEST(Realtime, StepLatencyDoesNotCountTheLastStepSentAsUnanswered) {
