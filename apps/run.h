@@ -40,6 +40,7 @@ struct RunOptions {
   bool realtime = false;               // steady-clock real time instead of lockstep
   bool realtime_settings = true;       // with realtime: SCHED_FIFO, CPUs and mlockall per component (realtime_plan)
   bool with_nlp = false;               // run the full-horizon NLP beside the loop (foresight nlp)
+  bool configs_only = false;           // write the run folder (configurations, launch.textproto) and start nothing
   std::string plant_kind = "plant";    // plant: the sim plant; gateway: the emulator behind the gateway
   std::string security_dir;            // DDS Security on with this `foresight security init` folder; empty: off
   uint32_t arms = 1;                   // independent arms on the domain, robot ids 1..arms, each its own processes

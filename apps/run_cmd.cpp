@@ -407,6 +407,10 @@ RunResult run_scenario(const RunOptions& o) {
     if (launch.component_size() > kLaunchComponentsMax)
       std::fprintf(stderr, "foresight run: warning: launch.textproto lists %d components; `foresight launch` takes "
                    "at most %d, so this run cannot be replayed from it\n", launch.component_size(), kLaunchComponentsMax);
+    if (o.configs_only) {
+      res.ok = true;
+      return res;
+    }
 
     // The monitor joins the run as a component of every arm: each plant waits for it, so it misses nothing.
     Node mon("monitor", plant.runtime(), dds);
@@ -774,15 +778,26 @@ int run(int argc, char** argv) {
   bool no_record = false, quiet = false;
   app.add_flag("--no-record", no_record, "do not record the topics to DIR/run.mcap");
   app.add_flag("--quiet", quiet, "no progress bar");
+  app.add_flag("--configs-only", o.configs_only,
+               "write DIR's configurations and launch.textproto and start nothing (`foresight launch` runs them)");
   CLI11_PARSE(app, argc, argv);
   o.record = !no_record;
   o.realtime_settings = !no_rt_settings;
   o.with_estimators = !no_estimators;
   o.progress = !quiet;
   o.auto_domain = domain->count() == 0;
-  if (o.realtime)
+  if (o.realtime && !o.configs_only)
     for (const std::string& n : realtime_host_notes()) std::fprintf(stderr, "foresight run: real time: note: %s\n", n.c_str());
   const RunResult r = run_scenario(o);
+  if (o.configs_only) {
+    if (!r.ok) {
+      std::fprintf(stderr, "foresight run: %s\n", r.error.c_str());
+      return 1;
+    }
+    std::fprintf(stderr, "foresight run: wrote %s; start it with `foresight launch %s/launch.textproto`\n",
+                 o.out_dir.c_str(), o.out_dir.c_str());
+    return 0;
+  }
   std::printf("%s", o.arms > 1 && !r.arms.empty() ? arms_measures_file(r, r.ok, r.error).c_str()
                                                   : measures_file(r.measures, r.ok, r.error, r.latency).c_str());
   if (!r.ok) {

@@ -46,6 +46,11 @@ void apply_profile(Profile p, dds_qos_t* qos, bool is_writer, bool flow_control)
       dds_qset_durability(qos, DDS_DURABILITY_TRANSIENT_LOCAL);
       dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 1);
       break;
+    case Profile::kStreamLive:
+      dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(10));
+      dds_qset_durability(qos, DDS_DURABILITY_VOLATILE);
+      dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
+      break;
     case Profile::kBestEffort:
       dds_qset_reliability(qos, DDS_RELIABILITY_BEST_EFFORT, 0);
       dds_qset_durability(qos, DDS_DURABILITY_VOLATILE);

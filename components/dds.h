@@ -80,7 +80,9 @@ class Qos {
 enum class Profile {
   kStream,     // reliable, keep-all reader, transient-local writer history: lockstep state/commands
   kLatest,     // reliable, keep-last 1, transient-local: parameters, health (late joiners get latest)
-  kBestEffort  // best effort, keep-last 1: high-rate diagnostics that may drop
+  kBestEffort,  // best effort, keep-last 1: high-rate diagnostics that may drop
+  kStreamLive   // a kStream reader that takes only what is written after it matched (volatile): a
+                // restarted real-time component joins at the current step, without the history
 };
 
 // Liveliness lease of every writer, ms (AUTOMATIC: Cyclone's own threads assert it, any message of

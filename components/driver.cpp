@@ -17,8 +17,9 @@ constexpr uint64_t kJoinedLateSteps = 100;
 template <typename T>
 class TypedFeed final : public DdsBinder::Feed {
  public:
-  TypedFeed(const dds::Participant& p, dds::WaitSet& ws, In<T>* in, const std::string& component, uint32_t robot_id)
-      : r_(p, in->best_effort() ? dds::Profile::kBestEffort : dds::TopicTraits<T>::profile, robot_id),
+  TypedFeed(const dds::Participant& p, dds::WaitSet& ws, In<T>* in, const std::string& component, uint32_t robot_id,
+            bool live)
+      : r_(p, profile(in, live), robot_id),
         in_(in),
         component_(component),
         robot_id_(robot_id) {
@@ -46,6 +47,11 @@ class TypedFeed final : public DdsBinder::Feed {
   dds_entity_t reader() const override { return r_.get(); }
 
  private:
+  static dds::Profile profile(const In<T>* in, bool live) {
+    if (in->best_effort()) return dds::Profile::kBestEffort;
+    const dds::Profile p = dds::TopicTraits<T>::profile;
+    return live && p == dds::Profile::kStream ? dds::Profile::kStreamLive : p;
+  }
   dds::Reader<T> r_;
   In<T>* in_;
   std::string component_;
@@ -64,8 +70,8 @@ class TypedWriter final : public DdsBinder::Writer, public Sink<T> {
 
 }  // namespace
 
-DdsBinder::DdsBinder(const dds::Participant& p, dds::WaitSet& ws, std::string component, uint32_t robot_id)
-    : p_(p), ws_(ws), component_(std::move(component)), robot_id_(robot_id) {}
+DdsBinder::DdsBinder(const dds::Participant& p, dds::WaitSet& ws, std::string component, uint32_t robot_id, bool live)
+    : p_(p), ws_(ws), component_(std::move(component)), robot_id_(robot_id), live_(live) {}
 
 std::string DdsBinder::writer_conflict() {
   for (auto& f : feeds_) {
@@ -108,7 +114,7 @@ DdsBinder::~DdsBinder() = default;
 
 #define FORESIGHT_DDS_BIND_IMPL(Type, Short, Prof)                                                 \
   void DdsBinder::bind(In<foresight_msg_##Type>* in) {                                             \
-    feeds_.push_back(std::make_unique<TypedFeed<foresight_msg_##Type>>(p_, ws_, in, component_, robot_id_)); \
+    feeds_.push_back(std::make_unique<TypedFeed<foresight_msg_##Type>>(p_, ws_, in, component_, robot_id_, live_)); \
   }                                                                                                \
   void DdsBinder::bind(Out<foresight_msg_##Type>* out) {                                           \
     auto w = std::make_unique<TypedWriter<foresight_msg_##Type>>(p_);                              \
@@ -122,7 +128,10 @@ int run_component(Component& c, const config::RuntimeConfig& rt, const config::D
   apply_realtime_from_env(c.name());  // before the participant: its threads inherit the settings
   Node node(c.name(), rt, dds);
   dds::WaitSet ws(node.participant());
-  DdsBinder binder(node.participant(), ws, c.name(), c.robot_id());
+  // A restarted real-time component answers the current step: its stream readers skip the writers'
+  // history (thousands of samples it would take first), its parameters still come from theirs.
+  const bool rejoin = rt.clock() == config::REALTIME && !c.out_of_loop() && restarted_by_launcher();
+  DdsBinder binder(node.participant(), ws, c.name(), c.robot_id(), rejoin);
   for (OutputBase* o : c.outputs()) o->bind_to(binder);
   for (InputBase* i : c.inputs()) i->bind_to(binder);
   ws.attach(node.health_reader());

@@ -17,8 +17,10 @@ int run_component(Component& c, const config::RuntimeConfig& rt, const config::D
 // Connects ports to DDS readers and writers on one participant; readers are attached to `ws`.
 class DdsBinder final : public Binder {
  public:
-  // `robot_id`: the robot whose writers count for the one-writer check (writer_conflict).
-  DdsBinder(const dds::Participant& p, dds::WaitSet& ws, std::string component, uint32_t robot_id);
+  // `robot_id`: the robot whose writers count for the one-writer check (writer_conflict). `live`:
+  // stream inputs take only samples written from now on (dds::Profile::kStreamLive; a restarted
+  // real-time component), not the writers' history.
+  DdsBinder(const dds::Participant& p, dds::WaitSet& ws, std::string component, uint32_t robot_id, bool live = false);
   ~DdsBinder() override;
 #define FORESIGHT_DDS_BIND(Type, Short, Prof)                   \
   void bind(In<foresight_msg_##Type>* in) override;             \
@@ -71,6 +73,7 @@ class DdsBinder final : public Binder {
   dds::WaitSet& ws_;
   std::string component_;
   uint32_t robot_id_;
+  bool live_;
   std::vector<std::unique_ptr<Feed>> feeds_;
   std::vector<std::unique_ptr<Writer>> writers_;
 };

@@ -286,6 +286,7 @@ void ProcessGroup::restart_due() {
   for (auto& c : children_) {
     if (c.restart_at_ns == 0 || now < c.restart_at_ns) continue;
     ++c.restarts;
+    c.spec.env[kRestartEnv] = std::to_string(c.restarts);  // it joins a run in progress
     fork_child(c);
     char b[160];
     std::snprintf(b, sizeof b, "launch: %s started again (pid %d, restart %u of %u)", c.spec.name.c_str(),

@@ -17,6 +17,11 @@
 
 namespace foresight {
 
+bool restarted_by_launcher() {
+  const char* r = std::getenv(kRestartEnv);
+  return r && *r && std::string(r) != "0";
+}
+
 config::RealtimeSettings effective_realtime(const config::LaunchFile& l, const config::ComponentLaunch& c) {
   return c.has_realtime() ? c.realtime() : l.realtime();
 }

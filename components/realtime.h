@@ -18,6 +18,11 @@ namespace foresight {
 inline constexpr const char* kRealtimeEnv = "FORESIGHT_REALTIME";
 // Environment variable naming the JSON file a real-time plant writes its step latencies to.
 inline constexpr const char* kLatencyFileEnv = "FORESIGHT_LATENCY_FILE";
+// Environment variable the launcher sets in a component it started again: the restart's number.
+inline constexpr const char* kRestartEnv = "FORESIGHT_RESTART";
+
+// Whether this process is a launcher's restart of a component that ended ($FORESIGHT_RESTART set).
+bool restarted_by_launcher();
 
 // A component's effective settings: its own if it has any, else the launch file's default.
 config::RealtimeSettings effective_realtime(const config::LaunchFile& l, const config::ComponentLaunch& c);

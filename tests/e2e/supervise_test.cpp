@@ -80,14 +80,15 @@ double wait_for(const fs::path& log, const std::regex& re, Clock::time_point t0,
 
 TEST(Supervise, KilledControllerIsReportedTorqueGoesSafeAndTheRestartedOneResumesOnlyAfterReset) {
   const fs::path d = tmpdir("kill");
-  // The run's folder, from a real-time gateway run of 0.3 s (the configurations of every component, with
-  // the real-time settings of `run --realtime`: SCHED_FIFO, CPUs, mlockall).
+  // The run's folder of a real-time gateway run of 0.3 s, written and not run (the configurations of
+  // every component, with the real-time settings of `run --realtime`: SCHED_FIFO, CPUs, mlockall).
   std::string out;
-  ASSERT_EQ(sh(kBin + " run --plant gateway --realtime --no-record --quiet --domain " +
+  ASSERT_EQ(sh(kBin + " run --plant gateway --realtime --no-record --quiet --configs-only --domain " +
                    std::to_string(kDomain) + " --plant-set 'runtime { duration_s: 0.3 }' --out " + d.string(),
                &out),
             0)
       << out;
+  ASSERT_FALSE(fs::exists(d / "measures.json")) << "--configs-only ran the scenario: " << out;
   // 12 s of the thesis scenario, the controller restarted on failure after 1 s, a reset file.
   for (const char* f : {"emulator", "gateway", "planner", "controller", "force", "rls"})
     ASSERT_GT(replace_in(d / (std::string(f) + ".textproto"), "duration_s: 0.3", "duration_s: 12"), 0) << f;
@@ -167,11 +168,11 @@ TEST(Supervise, KilledControllerIsReportedTorqueGoesSafeAndTheRestartedOneResume
                      10, &m, before_kill),
             0)
       << slurp(log);
-  // The step it joined at is the oldest the transient-local history gave it (how much of that
-  // history has come when it first steps depends on the machine's load: 256 was seen); what matters
-  // is what it commands, checked below: its first command the gateway takes as new answers a step
-  // after the kill, within seconds.
+  // A restarted real-time component's stream readers take only what is written after they matched
+  // (not the writers' history, which once made it join at step 256 and answer thousands of old
+  // steps first): it joins at a step after the kill.
   const long joined_step = std::stol(m[1]);
+  EXPECT_GT(joined_step, latched) << "the restarted controller joined at a step before the kill";
   ASSERT_GT(wait_for(log, std::regex("\\[controller\\] controller: rejoined with the latest parameter_estimate \\(of step "
                                      "([0-9]+)\\)"),
                      t_kill, 10, &m, before_kill),
