@@ -127,12 +127,6 @@ EmpiController::EmpiController(const config::ControllerConfig& c, Mode mode)
       estimate_stiffness_(mode == Mode::kImproved && c.empi().estimate_stiffness()),
       gap_cost_n_(mode == Mode::kImproved ? c.empi().gap_cost_n() : 0.0),
       wall_reset_sigma_m_(c.empi().wall_reset_sigma_m() > 0 ? c.empi().wall_reset_sigma_m() : 6e-4),
-      wall_search_m_s_(c.empi().wall_search_m_s()),
-      search_band_m_(c.empi().wall_search_band_m() > 0 ? c.empi().wall_search_band_m() : 5e-4),
-      search_ramp_s_(c.empi().wall_search_lead_s() > 0 ? c.empi().wall_search_lead_s() : 0.01),
-      approach_speed_m_s_(mode == Mode::kImproved ? c.empi().approach_speed_m_s() : 0.0),
-      approach_rate_hz_(c.empi().approach_rate_hz()),
-      approach_margin_m_(c.empi().approach_margin_m()),
       contact_force_n_(c.empi().contact_force_n() > 0 ? c.empi().contact_force_n() : 1.0),
       release_decay_(std::exp(-period_s_ / (c.empi().contact_release_s() > 0 ? c.empi().contact_release_s() : 0.05))),
       wall_est_(wall_estimator_params(c, wall0_)) {
@@ -171,9 +165,6 @@ void EmpiController::reset() {
   chi_ = 0.0;
   fd_filt_n_ = 0.0;
   fd_rate_n_s_ = 0.0;
-  approach_x_m_ = -1e9;
-  search_v_m_s_ = 0.0;
-  search_lead_m_ = 0.0;
   fd_hist_.fill(0.0);
   fd_head_ = 0;
   p_prev_ = Vec2(1.0, 0.0);
@@ -206,25 +197,11 @@ void EmpiController::prefilter_step(double fd, double dt, double* f, double* rat
   *f += dt * *rate;
 }
 
-double EmpiController::approach_limit_m_s(double x_m) const {
-  const double d = prob_.wall.x_wall_m - prob_.wall.radius_m - approach_margin_m_ - x_m;
-  return approach_speed_m_s_ + approach_rate_hz_ * std::max(0.0, d);
-}
-
 void EmpiController::fill_reference(const ControllerInput& in) {
   const WallModel& w = prob_.wall;
   double fbar = fd_filt_n_, fbar_rate = fd_rate_n_s_;  // the prefilter run on along the horizon
-  double xa = approach_x_m_;                            // the speed-limited approach run on likewise
   for (int k = 1; k <= prob_.steps; ++k) {
     RefSample r = reference_at(in, k * prob_.step_s);
-    if (approach_speed_m_s_ > 0) {
-      const double vl = approach_limit_m_s(xa);
-      xa = std::min(r.pos_m[0], xa + prob_.step_s * vl);
-      if (r.pos_m[0] > xa) {
-        r.pos_m[0] = xa;
-        r.vel_m_s[0] = std::min(r.vel_m_s[0], vl);
-      }
-    }
     if (rise_w_ > 0) {
       prefilter_step(r.force_n, prob_.step_s, &fbar, &fbar_rate);
       r.force_n = fbar;
@@ -233,8 +210,6 @@ void EmpiController::fill_reference(const ControllerInput& in) {
     // preload is at least K̂ times `preload_depth_m_`.
     if (cap_reference_)
       r = capped_reference(w, r, std::max(preload_n_, w.stiffness_n_m * preload_depth_m_), force_bias_n_);
-    // While the wall is searched for, the normal speed asked is the search's (the belief moves on).
-    if (search_v_m_s_ > 0 && r.force_n > 0) r.vel_m_s[0] = std::max(r.vel_m_s[0], search_v_m_s_);
     const int i = k - 1;
     prob_.rx[i] = r.pos_m[0];
     prob_.ry[i] = r.pos_m[1];
@@ -246,11 +221,7 @@ void EmpiController::fill_reference(const ControllerInput& in) {
 
 void EmpiController::update_wall(const ControllerInput& in, const Vec2& x0, const Vec2& v0) {
   WallModel& w = prob_.wall;
-  if (!in.force_valid) {
-    search_v_m_s_ = 0.0;
-    search_lead_m_ = 0.0;
-    return;
-  }
+  if (!in.force_valid) return;
   const double fn = in.force_n[0];
   if (estimate_stiffness_) {
     // Stiffness and wall together from (tip x, measured force); nothing here reads the force
@@ -283,29 +254,6 @@ void EmpiController::update_wall(const ControllerInput& in, const Vec2& x0, cons
     } else if (!moved && fn < 0.5 && x0[0] + w.radius_m > w.x_wall_m) {
       w.x_wall_m = x0[0] + w.radius_m;  // no force measured: the wall is at least where the ball is
       wall_est_.restart(w.x_wall_m);
-    }
-    if (wall_search_m_s_ > 0) {
-      // No force measured where one is asked for (the reference past the believed touch, or a
-      // force requested) with the ball at the believed wall a force filter's lag ago (the force now
-      // answers for where it was then): the wall may be farther. The predictor is shown the wall
-      // this much farther on (a lead that follows wall_search_m_s × search_lead_s × how much the
-      // force is missing and the ball is at the wall, with time constant search_lead_s) and asked
-      // to move on at the search speed: the arm keeps pressing on along the normal until it feels
-      // the wall, and the lead fades as the force comes. The belief itself moves only with the ball.
-      const RefSample r = reference_at(in, 0.0);
-      const double touch = w.x_wall_m - w.radius_m;
-      const double asked = r.force_n > 0 || r.pos_m[0] > touch ? 1.0 : 0.0;
-      const double missing = std::clamp(1.0 - fn / 0.5, 0.0, 1.0);
-      const double x_then = wall_est_.recent_x_m(lag_steps_);
-      const double at_wall = std::clamp(1.0 + (x_then - touch) / search_band_m_, 0.0, 1.0);
-      const double drive = asked * missing * at_wall;
-      // The search speed follows wall_search_m_s × drive with time constant search_ramp_s (a
-      // gentle start: the force filter shows a contact only after its lag), falling at once with
-      // the drive; the lead follows the speed × 10 ms.
-      const double target = wall_search_m_s_ * drive;
-      search_v_m_s_ = target < search_v_m_s_ ? target
-                                             : search_v_m_s_ + (target - search_v_m_s_) * std::min(1.0, period_s_ / search_ramp_s_);
-      search_lead_m_ += (search_v_m_s_ * kSearchLeadS - search_lead_m_) * std::min(1.0, period_s_ / kSearchLeadS);
     }
     return;
   }
@@ -517,13 +465,6 @@ void EmpiController::step(const ControllerInput& in, ControllerOutput* out) {
   } else {
     fd_filt_n_ = r0.force_n;
   }
-  if (approach_speed_m_s_ > 0) {
-    // The approach's normal speed limited by the distance to the believed touch less a margin for
-    // the wall's uncertainty: a rate limiter on the reference's x (never behind the tip), so that a
-    // wall met before it was believed is met slowly. Far from the wall the limit is never reached.
-    const double xa = std::max(approach_x_m_, x0[0]);
-    approach_x_m_ = std::min(r0.pos_m[0], xa + period_s_ * approach_limit_m_s(xa));
-  }
   fd_hist_[static_cast<size_t>(fd_head_)] = fd_filt_n_;
   const double fd_then = fd_hist_[static_cast<size_t>((fd_head_ - lag_steps_ + kLagRing) % kLagRing)];
   fd_head_ = (fd_head_ + 1) % kLagRing;
@@ -562,8 +503,6 @@ void EmpiController::step(const ControllerInput& in, ControllerOutput* out) {
     prob_.kinetic_nm = Vec2(tk_nm_[0], tk_nm_[1]);
     prob_.static_nm = static_ratio_ * prob_.kinetic_nm;
   }
-  const double believed_wall_m = prob_.wall.x_wall_m;
-  prob_.wall.x_wall_m += search_lead_m_;  // the wall searched for (0 once felt)
   fill_reference(in);
 
   uint32_t evals = 0;
@@ -602,7 +541,6 @@ void EmpiController::step(const ControllerInput& in, ControllerOutput* out) {
   const double cost = rollout_cost(prob_, c, &info, period_steps_) + q2_cost(tau);
   ++evals;
   v_pred_ = info.v_first_m_s;
-  prob_.wall.x_wall_m = believed_wall_m;
   have_pred_ = true;
 
   out->tau_nm = tau;

@@ -51,8 +51,6 @@ class EmpiController final : public Controller {
  private:
   double q2_cost(const Vec2& tau) const;
   void fill_reference(const ControllerInput& in);
-  // Largest normal approach speed at tip x (the distance to the believed touch less the margin), m/s.
-  double approach_limit_m_s(double x_m) const;
   // One step dt of the force request's prefilter towards fd (state f and its rate).
   void prefilter_step(double fd, double dt, double* f, double* rate) const;
   void update_wall(const ControllerInput& in, const Vec2& x0, const Vec2& v0);
@@ -80,16 +78,6 @@ class EmpiController final : public Controller {
   bool estimate_stiffness_;
   double gap_cost_n_;
   double wall_reset_sigma_m_;  // the wall's uncertainty when a measured force moves it in, m
-  double wall_search_m_s_;     // speed at which a wall not felt where believed is moved on, m/s
-  double search_band_m_;       // …full once the ball is within this of the believed touch, m
-  double search_ramp_s_;       // time constant of the search speed's rise, s
-  static constexpr double kSearchLeadS = 0.01;  // the lead shown is the search speed × this, s
-  // The approach: normal speed at most approach_speed + approach_rate × (distance to the believed
-  // touch less approach_margin), m/s, 1/s, m.
-  double approach_speed_m_s_, approach_rate_hz_, approach_margin_m_;
-  double approach_x_m_ = -1e9;  // the speed-limited reference x now, m
-  double search_v_m_s_ = 0.0;   // normal speed the search asks for now, m/s
-  double search_lead_m_ = 0.0;  // how much farther than believed the predictor is shown the wall, m
   double contact_force_n_, release_decay_;  // χ: force at which its target is 1, N; decay per step
   double rise_w_;                           // force prefilter's natural frequency ω, rad/s (0: none)
   int lag_steps_;                           // the force filter's lag in control periods

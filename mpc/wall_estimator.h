@@ -135,15 +135,6 @@ class WallEstimator {
     return m;
   }
 
-  // Tip x `steps` updates ago (0: this one; at most the history held), m.
-  double recent_x_m(int steps) const {
-    const int n = std::clamp(steps, 0, std::max(0, filled_ - 1));
-    return xs_[(head_ - 1 - n + 2 * kMaxDelaySteps) % kMaxDelaySteps];
-  }
-
-  // Prior standard deviation of the wall position at a restart, m.
-  double wall_sigma_m() const { return p_.wall_sigma_m; }
-
   // Largest ratio of the stiffness to its prior the estimate admits.
   double max_ratio() const { return p_.max_ratio; }
 
