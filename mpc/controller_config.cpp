@@ -41,40 +41,26 @@ config::ControllerConfig default_controller(const std::string& kind) {
   em->set_gamma_x(4.0);
   em->set_gamma_v(1.0);
   em->set_gamma_f(0.03);
-  em->set_thesis(false);
-  em->set_reevaluate_mx(false);
   em->set_max_iterations(40);
   em->set_tolerance(1e-6);
-  em->set_directions(1);
   em->set_friction_band_rad_s(0.01);
   if (kind == "empi") {  // the improved law (mpc/empi.h); tuning from the closed-loop fixture
-    em->set_directions(2);
-    em->set_predicted_errors(true);
-    em->set_cap_reference(true);
-    em->set_estimate_wall(true);
-    em->set_wall_gain(0.02);
     em->set_max_iterations(6);
     em->set_tolerance(1e-4);
     em->set_contact_preload_n(1.0);
-    em->set_predictive_friction(true);
     em->set_predicted_band_rad_s(0.001);
     em->set_disturbance_gain(0.1);
     em->set_force_ki(8.0);
     em->set_surface_band_m_s(2e-4);
-    em->set_surface_search(true);
     // Wall stiffness and position estimated in contact (mpc/wall_estimator.h); a predicted gap
     // costs while engaged. Tuned over plant seeds 1-20 with closed_loop_tune (tests/fixtures).
-    em->set_estimate_stiffness(true);
     em->set_stiffness_delay_s(0.012);      // the force filter's lag (docs/estimators.md)
     em->set_stiffness_forgetting(1.0);     // none within a contact: each onset restarts the wall prior
     em->set_wall_sigma_m(2e-5);            // the onset position is good to ~20-30 µm at touch speed
     em->set_stiffness_sigma(4.0);
     em->set_gap_cost_n(5.0);
     em->set_contact_preload_depth_m(2e-5);  // 1 N at the believed K, 4 N at K ×4
-    em->set_gamma_f(em->gamma_x() / c.model_environment().stiffness_n_m());  // γf = γx / K
   }
-  if (kind == "pi") em->set_reevaluate_mx(true);
-  if (kind == "empi-thesis") em->set_thesis(true);
   auto* bf = c.mutable_bfgs();  // eq 6.30
   for (double q : {1e4, 1e6, 0.1, 0.1, 10.0}) bf->add_q1(q);
   set2(bf->mutable_q2(), 0.0, 0.0);
@@ -120,7 +106,7 @@ void validate(const config::ControllerConfig& k, const ConfigSource* src) {
       .non_negative("hybrid.kp_n_m").non_negative("hybrid.kd_n_s_m").non_negative("hybrid.force_kp")
       .non_negative("hybrid.force_ki")
       .non_negative("empi.gamma_x").non_negative("empi.gamma_v").non_negative("empi.gamma_f")
-      .non_negative("empi.tolerance").non_negative("empi.wall_gain").non_negative("empi.disturbance_gain")
+      .non_negative("empi.tolerance").non_negative("empi.disturbance_gain")
       .non_negative("empi.friction_band_rad_s").non_negative("empi.contact_preload_n").non_negative("empi.force_ki")
       .non_negative("empi.predicted_band_rad_s").non_negative("empi.static_friction_ratio")
       .non_negative("empi.stick_band_rad_s").non_negative("empi.surface_band_m_s")

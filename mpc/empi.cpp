@@ -70,9 +70,6 @@ WallEstimatorParams wall_estimator_params(const config::ControllerConfig& c, con
 
 void check_inputs(const config::ControllerConfig& c, bool has_filtered_force) {
   if (c.kind() != "empi" || has_filtered_force) return;
-  if (!c.empi().estimate_wall() && !c.empi().estimate_stiffness() && c.empi().gap_cost_n() <= 0 &&
-      c.empi().force_ki() <= 0)
-    return;  // nothing in the law reads the force's level
   throw std::invalid_argument(
       "controller 'empi' needs the filtered force (use_filtered_force: true, the force estimator "
       "running: `foresight run --estimators`): it estimates the wall, the contact stiffness and the "
@@ -107,24 +104,16 @@ EmpiController::EmpiController(const config::ControllerConfig& c, Mode mode)
       gamma_f_(c.empi().gamma_f()),
       max_iterations_(std::max<uint32_t>(1, c.empi().max_iterations())),
       tolerance_(c.empi().tolerance() > 0 ? c.empi().tolerance() : 1e-6),
-      directions_(mode == Mode::kImproved ? std::clamp<uint32_t>(c.empi().directions(), 1, 2) : 1),
-      predicted_errors_(mode == Mode::kImproved && c.empi().predicted_errors()),
-      cap_reference_(mode == Mode::kImproved && c.empi().cap_reference()),
-      estimate_wall_(mode == Mode::kImproved && c.empi().estimate_wall()),
-      wall_gain_(c.empi().wall_gain()),
       disturbance_gain_(mode == Mode::kImproved ? c.empi().disturbance_gain() : 0.0),
       friction_band_rad_s_(c.empi().friction_band_rad_s() > 0 ? c.empi().friction_band_rad_s() : 0.01),
       period_s_(c.runtime().control_period_s() > 0 ? c.runtime().control_period_s() : 0.001),
       preload_n_(mode == Mode::kImproved ? c.empi().contact_preload_n() : 0.0),
       preload_depth_m_(mode == Mode::kImproved ? c.empi().contact_preload_depth_m() : 0.0),
-      predictive_friction_(mode == Mode::kImproved && c.empi().predictive_friction()),
       force_ki_(mode == Mode::kImproved ? c.empi().force_ki() : 0.0),
       predicted_band_rad_s_(c.empi().predicted_band_rad_s() > 0 ? c.empi().predicted_band_rad_s()
                                                                  : friction_band_rad_s_),
       static_ratio_(c.empi().static_friction_ratio() > 0 ? c.empi().static_friction_ratio() : 1.0),
       joint_friction_(mode == Mode::kImproved && c.empi().joint_friction()),
-      surface_search_(mode == Mode::kImproved && c.empi().surface_search()),
-      estimate_stiffness_(mode == Mode::kImproved && c.empi().estimate_stiffness()),
       gap_cost_n_(mode == Mode::kImproved ? c.empi().gap_cost_n() : 0.0),
       wall_reset_sigma_m_(c.empi().wall_reset_sigma_m() > 0 ? c.empi().wall_reset_sigma_m() : 6e-4),
       contact_force_n_(c.empi().contact_force_n() > 0 ? c.empi().contact_force_n() : 1.0),
@@ -143,7 +132,7 @@ EmpiController::EmpiController(const config::ControllerConfig& c, Mode mode)
   prob_.step_s = c.empi().step_s();
   prob_.steps = std::clamp(static_cast<int>(std::lround(c.empi().horizon_s() / prob_.step_s)), 1, kMaxHorizonSteps);
   for (int i = 0; i < 5; ++i) prob_.q1[i] = c.empi().q1(i);
-  prob_.reevaluate = mode == Mode::kPredictiveImpedance || (mode == Mode::kThesis && c.empi().reevaluate_mx());
+  prob_.reevaluate = mode == Mode::kPredictiveImpedance;
   prob_.arm = arm_;
   period_steps_ = std::clamp(static_cast<int>(std::lround(period_s_ / prob_.step_s)), 1, prob_.steps);
   reset();
@@ -208,7 +197,7 @@ void EmpiController::fill_reference(const ControllerInput& in) {
     }
     // The touch must be deeper than a few encoder counts whatever the wall's stiffness: the
     // preload is at least K̂ times `preload_depth_m_`.
-    if (cap_reference_)
+    if (mode_ == Mode::kImproved)
       r = capped_reference(w, r, std::max(preload_n_, w.stiffness_n_m * preload_depth_m_), force_bias_n_);
     const int i = k - 1;
     prob_.rx[i] = r.pos_m[0];
@@ -223,77 +212,51 @@ void EmpiController::update_wall(const ControllerInput& in, const Vec2& x0, cons
   WallModel& w = prob_.wall;
   if (!in.force_valid) return;
   const double fn = in.force_n[0];
-  if (estimate_stiffness_) {
-    // Stiffness and wall together from (tip x, measured force); nothing here reads the force
-    // estimator's contact decision: the estimator's own force floor (1 N) decides which pairs it
-    // learns from, and the estimates move only as the data move them.
-    const bool moved = wall_est_.update(x0[0], v0[0], fn, true);
-    if (moved) {
-      w.stiffness_n_m = wall_est_.stiffness_n_m();
-      w.x_wall_m = wall_est_.wall_x_m();
-    }
-    if (fn > 1.0) {
-      // A measured force says the ball was at least f/K_max deep a filter lag ago, K_max = 20 K̂ (the
-      // estimator's max_ratio: a wall 20 times stiffer than believed), hence the wall is no farther
-      // out than x_w ≤ max x + R − f/K_max, the deepest tip position over that lag. A belief beyond it
-      // (a wall met before it was believed: the predictor would press on through a force it does
-      // not see, the fit learns only from quasi-static pairs) is moved there at once, and the fit
-      // restarted with the position uncertain (wall_reset_sigma_m, at least the f/K̂ of depth it
-      // may be), so that the data move the wall rather than K̂. Continuous in the data: the bound
-      // moves only as the force and the tip do.
-      const double bound = wall_est_.max_recent_x_m(lag_steps_ + 1) + w.radius_m - fn / (wall_est_.max_ratio() * w.stiffness_n_m);
-      // Only a belief more than 4 N short of the measurement moves: below that, a stiffer wall
-      // than believed explains the force as well, and the fit is left to find K̂ (on seeds 1-20 a
-      // 0.5-2 N margin made K ×4 and K ×10 bounce).
-      // A force read far from the believed wall (more than 3 wall_reset_sigma_m, 1.8 mm, before
-      // it: a filter transient, a push in free space) is not taken for the wall.
-      if (w.x_wall_m > bound + 4.0 / w.stiffness_n_m && w.x_wall_m - bound < 3.0 * wall_reset_sigma_m_) {
-        w.x_wall_m = bound;
-        wall_est_.restart(w.x_wall_m, std::max(wall_reset_sigma_m_, fn / w.stiffness_n_m));
-      }
-    } else if (!moved && fn < 0.5 && x0[0] + w.radius_m > w.x_wall_m) {
-      w.x_wall_m = x0[0] + w.radius_m;  // no force measured: the wall is at least where the ball is
-      wall_est_.restart(w.x_wall_m);
-    }
-    return;
+  // Stiffness and wall together from (tip x, measured force); nothing here reads the force
+  // estimator's contact decision: the estimator's own force floor (1 N) decides which pairs it
+  // learns from, and the estimates move only as the data move them.
+  const bool moved = wall_est_.update(x0[0], v0[0], fn, true);
+  if (moved) {
+    w.stiffness_n_m = wall_est_.stiffness_n_m();
+    w.x_wall_m = wall_est_.wall_x_m();
   }
-  if (fn > 0.5 * contact_force_n_) {
-    // The measured force says how deep the ball is: x_wall = x + R − f/K, low-passed, with a gain
-    // that grows with the force (χ).
-    const double target = x0[0] + w.radius_m - std::max(0.0, fn) / w.stiffness_n_m;
-    w.x_wall_m += chi_ * wall_gain_ * (target - w.x_wall_m);
-  } else if (fn < 0.5) {
-    // No force measured: the wall is at least where the ball is.
-    w.x_wall_m = std::max(w.x_wall_m, x0[0] + w.radius_m);
+  if (fn > 1.0) {
+    // A measured force says the ball was at least f/K_max deep a filter lag ago, K_max = 20 K̂ (the
+    // estimator's max_ratio: a wall 20 times stiffer than believed), hence the wall is no farther
+    // out than x_w ≤ max x + R − f/K_max, the deepest tip position over that lag. A belief beyond it
+    // (a wall met before it was believed: the predictor would press on through a force it does
+    // not see, the fit learns only from quasi-static pairs) is moved there at once, and the fit
+    // restarted with the position uncertain (wall_reset_sigma_m, at least the f/K̂ of depth it
+    // may be), so that the data move the wall rather than K̂. Continuous in the data: the bound
+    // moves only as the force and the tip do.
+    const double bound = wall_est_.max_recent_x_m(lag_steps_ + 1) + w.radius_m - fn / (wall_est_.max_ratio() * w.stiffness_n_m);
+    // Only a belief more than 4 N short of the measurement moves: below that, a stiffer wall
+    // than believed explains the force as well, and the fit is left to find K̂ (on seeds 1-20 a
+    // 0.5-2 N margin made K ×4 and K ×10 bounce).
+    // A force read far from the believed wall (more than 3 wall_reset_sigma_m, 1.8 mm, before
+    // it: a filter transient, a push in free space) is not taken for the wall.
+    if (w.x_wall_m > bound + 4.0 / w.stiffness_n_m && w.x_wall_m - bound < 3.0 * wall_reset_sigma_m_) {
+      w.x_wall_m = bound;
+      wall_est_.restart(w.x_wall_m, std::max(wall_reset_sigma_m_, fn / w.stiffness_n_m));
+    }
+  } else if (!moved && fn < 0.5 && x0[0] + w.radius_m > w.x_wall_m) {
+    w.x_wall_m = x0[0] + w.radius_m;  // no force measured: the wall is at least where the ball is
+    wall_est_.restart(w.x_wall_m);
   }
 }
 
 Vec2 EmpiController::search_direction(const ControllerInput& in, const Vec2& x0, const Vec2& v0) {
-  Vec2 e;
-  if (predicted_errors_) {
-    // The errors where they will be if nothing is commanded: the zero-command response at t + T_h
-    // already holds the wall's reaction and any impact to come.
-    RolloutInfo z;
-    rollout_cost(prob_, Vec2::Zero(), &z);
-    const int n = prob_.steps - 1;
-    const double gf = gamma_x_ / prob_.wall.stiffness_n_m;  // force turned into a position via K
-    e = gamma_x_ * (Vec2(prob_.rx[n], prob_.ry[n]) - z.x_end_m) +
-        gamma_v_ * (Vec2(prob_.rvx[n], prob_.rvy[n]) - z.v_end_m_s) +
-        gf * Vec2(prob_.rf[n] - z.f_end_n, 0.0);
-  } else {
-    // eq 5.47 with the measured state and force (normal component: f_d is a normal force).
-    const RefSample r = reference_at(in, 0.0);
-    const double f = in.force_valid ? in.force_n[0] : 0.0;
-    e = gamma_x_ * (r.pos_m - x0) + gamma_v_ * (r.vel_m_s - v0) + gamma_f_ * Vec2(r.force_n - f, 0.0);
-  }
+  // eq 5.47 with the measured state and force (normal component: f_d is a normal force).
+  const RefSample r = reference_at(in, 0.0);
+  const double f = in.force_valid ? in.force_n[0] : 0.0;
+  const Vec2 e = gamma_x_ * (r.pos_m - x0) + gamma_v_ * (r.vel_m_s - v0) + gamma_f_ * Vec2(r.force_n - f, 0.0);
   const double n = e.norm();
   if (n < 1e-12) return p_prev_;
   p_prev_ = e / n;
   return p_prev_;
 }
 
-double EmpiController::search_scalar(const Vec2& p, const Vec2& tau0, const Mat2& b, bool closed_form_first,
-                                     uint32_t* evals) {
+double EmpiController::search_scalar(const Vec2& p, const Vec2& tau0, const Mat2& b, uint32_t* evals) {
   const Vec2 bp = b * p;
   double lo, hi;
   torque_interval(tau0, bp, limit_nm_, &lo, &hi);
@@ -303,23 +266,6 @@ double EmpiController::search_scalar(const Vec2& p, const Vec2& tau0, const Mat2
   auto cost = [&](double lam) {
     return rollout_cost(prob_, lam * p, nullptr) + q2_cost(tau0 + lam * bp);
   };
-  if (closed_form_first) {
-    // Contact-free horizon: the cost is quadratic in λ and one Gauss-Newton step is exact.
-    Mat2 h;
-    Vec2 g;
-    RolloutInfo i0;
-    rollout_gauss_newton(prob_, Vec2::Zero(), &h, &g, &i0);
-    double hl = p.dot(h * p) + prob_.steps * (q2_[0] * bp[0] * bp[0] + q2_[1] * bp[1] * bp[1]);
-    double gl = p.dot(g) + prob_.steps * (q2_[0] * bp[0] * tau0[0] + q2_[1] * bp[1] * tau0[1]);
-    *evals += 1;
-    if (!i0.contact && hl > 0) {
-      const double lam = std::clamp(-gl / hl, lo, hi);
-      RolloutInfo i1;
-      rollout_cost(prob_, lam * p, &i1);
-      *evals += 1;
-      if (!i1.contact) return lam;
-    }
-  }
   const ScalarMin m = brent_minimize(cost, lo, hi, tolerance_, max_iterations_);
   *evals += m.evaluations;
   return m.x;
@@ -383,7 +329,7 @@ Vec2 EmpiController::search_plane(const Vec2& tau0, const Mat2& b, const Mat2& b
       f = f0;
     }
   }
-  if (surface_search_) {
+  if (mode_ == Mode::kImproved) {
     // A tip that the predictor keeps (nearly) stuck on the wall over the whole horizon has almost
     // no gradient along the wall: the local search cannot see the push that sets it sliding.
     // Search the tangential command over its whole torque-limited range (Brent), then refine.
@@ -456,7 +402,7 @@ void EmpiController::step(const ControllerInput& in, ControllerOutput* out) {
   // the data; the force estimator's contact decision is not read.
   const double fm = in.force_valid ? in.force_n[0] : 0.0;
   if (mode_ == Mode::kImproved) chi_ = std::max(std::clamp(fm / contact_force_n_, 0.0, 1.0), release_decay_ * chi_);
-  if (estimate_wall_) update_wall(in, x0, v0);
+  if (mode_ == Mode::kImproved) update_wall(in, x0, v0);
   // The force request prefiltered (first order): a step asks the predictor for a force it can reach
   // without overshoot within its 20 ms horizon. Its past values are what the measured force, lagged
   // by the force filter, is compared with.
@@ -508,18 +454,18 @@ void EmpiController::step(const ControllerInput& in, ControllerOutput* out) {
   uint32_t evals = 0;
   Vec2 c;
   double lambda = 0.0;
-  if (directions_ == 2) {
+  if (mode_ == Mode::kImproved) {
     c = search_plane(tau0, b, binv, &evals);
     lambda = c.norm();  // the size of the mean-level command acceleration
   } else {
     const Vec2 p = search_direction(in, x0, v0);
-    lambda = search_scalar(p, tau0, b, mode_ == Mode::kImproved, &evals);
+    lambda = search_scalar(p, tau0, b, &evals);
     c = lambda * p;
   }
   if (!std::isfinite(c[0]) || !std::isfinite(c[1])) c.setZero();  // a failed search commands nothing
   // τ = τ̂f + Ĵᵀ(N̂x + M̂x c), computed in joint space (docs/design.md §4).
   Vec2 tau = tau0 + b * c;
-  if (predictive_friction_) {
+  if (mode_ == Mode::kImproved) {
     // The predictor assumes the joint friction compensated; a joint at rest that the command is
     // about to set moving needs its friction compensated now, not once the encoder sees it move:
     // use the predicted joint speed one period ahead (the model's own acceleration).

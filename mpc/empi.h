@@ -56,7 +56,7 @@ class EmpiController final : public Controller {
   void update_wall(const ControllerInput& in, const Vec2& x0, const Vec2& v0);
   Vec2 search_direction(const ControllerInput& in, const Vec2& x0, const Vec2& v0);
   // Scalar search along p (Brent over the torque-limited interval); returns λ.
-  double search_scalar(const Vec2& p, const Vec2& tau0, const Mat2& b, bool closed_form_first, uint32_t* evals);
+  double search_scalar(const Vec2& p, const Vec2& tau0, const Mat2& b, uint32_t* evals);
   // Two-direction search (projected Gauss-Newton in the torque box); returns c.
   Vec2 search_plane(const Vec2& tau0, const Mat2& b, const Mat2& binv, uint32_t* evals);
 
@@ -69,13 +69,9 @@ class EmpiController final : public Controller {
   double gamma_x_, gamma_v_, gamma_f_;
   uint32_t max_iterations_;
   double tolerance_;
-  uint32_t directions_;
-  bool predicted_errors_, cap_reference_, estimate_wall_;
-  double wall_gain_, disturbance_gain_, friction_band_rad_s_, period_s_, preload_n_, preload_depth_m_;
-  bool predictive_friction_;
+  double disturbance_gain_, friction_band_rad_s_, period_s_, preload_n_, preload_depth_m_;
   double force_ki_, predicted_band_rad_s_, static_ratio_;
-  bool joint_friction_, surface_search_;
-  bool estimate_stiffness_;
+  bool joint_friction_;
   double gap_cost_n_;
   double wall_reset_sigma_m_;  // the wall's uncertainty when a measured force moves it in, m
   double contact_force_n_, release_decay_;  // χ: force at which its target is 1, N; decay per step
