@@ -111,6 +111,7 @@ TEST(EndToEnd, IdentifyOverProcessesMatchesTheInProcessExperimentExactly) {
 TEST(EndToEnd, CompareWritesTheTableTheMeasuresAndTheFigures) {
   const fs::path d = tmpdir("compare");
   std::string log;
+  // Domains 46 and 47, one per run (no other test may force either: the NLP test once took 47).
   ASSERT_EQ(sh(kBin + " compare --scenario thesis --controllers empi stiffness --no-variants --quiet --domain 46 --out " +
                    d.string(),
                &log),
@@ -146,7 +147,7 @@ TEST(EndToEnd, CompareWritesTheTableTheMeasuresAndTheFigures) {
 TEST(EndToEnd, RunWithTheNlpRecordsItsSolutions) {
   const fs::path d = tmpdir("nlp");
   std::string log;
-  ASSERT_EQ(sh(kBin + " run --scenario thesis --controller empi --nlp --quiet --domain 47 --out " + d.string(), &log), 0) << log;
+  ASSERT_EQ(sh(kBin + " run --scenario thesis --controller empi --nlp --quiet --domain 45 --out " + d.string(), &log), 0) << log;
   ASSERT_TRUE(fs::exists(d / "nlp.textproto"));
   std::string info;
   ASSERT_EQ(sh(kBin + " info " + (d / "run.mcap").string(), &info), 0) << info;
