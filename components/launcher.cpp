@@ -499,7 +499,10 @@ void HostWatch::run() {
   while (!done_.load()) {
     dds_->ws.wait(DDS_MSECS(200));
     dds_->reader.take_each_with_info([this](const foresight_msg_Health& h, const dds_sample_info_t& info) {
-      const std::string name = h.component;  // a key field: set in invalid samples too
+      // Key fields, set in invalid samples too. With several arms the launch file names a
+      // component ROLE@R: Health's component is the role, its robot_id R.
+      std::string name = h.component;
+      if (const std::string arm = arm_component_name(name, h.robot_id); hosts_.count(arm)) name = arm;
       const auto it = hosts_.find(name);
       if (it != hosts_.end() && it->second == host_) {
         // This host's own: its log and status lines say enough; the state feeds the status lines.

@@ -27,6 +27,11 @@ add_executable(launch_hosts_tests launch_hosts_test.cpp)
 target_link_libraries(launch_hosts_tests PRIVATE foresight_launcher GTest::gtest_main foresight_warnings)
 gtest_discover_tests(launch_hosts_tests PROPERTIES TIMEOUT 30)
 
+# The launcher's watch of other hosts' components over a loopback DDS domain (several arms).
+add_executable(host_watch_tests host_watch_test.cpp)
+target_link_libraries(host_watch_tests PRIVATE foresight_launcher GTest::gtest_main foresight_warnings)
+gtest_discover_tests(host_watch_tests PROPERTIES TIMEOUT 60)
+
 # Supervision with real processes: a killed controller reported, torque safe, restart and reset (real time).
 add_executable(supervise_tests supervise_test.cpp)
 target_link_libraries(supervise_tests PRIVATE GTest::gtest_main foresight_warnings)
