@@ -182,6 +182,7 @@ void WriterWatch::on_liveliness(dds_entity_t, dds_liveliness_changed_status_t st
   } else if (st.not_alive_count_change < 0 && st.alive_count_change == 0) {
     self->not_alive_.erase(h);  // a not-alive writer unmatched (its participant's lease ran out)
   }
+  if (!self->events_.empty()) self->has_events_.store(true, std::memory_order_release);
   self->changed_.store(true, std::memory_order_release);
 }
 
@@ -191,6 +192,8 @@ std::set<dds_instance_handle_t> WriterWatch::not_alive() const {
 }
 
 std::vector<WriterWatch::Event> WriterWatch::take_events() {
+  // Every step asks; the lock is taken only when the listener left something.
+  if (!has_events_.exchange(false, std::memory_order_acq_rel)) return {};
   std::lock_guard<std::mutex> lock(mu_);
   std::vector<Event> out;
   out.swap(events_);

@@ -162,13 +162,14 @@ class WriterWatch {
     dds_instance_handle_t handle;
     bool alive;
   };
-  // The liveliness changes since the last call, oldest first.
+  // The liveliness changes since the last call, oldest first (no lock, no allocation when none).
   std::vector<Event> take_events();
 
  private:
   static void on_matched(dds_entity_t, dds_subscription_matched_status_t, void* arg);
   static void on_liveliness(dds_entity_t, dds_liveliness_changed_status_t st, void* arg);
   std::atomic<bool> changed_{false};
+  std::atomic<bool> has_events_{false};  // events_ is not empty (take_events' lock-free check)
   mutable std::mutex mu_;
   std::set<dds_instance_handle_t> not_alive_;
   std::vector<Event> events_;
