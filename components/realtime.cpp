@@ -116,7 +116,8 @@ LatencyStats latency_stats(const std::vector<int64_t>& ns) {
   return s;
 }
 
-std::string latency_json(const LatencyStats& s, const std::vector<std::pair<uint64_t, int64_t>>& misses) {
+std::string latency_json(const LatencyStats& s, const std::vector<std::pair<uint64_t, int64_t>>& misses,
+                         int64_t start_monotonic_ns) {
   char b[384];
   std::snprintf(b, sizeof b,
                 "{\n  \"latency_samples\": %llu,\n  \"latency_us_p50\": %.1f,\n  \"latency_us_p99\": %.1f,\n"
@@ -133,6 +134,7 @@ std::string latency_json(const LatencyStats& s, const std::vector<std::pair<uint
     }
     j += "]";
   }
+  if (start_monotonic_ns >= 0) j += ",\n  \"start_monotonic_ns\": " + std::to_string(start_monotonic_ns);
   return j + "\n}\n";
 }
 
@@ -160,9 +162,7 @@ StepLatency::~StepLatency() {
   std::ofstream f(path);
   // The first step's time on CLOCK_MONOTONIC: a step's misses can be found in a system trace
   // (perf record -k CLOCK_MONOTONIC) at start + k periods.
-  std::string j = latency_json(s, misses(1000));
-  j.insert(j.size() - 3, ",\n  \"start_monotonic_ns\": " + std::to_string(sent_ns_[0] >= 0 ? sent_ns_[0] : 0));
-  f << j;
+  f << latency_json(s, misses(1000), sent_ns_[0] >= 0 ? sent_ns_[0] : 0);
   if (!f) std::fprintf(stderr, "%s: %s cannot be written\n", who_.c_str(), path);
 }
 

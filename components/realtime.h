@@ -74,7 +74,7 @@ class StepLatency {
   std::vector<int64_t> samples_ns() const;
   // The stats of the steps sent so far (allocates: for the end of a run).
   LatencyStats stats() const;
-  // Up to `max` steps whose answer came after their period, or never: (step, latency ns; -1 never).
+  // Up to `max` steps whose answer came after their deadline, or never: (step, latency ns; -1 never).
   std::vector<std::pair<uint64_t, int64_t>> misses(size_t max) const;
 
  private:
@@ -108,7 +108,9 @@ class PeriodClock {
 };
 
 // The JSON text of latency stats, as the latency file holds it; `misses` (step, latency ns or -1)
-// are listed after the stats.
-std::string latency_json(const LatencyStats& s, const std::vector<std::pair<uint64_t, int64_t>>& misses = {});
+// are listed after the stats, then `start_monotonic_ns` (the first step's CLOCK_MONOTONIC time, ns)
+// when it is not negative.
+std::string latency_json(const LatencyStats& s, const std::vector<std::pair<uint64_t, int64_t>>& misses = {},
+                         int64_t start_monotonic_ns = -1);
 
 }  // namespace foresight

@@ -24,6 +24,9 @@ std::atomic<bool> g_reset_signal{false};
 extern "C" void on_estop_signal(int) { g_estop_signal.store(true); }
 extern "C" void on_reset_signal(int) { g_reset_signal.store(true); }
 
+// The period number (from 0) of the reads_-th read, as the gateway's messages name it.
+unsigned long long period_of(uint64_t reads) { return reads == 0 ? 0 : reads - 1; }
+
 double at(const google::protobuf::RepeatedField<double>& f, int i, double dflt) {
   return f.size() > i ? f.Get(i) : dflt;
 }
@@ -232,7 +235,7 @@ void Gateway::clear_latches() {
   last_tau_nm_[0] = last_tau_nm_[1] = 0.0;
   ++n_.resets;
   std::fprintf(stderr, "gateway: reset in period %llu: watchdog and emergency-stop latches cleared; torque from the "
-               "next valid command\n", static_cast<unsigned long long>(reads_ == 0 ? 0 : reads_ - 1));
+               "next valid command\n", period_of(reads_));
 }
 
 void Gateway::write(const double tau_nm[2]) { apply(tau_nm, true); }
@@ -266,12 +269,12 @@ void Gateway::apply(const double tau_in_nm[2], bool fresh) {
     ++valid_commands_;
     if (!valid_since_reset_ && !wd_latched_)
       std::fprintf(stderr, "gateway: torque enabled again in period %llu (the first valid command after the reset)\n",
-                   static_cast<unsigned long long>(reads_ == 0 ? 0 : reads_ - 1));
+                   period_of(reads_));
     valid_since_reset_ = valid_since_reset_ || !wd_latched_;
     if (wd_latched_ && !refused_reported_) {
       refused_reported_ = true;
       std::fprintf(stderr, "gateway: valid commands again in period %llu, refused: the watchdog stays latched until "
-                   "an explicit reset\n", static_cast<unsigned long long>(reads_ == 0 ? 0 : reads_ - 1));
+                   "an explicit reset\n", period_of(reads_));
     }
   }
   if (!(valid && fresh)) {
@@ -289,8 +292,8 @@ void Gateway::apply(const double tau_in_nm[2], bool fresh) {
       std::fprintf(stderr,
                    "gateway: watchdog latched in period %llu: no valid command for %u periods (the last in period "
                    "%llu); torque 0 until an explicit reset\n",
-                   static_cast<unsigned long long>(reads_ - 1), reads_since_valid_,
-                   static_cast<unsigned long long>(last_valid_read_ == 0 ? 0 : last_valid_read_ - 1));
+                   period_of(reads_), reads_since_valid_,
+                   period_of(last_valid_read_));
     }
   }
   const bool estop = estop_engaged();
@@ -414,9 +417,9 @@ PlantHealth Gateway::health() const {
 }
 
 std::string Gateway::end_fault() const {
-  const auto period = [](uint64_t reads) { return std::to_string(reads == 0 ? 0 : reads - 1); };
   if (wd_latched_)
-    return "the watchdog latched in period " + period(wd_latched_read_) + " and was not reset: torque 0 for the last " +
+    return "the watchdog latched in period " + std::to_string(period_of(wd_latched_read_)) +
+           " and was not reset: torque 0 for the last " +
            std::to_string(reads_ - wd_latched_read_ + 1) + " of " + std::to_string(reads_) + " periods";
   if (estop_latched_) return "the emergency stop was engaged at the end of the run (torque 0; not reset)";
   return "";
