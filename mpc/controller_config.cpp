@@ -60,6 +60,13 @@ config::ControllerConfig default_controller(const std::string& kind) {
     em->set_stiffness_sigma(4.0);
     em->set_gap_cost_n(5.0);
     em->set_contact_preload_depth_m(2e-5);  // 1 N at the believed K, 4 N at K ×4
+    // Issue 13, tuned over plant seeds 1-20 of the robustness grid's cells (mpc_tune --variant
+    // custom): 10 µm of gate floor (6-20 µm tried), an 11 mm/s seek (5, 8, 11, 15 mm/s tried) past
+    // 50 µm beyond the found wall (0, 50, 100 µm tried).
+    em->set_stiffness_gate_floor_m(1e-5);
+    em->set_seek_speed_m_s(0.011);
+    em->set_seek_margin_m(5e-5);
+    em->set_seek_ramp_m(1e-4);
   }
   auto* bf = c.mutable_bfgs();  // eq 6.30
   for (double q : {1e4, 1e6, 0.1, 0.1, 10.0}) bf->add_q1(q);
@@ -108,6 +115,8 @@ void validate(const config::ControllerConfig& k, const ConfigSource* src) {
       .non_negative("empi.gamma_x").non_negative("empi.gamma_v").non_negative("empi.gamma_f")
       .non_negative("empi.tolerance").non_negative("empi.disturbance_gain")
       .non_negative("empi.friction_band_rad_s").non_negative("empi.contact_preload_n").non_negative("empi.force_ki")
+      .non_negative("empi.stiffness_gate_floor_m").non_negative("empi.seek_speed_m_s").non_negative("empi.seek_margin_m")
+      .non_negative("empi.seek_ramp_m")
       .non_negative("empi.predicted_band_rad_s").non_negative("empi.static_friction_ratio")
       .non_negative("empi.stick_band_rad_s").non_negative("empi.surface_band_m_s")
       .non_negative("empi.stiffness_delay_s").in_range("empi.stiffness_forgetting", 0.0, 1.0)

@@ -65,6 +65,7 @@ WallEstimatorParams wall_estimator_params(const config::ControllerConfig& c, con
   if (c.empi().stiffness_forgetting() > 0) p.forgetting = c.empi().stiffness_forgetting();
   if (c.empi().wall_sigma_m() > 0) p.wall_sigma_m = c.empi().wall_sigma_m();
   if (c.empi().stiffness_sigma() > 0) p.stiffness_sigma = c.empi().stiffness_sigma();
+  p.steady_floor_m = std::max(0.0, c.empi().stiffness_gate_floor_m());
   return p;
 }
 
@@ -116,6 +117,9 @@ EmpiController::EmpiController(const config::ControllerConfig& c, Mode mode)
       joint_friction_(mode == Mode::kImproved && c.empi().joint_friction()),
       gap_cost_n_(mode == Mode::kImproved ? c.empi().gap_cost_n() : 0.0),
       wall_reset_sigma_m_(c.empi().wall_reset_sigma_m() > 0 ? c.empi().wall_reset_sigma_m() : 6e-4),
+      seek_speed_m_s_(mode == Mode::kImproved ? std::max(0.0, c.empi().seek_speed_m_s()) : 0.0),
+      seek_margin_m_(std::max(0.0, c.empi().seek_margin_m())),
+      seek_ramp_m_(c.empi().seek_ramp_m() > 0 ? c.empi().seek_ramp_m() : 1e-4),
       contact_force_n_(c.empi().contact_force_n() > 0 ? c.empi().contact_force_n() : 1.0),
       release_decay_(std::exp(-period_s_ / (c.empi().contact_release_s() > 0 ? c.empi().contact_release_s() : 0.05))),
       wall_est_(wall_estimator_params(c, wall0_)) {
@@ -161,6 +165,8 @@ void EmpiController::reset() {
   v_pred_.setZero();
   have_pred_ = false;
   clamped_ = 0;
+  wall_found_m_ = wall0_.x_wall_m;
+  seek_speed_ = 0.0;
 }
 
 void EmpiController::set_parameters(const double theta[5]) {
@@ -197,8 +203,12 @@ void EmpiController::fill_reference(const ControllerInput& in) {
     }
     // The touch must be deeper than a few encoder counts whatever the wall's stiffness: the
     // preload is at least K̂ times `preload_depth_m_`.
-    if (mode_ == Mode::kImproved)
+    if (mode_ == Mode::kImproved) {
+      const double uncapped_x_m = r.pos_m[0];
       r = capped_reference(w, r, std::max(preload_n_, w.stiffness_n_m * preload_depth_m_), force_bias_n_);
+      // Seeking: the capped reference moves on into the (unfound) wall at the seek speed.
+      if (seek_speed_ > 0 && r.pos_m[0] < uncapped_x_m) r.vel_m_s[0] = std::max(r.vel_m_s[0], seek_speed_);
+    }
     const int i = k - 1;
     prob_.rx[i] = r.pos_m[0];
     prob_.ry[i] = r.pos_m[1];
@@ -449,6 +459,18 @@ void EmpiController::step(const ControllerInput& in, ControllerOutput* out) {
     prob_.kinetic_nm = Vec2(tk_nm_[0], tk_nm_[1]);
     prob_.static_nm = static_ratio_ * prob_.kinetic_nm;
   }
+  // Guarded move (seek): a ball past the farthest wall any measured force has shown, with no force
+  // measured, has not found the wall where it was believed. The predictor is shown the wall as far
+  // ahead as the seek speed goes over its horizon and the force filter's lag, and the reference
+  // moves on at that speed: the ball approaches at a bounded speed (a wall 1-2 mm out is found
+  // before the force is asked for; a stiff one is met at ~10 mm/s, not pushed into by a creeping
+  // preload). Continuous: zero within `seek_margin_m_` of that wall (the prior's few σ: the
+  // nominal touch is untouched), ramped in over `seek_ramp_m_`, faded by χ.
+  if (fm > 1.0) wall_found_m_ = std::max(wall_found_m_, prob_.wall.x_wall_m);
+  const double passed_m = prob_.wall.x_wall_m - wall_found_m_ - seek_margin_m_;
+  seek_speed_ = seek_speed_m_s_ * (1.0 - chi_) * std::clamp(passed_m / seek_ramp_m_, 0.0, 1.0);
+  const double seek_ahead_m = seek_speed_ * (prob_.steps * prob_.step_s + lag_steps_ * period_s_);
+  prob_.wall.x_wall_m += seek_ahead_m;
   fill_reference(in);
 
   uint32_t evals = 0;
@@ -494,6 +516,7 @@ void EmpiController::step(const ControllerInput& in, ControllerOutput* out) {
   out->iterations = evals;
   out->rollouts = evals;  // every evaluation is one rollout of the predictor
   out->lambda = lambda;
+  prob_.wall.x_wall_m -= seek_ahead_m;  // the estimate itself is not moved by the seek
   out->wall_x_m = prob_.wall.x_wall_m;
   out->stiffness_n_m = prob_.wall.stiffness_n_m;
   out->clamped = clamped_;

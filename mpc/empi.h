@@ -74,6 +74,7 @@ class EmpiController final : public Controller {
   bool joint_friction_;
   double gap_cost_n_;
   double wall_reset_sigma_m_;  // the wall's uncertainty when a measured force moves it in, m
+  double seek_speed_m_s_, seek_margin_m_, seek_ramp_m_;  // the guarded move (EmpiConfig), m/s, m, m
   double contact_force_n_, release_decay_;  // χ: force at which its target is 1, N; decay per step
   double rise_w_;                           // force prefilter's natural frequency ω, rad/s (0: none)
   int lag_steps_;                           // the force filter's lag in control periods
@@ -95,6 +96,8 @@ class EmpiController final : public Controller {
   // innovation is not taken against a made-up one). Not a contact mode: it never changes again.
   bool have_pred_ = false;
   uint64_t clamped_ = 0;
+  double wall_found_m_ = 0.0;  // farthest wall estimate any measured force (> 1 N) has shown, m
+  double seek_speed_ = 0.0;    // this step's seek speed into the unfound wall, m/s
 };
 
 }  // namespace foresight::mpc

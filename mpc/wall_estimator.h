@@ -35,6 +35,8 @@ struct WallEstimatorParams {
   double max_log_step = 0.5;  // largest change of ln K̂ per update
   double steady_n = 0.3;      // quasi-static gate: force and K̂·depth each moved less
                               // than this over the delay, N
+  double steady_floor_m = 0.0;  // …where the depth gate is never tighter than this, m: the
+                                // computed tip position jitters by ~10 µm while sliding
 };
 
 // Mutable state; update() does not allocate.
@@ -87,7 +89,12 @@ class WallEstimator {
       xhi = std::max(xhi, xi);
     }
     const double f_then = fs_[(head_ - 1 - lag + 2 * kMaxDelaySteps) % kMaxDelaySteps];
-    if (std::abs(force_n - f_then) > p_.steady_n || k_ * (xhi - xlo) > p_.steady_n) return false;
+    // On a stiff wall steady_n / K̂ falls below what the computed tip position resolves while the
+    // tip slides (0.6 µm at K̂ = 5·10⁵ N/m): the floor keeps the fit fed there; the force gate
+    // still rejects every pair over which the force moved.
+    if (std::abs(force_n - f_then) > p_.steady_n ||
+        xhi - xlo > std::max(p_.steady_n / k_, p_.steady_floor_m))
+      return false;
     const double x = xs_[(head_ - 1 - lag + 2 * kMaxDelaySteps) % kMaxDelaySteps];
     // RLS on f = K·φ0 + c·1 with φ = (x − x̄, 1).
     const double phi0 = x - xbar_m_, phi1 = 1.0;
