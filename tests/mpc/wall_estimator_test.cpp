@@ -74,6 +74,33 @@ TEST(WallEstimator, IgnoresTransientsAndFreeMotion) {
   EXPECT_DOUBLE_EQ(e.wall_x_m(), 0.40);
 }
 
+// A stiff wall (K ×10) held at steady forces while the computed tip position jitters by 8 µm (two
+// encoder counts, as while the tip slides): the gate 0.3 N / K̂ is 6 µm at the prior and 0.6 µm at
+// the true K, so without a floor no pair passes and K̂ stays at the prior; with the 10 µm floor
+// the fit takes the pairs and finds the stiffness.
+TEST(WallEstimator, TheGateFloorFeedsTheFitOnAStiffWallWhileTheTipJitters) {
+  const double wall = 0.40, k = 5e5, depth = 5.0 / k;
+  for (double floor_m : {0.0, 1e-5}) {
+    WallEstimatorParams p = params();
+    p.steady_floor_m = floor_m;
+    WallEstimator e(p);
+    e.reset(wall);
+    e.restart(wall);
+    const double x = wall - 0.01 + depth;
+    // One level first, then a second: two force levels tell K from the wall.
+    for (int i = 0; i < 600; ++i) e.update(x + ((i / 3) % 2 ? 8e-6 : 0.0), 0.0, 5.0, true);
+    for (int i = 0; i < 600; ++i) e.update(x + 1e-5 + ((i / 3) % 2 ? 8e-6 : 0.0), 0.0, 5.0 + k * 1e-5, true);
+    SCOPED_TRACE("floor " + std::to_string(floor_m));
+    if (floor_m == 0.0) {
+      EXPECT_EQ(e.updates(), 0u);
+      EXPECT_DOUBLE_EQ(e.stiffness_n_m(), 5e4);
+    } else {
+      EXPECT_GT(e.updates(), 100u);
+      EXPECT_GT(e.stiffness_n_m(), 2.5e5);  // moved most of the way from 5·10⁴ to 5·10⁵
+    }
+  }
+}
+
 TEST(WallEstimator, OneStraySampleCannotCollapseTheStiffness) {
   WallEstimatorParams p = params();
   p.steady_n = 1e9;  // let every sample through the gate
