@@ -83,7 +83,7 @@ TEST(EmpiClosedLoop, MeetsTheSlideGoalsOnTheMeanOverSeeds) {
 
 // The hold goal (< 0.3 N) on the mean over seeds (single seeds reach 0.5 N: joint stiction and the
 // 8-bit amplifier of joint 1, 3 N of wall force a step, move the force by stick-slip). Today on
-// the judging seeds: 0.28 N mean, 0.50 N max (0.21 N mean on the tuning seeds 1-20).
+// the judging seeds: 0.25 N mean, 0.50 N max (0.24 N mean on the tuning seeds 1-20).
 TEST(EmpiClosedLoop, MeetsTheHoldGoalOnTheMeanOverSeeds) {
   EXPECT_LT(mean(seeds(0.0, 1.0), &Measures::hold_force_rms_n), 0.3);
 }
