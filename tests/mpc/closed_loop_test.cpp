@@ -102,8 +102,8 @@ TEST(EmpiClosedLoop, NeverLosesContactWhileAForceIsRequested) {
 }
 
 // Issue 13: the force step overshoots at most 10 % and the slide starts within 1 N, on every seed.
-// NOT MET on the judging seeds: overshoot 10.5 % mean, 18.8 % max, above 10 % on 11 of 20 seeds;
-// slide-start error 1.31 N mean, 2.89 N max (the overshoot comes late in the step, from stick-slip
+// NOT MET on the judging seeds: overshoot 11.0 % mean, 23.1 % max, above 10 % on 10 of 20 seeds;
+// slide-start error 1.27 N mean, 2.45 N max, above 1 N on 15 (the overshoot comes late in the step, from stick-slip
 // of joint 1 whose amplifier's step is 3 N of wall force, not from the step's shape: the request
 // is prefiltered). Enable once it is.
 TEST(EmpiClosedLoop, DISABLED_MeetsTheStepAndSlideStartGoalsOnEverySeed) {
@@ -198,9 +198,12 @@ TEST(EmpiClosedLoop, MeetsTheSoftWallGoalsOnEverySeed) {
 }
 
 // Stiffness ×4 (unknown to the controller, estimated in contact; the touch asks at least K̂ × 20 µm
-// of depth): no bounce on any seed. NOT MET on the judging seeds: seed 40 bounces once, where the
-// tip stuck at the slide start breaks away (the tangential Brent search's push; over seeds 21-40
-// impact 12.1 N mean, hold 0.46 N mean). Enable once it is.
+// of depth): no bounce on any seed. NOT MET on the judging seeds: seed 23 bounces once, 0.2 s
+// after the touch and before the force is asked for: K̂ rises to 1.7 × the true K on the one force
+// level of the touch, the preload K̂ × 20 µm with it, and when the fit brings K̂ back the force
+// asked falls by 4 N faster than the filtered force (12 ms late) shows it (over seeds 21-40 impact
+// 12.0 N mean, hold 0.37 N mean; before the gate floor seed 40 bounced at the slide start).
+// Enable once it is.
 TEST(EmpiClosedLoop, DISABLED_MeetsTheStiffWallGoalsOnEverySeed) {
   for (const Measures& m : seeds(0.0, 4.0)) {
     SCOPED_TRACE(fixtures::measures_line(m));
