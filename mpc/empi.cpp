@@ -166,7 +166,6 @@ void EmpiController::reset() {
   have_pred_ = false;
   clamped_ = 0;
   wall_found_m_ = wall0_.x_wall_m;
-  seek_speed_ = 0.0;
 }
 
 void EmpiController::set_parameters(const double theta[5]) {
@@ -192,7 +191,7 @@ void EmpiController::prefilter_step(double fd, double dt, double* f, double* rat
   *f += dt * *rate;
 }
 
-void EmpiController::fill_reference(const ControllerInput& in) {
+void EmpiController::fill_reference(const ControllerInput& in, double seek_speed_m_s) {
   const WallModel& w = prob_.wall;
   double fbar = fd_filt_n_, fbar_rate = fd_rate_n_s_;  // the prefilter run on along the horizon
   for (int k = 1; k <= prob_.steps; ++k) {
@@ -207,7 +206,7 @@ void EmpiController::fill_reference(const ControllerInput& in) {
       const double uncapped_x_m = r.pos_m[0];
       r = capped_reference(w, r, std::max(preload_n_, w.stiffness_n_m * preload_depth_m_), force_bias_n_);
       // Seeking: the capped reference moves on into the (unfound) wall at the seek speed.
-      if (seek_speed_ > 0 && r.pos_m[0] < uncapped_x_m) r.vel_m_s[0] = std::max(r.vel_m_s[0], seek_speed_);
+      if (seek_speed_m_s > 0 && r.pos_m[0] < uncapped_x_m) r.vel_m_s[0] = std::max(r.vel_m_s[0], seek_speed_m_s);
     }
     const int i = k - 1;
     prob_.rx[i] = r.pos_m[0];
@@ -468,10 +467,10 @@ void EmpiController::step(const ControllerInput& in, ControllerOutput* out) {
   // nominal touch is untouched), ramped in over `seek_ramp_m_`, faded by χ.
   if (fm > 1.0) wall_found_m_ = std::max(wall_found_m_, prob_.wall.x_wall_m);
   const double passed_m = prob_.wall.x_wall_m - wall_found_m_ - seek_margin_m_;
-  seek_speed_ = seek_speed_m_s_ * (1.0 - chi_) * std::clamp(passed_m / seek_ramp_m_, 0.0, 1.0);
-  const double seek_ahead_m = seek_speed_ * (prob_.steps * prob_.step_s + lag_steps_ * period_s_);
-  prob_.wall.x_wall_m += seek_ahead_m;
-  fill_reference(in);
+  const double seek_speed = seek_speed_m_s_ * (1.0 - chi_) * std::clamp(passed_m / seek_ramp_m_, 0.0, 1.0);
+  const double wall_x_m = prob_.wall.x_wall_m;  // the estimate; the seek moves only what the predictor sees
+  prob_.wall.x_wall_m += seek_speed * (prob_.steps * prob_.step_s + lag_steps_ * period_s_);
+  fill_reference(in, seek_speed);
 
   uint32_t evals = 0;
   Vec2 c;
@@ -516,7 +515,7 @@ void EmpiController::step(const ControllerInput& in, ControllerOutput* out) {
   out->iterations = evals;
   out->rollouts = evals;  // every evaluation is one rollout of the predictor
   out->lambda = lambda;
-  prob_.wall.x_wall_m -= seek_ahead_m;  // the estimate itself is not moved by the seek
+  prob_.wall.x_wall_m = wall_x_m;
   out->wall_x_m = prob_.wall.x_wall_m;
   out->stiffness_n_m = prob_.wall.stiffness_n_m;
   out->clamped = clamped_;

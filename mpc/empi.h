@@ -50,7 +50,9 @@ class EmpiController final : public Controller {
 
  private:
   double q2_cost(const Vec2& tau) const;
-  void fill_reference(const ControllerInput& in);
+  // The reference over the horizon (capped, prefiltered); `seek_speed_m_s` > 0: the capped
+  // reference moves on into the unfound wall at that speed.
+  void fill_reference(const ControllerInput& in, double seek_speed_m_s);
   // One step dt of the force request's prefilter towards fd (state f and its rate).
   void prefilter_step(double fd, double dt, double* f, double* rate) const;
   void update_wall(const ControllerInput& in, const Vec2& x0, const Vec2& v0);
@@ -97,7 +99,6 @@ class EmpiController final : public Controller {
   bool have_pred_ = false;
   uint64_t clamped_ = 0;
   double wall_found_m_ = 0.0;  // farthest wall estimate any measured force (> 1 N) has shown, m
-  double seek_speed_ = 0.0;    // this step's seek speed into the unfound wall, m/s
 };
 
 }  // namespace foresight::mpc
