@@ -117,6 +117,8 @@ void validate(const config::ControllerConfig& k, const ConfigSource* src) {
       .non_negative("empi.friction_band_rad_s").non_negative("empi.contact_preload_n").non_negative("empi.force_ki")
       .non_negative("empi.stiffness_gate_floor_m").non_negative("empi.seek_speed_m_s").non_negative("empi.seek_margin_m")
       .non_negative("empi.seek_ramp_m")
+      .non_negative("empi.approach_speed_m_s").non_negative("empi.approach_margin_m")
+      .non_negative("empi.approach_decel_m_s2")
       .non_negative("empi.predicted_band_rad_s").non_negative("empi.static_friction_ratio")
       .non_negative("empi.stick_band_rad_s").non_negative("empi.surface_band_m_s")
       .non_negative("empi.stiffness_delay_s").in_range("empi.stiffness_forgetting", 0.0, 1.0)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "brent.h"
@@ -120,6 +121,9 @@ EmpiController::EmpiController(const config::ControllerConfig& c, Mode mode)
       seek_speed_m_s_(mode == Mode::kImproved ? std::max(0.0, c.empi().seek_speed_m_s()) : 0.0),
       seek_margin_m_(std::max(0.0, c.empi().seek_margin_m())),
       seek_ramp_m_(c.empi().seek_ramp_m() > 0 ? c.empi().seek_ramp_m() : 1e-4),
+      approach_speed_m_s_(mode == Mode::kImproved ? std::max(0.0, c.empi().approach_speed_m_s()) : 0.0),
+      approach_margin_m_(std::max(0.0, c.empi().approach_margin_m())),
+      approach_decel_m_s2_(c.empi().approach_decel_m_s2() > 0 ? c.empi().approach_decel_m_s2() : 10.0),
       contact_force_n_(c.empi().contact_force_n() > 0 ? c.empi().contact_force_n() : 1.0),
       release_decay_(std::exp(-period_s_ / (c.empi().contact_release_s() > 0 ? c.empi().contact_release_s() : 0.05))),
       wall_est_(wall_estimator_params(c, wall0_)) {
@@ -166,6 +170,12 @@ void EmpiController::reset() {
   have_pred_ = false;
   clamped_ = 0;
   wall_found_m_ = wall0_.x_wall_m;
+  gov_x_m_ = std::numeric_limits<double>::quiet_NaN();
+}
+
+double EmpiController::approach_bound(double x_m, double touch_m) const {
+  const double gap = std::max(0.0, touch_m - approach_margin_m_ - x_m);
+  return std::sqrt(approach_speed_m_s_ * approach_speed_m_s_ + 2.0 * approach_decel_m_s2_ * gap);
 }
 
 void EmpiController::set_parameters(const double theta[5]) {
@@ -191,11 +201,20 @@ void EmpiController::prefilter_step(double fd, double dt, double* f, double* rat
   *f += dt * *rate;
 }
 
-void EmpiController::fill_reference(const ControllerInput& in, double seek_speed_m_s) {
+void EmpiController::fill_reference(const ControllerInput& in, double seek_speed_m_s, double touch_m) {
   const WallModel& w = prob_.wall;
   double fbar = fd_filt_n_, fbar_rate = fd_rate_n_s_;  // the prefilter run on along the horizon
+  double xg = gov_x_m_;                                // the governor run on along the horizon
   for (int k = 1; k <= prob_.steps; ++k) {
     RefSample r = reference_at(in, k * prob_.step_s);
+    if (approach_speed_m_s_ > 0 && std::isfinite(xg)) {
+      const double vb = approach_bound(xg, touch_m);
+      xg = std::min(r.pos_m[0], xg + vb * prob_.step_s);
+      if (xg < r.pos_m[0]) {
+        r.pos_m[0] = xg;
+        r.vel_m_s[0] = std::min(r.vel_m_s[0], vb);
+      }
+    }
     if (rise_w_ > 0) {
       prefilter_step(r.force_n, prob_.step_s, &fbar, &fbar_rate);
       r.force_n = fbar;
@@ -470,7 +489,13 @@ void EmpiController::step(const ControllerInput& in, ControllerOutput* out) {
   const double seek_speed = seek_speed_m_s_ * (1.0 - chi_) * std::clamp(passed_m / seek_ramp_m_, 0.0, 1.0);
   const double wall_x_m = prob_.wall.x_wall_m;  // the estimate; the seek moves only what the predictor sees
   prob_.wall.x_wall_m += seek_speed * (prob_.steps * prob_.step_s + lag_steps_ * period_s_);
-  fill_reference(in, seek_speed);
+  if (approach_speed_m_s_ > 0) {
+    // The governor's own state moves on by one period (behind a retreating reference at once).
+    const double touch_m = wall_x_m - prob_.wall.radius_m;
+    gov_x_m_ = std::isfinite(gov_x_m_) ? std::min(r0.pos_m[0], gov_x_m_ + approach_bound(gov_x_m_, touch_m) * period_s_)
+                                       : r0.pos_m[0];
+  }
+  fill_reference(in, seek_speed, wall_x_m - prob_.wall.radius_m);
 
   uint32_t evals = 0;
   Vec2 c;

@@ -52,7 +52,9 @@ class EmpiController final : public Controller {
   double q2_cost(const Vec2& tau) const;
   // The reference over the horizon (capped, prefiltered); `seek_speed_m_s` > 0: the capped
   // reference moves on into the unfound wall at that speed.
-  void fill_reference(const ControllerInput& in, double seek_speed_m_s);
+  void fill_reference(const ControllerInput& in, double seek_speed_m_s, double touch_m);
+  // The approach governor's speed bound at normal position x, with the touch point at touch_m, m/s.
+  double approach_bound(double x_m, double touch_m) const;
   // One step dt of the force request's prefilter towards fd (state f and its rate).
   void prefilter_step(double fd, double dt, double* f, double* rate) const;
   void update_wall(const ControllerInput& in, const Vec2& x0, const Vec2& v0);
@@ -77,6 +79,7 @@ class EmpiController final : public Controller {
   double gap_cost_n_;
   double wall_reset_sigma_m_;  // the wall's uncertainty when a measured force moves it in, m
   double seek_speed_m_s_, seek_margin_m_, seek_ramp_m_;  // the guarded move (EmpiConfig), m/s, m, m
+  double approach_speed_m_s_, approach_margin_m_, approach_decel_m_s2_;  // the approach governor
   double contact_force_n_, release_decay_;  // χ: force at which its target is 1, N; decay per step
   double rise_w_;                           // force prefilter's natural frequency ω, rad/s (0: none)
   int lag_steps_;                           // the force filter's lag in control periods
@@ -99,6 +102,7 @@ class EmpiController final : public Controller {
   bool have_pred_ = false;
   uint64_t clamped_ = 0;
   double wall_found_m_ = 0.0;  // farthest wall estimate any measured force (> 1 N) has shown, m
+  double gov_x_m_ = 0.0;       // the governed reference's normal position now, m (NaN: not yet)
 };
 
 }  // namespace foresight::mpc

@@ -187,6 +187,36 @@ TEST(EmpiClosedLoop, HoldsAWallNearerThanBelievedOnEverySeed) {
   }
 }
 
+// The approach governor (EmpiConfig.approach_speed_m_s, off by default) bounds the normal speed
+// within `approach_margin_m` of the believed touch: at 12.5 mm/s over the last 1 mm the wall 1 mm
+// nearer than believed is met gently enough for 1.5 × the 10 N request (24-25 N without). The
+// price is the free-motion goal: the planner's reference runs on at 95 mm/s, and the tip is measured
+// against it up to the contact (free_rms_mm 1.5 mm mean on seeds 21-40, goal 0.2 mm). This is the
+// conflict docs/controllers.md derives; a law that meets both makes the second half fail, and the
+// docs' claim with it.
+TEST(EmpiClosedLoop, AnApproachGovernorTradesFreeMotionForTheImpactOfANearerWall) {
+  for (uint64_t seed = kFirstJudgingSeed; seed < kFirstJudgingSeed + 4; ++seed) {
+    for (double off : {-0.001, 0.0}) {
+      fixtures::ClosedLoopOptions o;
+      o.controller = fixtures::controller_config("empi");
+      o.controller.mutable_empi()->set_approach_speed_m_s(0.0125);
+      o.controller.mutable_empi()->set_approach_margin_m(0.001);
+      o.plant.set_seed(seed);
+      o.wall_offset_m = off;
+      const auto r = fixtures::run_closed_loop(o);
+      SCOPED_TRACE("seed " + std::to_string(seed) + " wall " + std::to_string(off) + ": " +
+                   fixtures::measures_line(r.measures));
+      ASSERT_TRUE(r.finite);
+      if (off < 0) {
+        EXPECT_LE(r.measures.max_force_n, 15.0);
+        EXPECT_EQ(r.measures.bounces, 0);
+      } else {
+        EXPECT_GT(r.measures.free_rms_mm, 0.2);
+      }
+    }
+  }
+}
+
 // Stiffness ÷5 (unknown to the controller, estimated from the light touch already): no bounce and
 // the hold error below 1.5 N on every seed.
 TEST(EmpiClosedLoop, MeetsTheSoftWallGoalsOnEverySeed) {
