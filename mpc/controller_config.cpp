@@ -1,6 +1,7 @@
 #include "controller_config.h"
 
 #include <cmath>
+#include <string>
 
 #include "mpc/controller.h"
 #include "plant/plant_config.h"
@@ -97,6 +98,9 @@ void validate(const config::ControllerConfig& k, const ConfigSource* src) {
       .count("stiffness.kd_n_s_m", 2, 2).non_negative("stiffness.kd_n_s_m");
   c.count("empi.q1", 5, 5).non_negative("empi.q1").count("empi.q2", 2, 2).non_negative("empi.q2")
       .positive("empi.horizon_s").positive("empi.step_s").in_range("empi.max_iterations", 1, 10000);
+  if (k.empi().dither_nm_size() != 0 && k.empi().dither_nm_size() != 2)
+    c.fail("empi.dither_nm", "needs none (off) or one amplitude per joint (2), has " +
+                                 std::to_string(k.empi().dither_nm_size()));
   c.count("bfgs.q1", 5, 5).non_negative("bfgs.q1").positive("bfgs.horizon_s").positive("bfgs.step_s");
   c.count("nlp.q1", 5, 5).non_negative("nlp.q1").count("nlp.q2", 2, 2).non_negative("nlp.q2").positive("nlp.horizon_s")
       .positive("nlp.step_s").positive("nlp.solve_period_s").in_range("nlp.max_iterations", 1, 100000)
@@ -118,7 +122,8 @@ void validate(const config::ControllerConfig& k, const ConfigSource* src) {
       .non_negative("empi.stiffness_gate_floor_m").non_negative("empi.seek_speed_m_s").non_negative("empi.seek_margin_m")
       .non_negative("empi.seek_ramp_m")
       .non_negative("empi.approach_speed_m_s").non_negative("empi.approach_margin_m")
-      .non_negative("empi.approach_decel_m_s2")
+      .non_negative("empi.approach_decel_m_s2").non_negative("empi.dither_nm")
+      .non_negative("empi.dither_band_rad_s")
       .non_negative("empi.predicted_band_rad_s").non_negative("empi.static_friction_ratio")
       .non_negative("empi.stick_band_rad_s").non_negative("empi.surface_band_m_s")
       .non_negative("empi.stiffness_delay_s").in_range("empi.stiffness_forgetting", 0.0, 1.0)

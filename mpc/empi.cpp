@@ -124,6 +124,7 @@ EmpiController::EmpiController(const config::ControllerConfig& c, Mode mode)
       approach_speed_m_s_(mode == Mode::kImproved ? std::max(0.0, c.empi().approach_speed_m_s()) : 0.0),
       approach_margin_m_(std::max(0.0, c.empi().approach_margin_m())),
       approach_decel_m_s2_(c.empi().approach_decel_m_s2() > 0 ? c.empi().approach_decel_m_s2() : 10.0),
+      dither_band_rad_s_(std::max(0.0, c.empi().dither_band_rad_s())),
       contact_force_n_(c.empi().contact_force_n() > 0 ? c.empi().contact_force_n() : 1.0),
       release_decay_(std::exp(-period_s_ / (c.empi().contact_release_s() > 0 ? c.empi().contact_release_s() : 0.05))),
       wall_est_(wall_estimator_params(c, wall0_)) {
@@ -134,6 +135,8 @@ EmpiController::EmpiController(const config::ControllerConfig& c, Mode mode)
                        : c.empi().stiffness_delay_s() > 0 ? c.empi().stiffness_delay_s() : 0.0;
     lag_steps_ = std::clamp(static_cast<int>(std::lround(lag / period_s_)), 0, kLagRing - 1);
   }
+  if (mode == Mode::kImproved && c.empi().dither_nm_size() == 2)
+    dither_nm_ = Vec2(c.empi().dither_nm(0), c.empi().dither_nm(1)).cwiseAbs();
   prob_.joint_friction = joint_friction_;
   if (c.empi().stick_band_rad_s() > 0) prob_.stick_band_rad_s = c.empi().stick_band_rad_s();
   if (c.empi().surface_band_m_s() > 0) prob_.surface_band_m_s = c.empi().surface_band_m_s();
@@ -171,6 +174,7 @@ void EmpiController::reset() {
   clamped_ = 0;
   wall_found_m_ = wall0_.x_wall_m;
   gov_x_m_ = std::numeric_limits<double>::quiet_NaN();
+  dither_sign_ = 1.0;
 }
 
 double EmpiController::approach_bound(double x_m, double touch_m) const {
@@ -523,6 +527,19 @@ void EmpiController::step(const ControllerInput& in, ControllerOutput* out) {
     tau += friction_compensation(tk_nm_[0], tk_nm_[1], qd_next, predicted_band_rad_s_) -
            friction_compensation(tk_nm_[0], tk_nm_[1], qd, friction_band_rad_s_);
     if (!std::isfinite(tau[0]) || !std::isfinite(tau[1])) tau = tau0 + b * c;
+  }
+  if (mode_ == Mode::kImproved) {
+    // Dither (EmpiConfig.dither_nm): ±a at half the control rate, zero-mean over two steps, as
+    // much as the contact is established (χ), faded as the joint moves on its own (1 / (1 + u⁴),
+    // u = q̇ / band: full while the joint would stick, gone while it slides). The predictor does not
+    // see it: the actuators' bandwidth and the arm's inertia leave a sub-micrometre motion at the
+    // tip, enough to keep joint 1 (4.4 Nm of Coulomb friction) from sticking.
+    for (int i = 0; i < 2; ++i) {
+      if (dither_nm_[i] <= 0) continue;
+      const double u = dither_band_rad_s_ > 0 ? qd[i] / dither_band_rad_s_ : 0.0;
+      tau[i] += chi_ * dither_nm_[i] * dither_sign_ / (1.0 + u * u * u * u);
+    }
+    dither_sign_ = -dither_sign_;
   }
   if (clamp_torque(limit_nm_, &tau)) {
     ++clamped_;

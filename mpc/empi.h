@@ -80,6 +80,8 @@ class EmpiController final : public Controller {
   double wall_reset_sigma_m_;  // the wall's uncertainty when a measured force moves it in, m
   double seek_speed_m_s_, seek_margin_m_, seek_ramp_m_;  // the guarded move (EmpiConfig), m/s, m, m
   double approach_speed_m_s_, approach_margin_m_, approach_decel_m_s2_;  // the approach governor
+  Vec2 dither_nm_ = Vec2::Zero();  // dither amplitude per joint, Nm
+  double dither_band_rad_s_;       // joint speed that halves the dither, rad/s (0: no fade)
   double contact_force_n_, release_decay_;  // χ: force at which its target is 1, N; decay per step
   double rise_w_;                           // force prefilter's natural frequency ω, rad/s (0: none)
   int lag_steps_;                           // the force filter's lag in control periods
@@ -102,6 +104,7 @@ class EmpiController final : public Controller {
   bool have_pred_ = false;
   uint64_t clamped_ = 0;
   double wall_found_m_ = 0.0;  // farthest wall estimate any measured force (> 1 N) has shown, m
+  double dither_sign_ = 1.0;   // the dither's sign this step (flips every step)
   double gov_x_m_ = 0.0;       // the governed reference's normal position now, m (NaN: not yet)
 };
 

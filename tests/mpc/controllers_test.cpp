@@ -48,6 +48,25 @@ TEST(Controllers, TheCheckAcceptsExactlyTheKindsTheFactoryBuilds) {
   }
 }
 
+// The dither takes one amplitude per joint or none; a lone amplitude, a negative one or a
+// negative approach speed is refused with the field named.
+TEST(Controllers, TheCheckRefusesAMalformedDitherOrApproach) {
+  config::ControllerConfig c = default_controller("empi");
+  c.mutable_empi()->add_dither_nm(22.0);
+  try {
+    validate(c, nullptr);
+    ADD_FAILURE() << "one dither amplitude accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("empi.dither_nm"), std::string::npos) << e.what();
+  }
+  c.mutable_empi()->add_dither_nm(-1.0);
+  EXPECT_THROW(validate(c, nullptr), ConfigError);
+  c.mutable_empi()->set_dither_nm(1, 0.0);
+  EXPECT_NO_THROW(validate(c, nullptr));
+  c.mutable_empi()->set_approach_speed_m_s(-0.01);
+  EXPECT_THROW(validate(c, nullptr), ConfigError);
+}
+
 // A reference 10 cm away, running away at 1.4 m/s, asks for more than the amplifiers give: every
 // command stays inside the limits.
 TEST(Controllers, RespectTheTorqueLimits) {
