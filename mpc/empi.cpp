@@ -493,13 +493,13 @@ void EmpiController::step(const ControllerInput& in, ControllerOutput* out) {
   const double seek_speed = seek_speed_m_s_ * (1.0 - chi_) * std::clamp(passed_m / seek_ramp_m_, 0.0, 1.0);
   const double wall_x_m = prob_.wall.x_wall_m;  // the estimate; the seek moves only what the predictor sees
   prob_.wall.x_wall_m += seek_speed * (prob_.steps * prob_.step_s + lag_steps_ * period_s_);
+  const double touch_m = wall_x_m - prob_.wall.radius_m;  // the believed touch point
   if (approach_speed_m_s_ > 0) {
     // The governor's own state moves on by one period (behind a retreating reference at once).
-    const double touch_m = wall_x_m - prob_.wall.radius_m;
     gov_x_m_ = std::isfinite(gov_x_m_) ? std::min(r0.pos_m[0], gov_x_m_ + approach_bound(gov_x_m_, touch_m) * period_s_)
                                        : r0.pos_m[0];
   }
-  fill_reference(in, seek_speed, wall_x_m - prob_.wall.radius_m);
+  fill_reference(in, seek_speed, touch_m);
 
   uint32_t evals = 0;
   Vec2 c;

@@ -50,8 +50,9 @@ class EmpiController final : public Controller {
 
  private:
   double q2_cost(const Vec2& tau) const;
-  // The reference over the horizon (capped, prefiltered); `seek_speed_m_s` > 0: the capped
-  // reference moves on into the unfound wall at that speed.
+  // The reference over the horizon (governed, prefiltered, capped); `seek_speed_m_s` > 0: the
+  // capped reference moves on into the unfound wall at that speed; `touch_m`: the believed touch
+  // point the approach governor slows towards, m.
   void fill_reference(const ControllerInput& in, double seek_speed_m_s, double touch_m);
   // The approach governor's speed bound at normal position x, with the touch point at touch_m, m/s.
   double approach_bound(double x_m, double touch_m) const;

@@ -34,6 +34,18 @@ const fixtures::ClosedLoopResult& run(const std::string& kind, double wall_offse
   return it->second;
 }
 
+// One closed-loop run of `cc` on plant seed `seed`, the true wall `wall_offset_m` beyond the
+// belief and its stiffness `k_scale` times the believed.
+fixtures::ClosedLoopResult run_seed(const config::ControllerConfig& cc, uint64_t seed, double wall_offset_m = 0.0,
+                                    double k_scale = 1.0) {
+  fixtures::ClosedLoopOptions o;
+  o.controller = cc;
+  o.plant.set_seed(seed);
+  o.wall_offset_m = wall_offset_m;
+  o.stiffness_scale = k_scale;
+  return fixtures::run_closed_loop(o);
+}
+
 // `empi` over the judging seeds 21-40 (sensor noise changes the stick-slip events, and with them
 // the measures: one seed alone proves little). Cached per (wall offset, stiffness scale).
 const std::vector<Measures>& seeds(double wall_offset_m, double k_scale) {
@@ -42,13 +54,9 @@ const std::vector<Measures>& seeds(double wall_offset_m, double k_scale) {
   auto it = cache.find(key);
   if (it == cache.end()) {
     std::vector<Measures> ms;
+    const config::ControllerConfig cc = fixtures::controller_config("empi");
     for (uint64_t seed = kFirstJudgingSeed; seed <= kLastJudgingSeed; ++seed) {
-      fixtures::ClosedLoopOptions o;
-      o.controller = fixtures::controller_config("empi");
-      o.plant.set_seed(seed);
-      o.wall_offset_m = wall_offset_m;
-      o.stiffness_scale = k_scale;
-      const auto r = fixtures::run_closed_loop(o);
+      const auto r = run_seed(cc, seed, wall_offset_m, k_scale);
       EXPECT_TRUE(r.finite) << "seed " << seed;
       ms.push_back(r.measures);
     }
@@ -81,8 +89,8 @@ TEST(EmpiClosedLoop, MeetsTheSlideGoalsOnTheMeanOverSeeds) {
   EXPECT_LT(mean(ms, &Measures::slide_track_rms_mm), 0.5);
 }
 
-// The hold goal (< 0.3 N) on the mean over seeds (single seeds reach 0.5 N: joint stiction and the
-// 8-bit amplifier of joint 1, 3 N of wall force a step, move the force by stick-slip). Today on
+// The hold goal (< 0.3 N) on the mean over seeds (single seeds reach 0.5 N: joint 1's Coulomb
+// friction, 4.4 Nm, moves the force by stick-slip). Today on
 // the judging seeds: 0.25 N mean, 0.50 N max (0.24 N mean on the tuning seeds 1-20).
 TEST(EmpiClosedLoop, MeetsTheHoldGoalOnTheMeanOverSeeds) {
   EXPECT_LT(mean(seeds(0.0, 1.0), &Measures::hold_force_rms_n), 0.3);
@@ -103,9 +111,9 @@ TEST(EmpiClosedLoop, NeverLosesContactWhileAForceIsRequested) {
 
 // Issue 13: the force step overshoots at most 10 % and the slide starts within 1 N, on every seed.
 // NOT MET on the judging seeds: overshoot 11.0 % mean, 23.1 % max, above 10 % on 10 of 20 seeds;
-// slide-start error 1.27 N mean, 2.45 N max, above 1 N on 15 (the overshoot comes late in the step, from stick-slip
-// of joint 1 whose amplifier's step is 3 N of wall force, not from the step's shape: the request
-// is prefiltered). Enable once it is.
+// slide-start error 1.27 N mean, 2.45 N max, above 1 N on 15 (the overshoot comes late in the
+// step, from stick-slip of joint 1 on its 4.4 Nm of Coulomb friction, not from the step's shape:
+// the request is prefiltered; the dither below meets the overshoot half). Enable once it is.
 TEST(EmpiClosedLoop, DISABLED_MeetsTheStepAndSlideStartGoalsOnEverySeed) {
   for (const Measures& m : seeds(0.0, 1.0)) {
     SCOPED_TRACE(fixtures::measures_line(m));
@@ -195,15 +203,12 @@ TEST(EmpiClosedLoop, HoldsAWallNearerThanBelievedOnEverySeed) {
 // conflict docs/controllers.md derives; a law that meets both makes the second half fail, and the
 // docs' claim with it.
 TEST(EmpiClosedLoop, AnApproachGovernorTradesFreeMotionForTheImpactOfANearerWall) {
+  config::ControllerConfig cc = fixtures::controller_config("empi");
+  cc.mutable_empi()->set_approach_speed_m_s(0.0125);
+  cc.mutable_empi()->set_approach_margin_m(0.001);
   for (uint64_t seed = kFirstJudgingSeed; seed < kFirstJudgingSeed + 4; ++seed) {
     for (double off : {-0.001, 0.0}) {
-      fixtures::ClosedLoopOptions o;
-      o.controller = fixtures::controller_config("empi");
-      o.controller.mutable_empi()->set_approach_speed_m_s(0.0125);
-      o.controller.mutable_empi()->set_approach_margin_m(0.001);
-      o.plant.set_seed(seed);
-      o.wall_offset_m = off;
-      const auto r = fixtures::run_closed_loop(o);
+      const auto r = run_seed(cc, seed, off);
       SCOPED_TRACE("seed " + std::to_string(seed) + " wall " + std::to_string(off) + ": " +
                    fixtures::measures_line(r.measures));
       ASSERT_TRUE(r.finite);
@@ -226,18 +231,16 @@ TEST(EmpiClosedLoop, AnApproachGovernorTradesFreeMotionForTheImpactOfANearerWall
 // 20 seeds (HoldsAWallNearerThanBelievedOnEverySeed, 0 without), and the slide-start error is
 // still above 1 N on 6 of them (docs/controllers.md).
 TEST(EmpiClosedLoop, ADitherOnJointOneMeetsTheStepGoalOnEverySeed) {
+  config::ControllerConfig cc = fixtures::controller_config("empi");
+  auto* em = cc.mutable_empi();
+  em->clear_dither_nm();
+  em->add_dither_nm(22.0);
+  em->add_dither_nm(0.0);
+  em->set_dither_band_rad_s(0.05);
+  em->set_surface_band_m_s(5e-5);
   std::vector<Measures> ms;
   for (uint64_t seed = kFirstJudgingSeed; seed <= kLastJudgingSeed; ++seed) {
-    fixtures::ClosedLoopOptions o;
-    o.controller = fixtures::controller_config("empi");
-    auto* em = o.controller.mutable_empi();
-    em->clear_dither_nm();
-    em->add_dither_nm(22.0);
-    em->add_dither_nm(0.0);
-    em->set_dither_band_rad_s(0.05);
-    em->set_surface_band_m_s(5e-5);
-    o.plant.set_seed(seed);
-    const auto r = fixtures::run_closed_loop(o);
+    const auto r = run_seed(cc, seed);
     ASSERT_TRUE(r.finite) << "seed " << seed;
     SCOPED_TRACE("seed " + std::to_string(seed) + ": " + fixtures::measures_line(r.measures));
     EXPECT_LE(r.measures.step_overshoot_pct, 10.0);
