@@ -43,20 +43,23 @@ std::string row(const std::string& name, const RunResult& r) {
   std::ostringstream s;
   s << "| " << name << " | ";
   if (!r.ok) {
-    s << "failed: " << r.error << " |||||||||||\n";
+    s << "failed: " << r.error << " |||||||||||||||\n";
     return s.str();
   }
   s << num(m.free_rms_mm, 3) << " | " << num(m.impact_peak_n, 2) << " | " << num(m.impact_slip_mm, 2) << " | "
     << m.bounces << " | " << num(m.hold_force_rms_n, 3) << " | " << num(m.slide_force_rms_n, 3) << " | "
     << num(m.slide_track_rms_mm, 3) << " | " << num(m.step_us_p50, 2) << " | " << num(m.step_us_p99, 2) << " | "
-    << m.deadline_misses << " | " << m.lost_samples << " |\n";
+    << m.deadline_misses << " | " << m.lost_samples << " | " << num(m.retreat_rms_mm, 3) << " | "
+    << num(m.retreat_lag_s, 3) << " | " << (m.torque_limit_steps < 0 ? std::string("–") : std::to_string(m.torque_limit_steps))
+    << " | " << num(m.max_torque_step_nm, 1) << " |\n";
   return s.str();
 }
 
 const char* kHeader =
     "| controller | free_rms_mm | impact_peak_n | impact_slip_mm | bounces | hold_force_rms_n | "
-    "slide_force_rms_n | slide_track_rms_mm | step_us_p50 | step_us_p99 | deadline_misses | lost_samples |\n"
-    "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    "slide_force_rms_n | slide_track_rms_mm | step_us_p50 | step_us_p99 | deadline_misses | lost_samples | "
+    "retreat_rms_mm | retreat_lag_s | torque_limit_steps | max_torque_step_nm |\n"
+    "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
 
 // One cell of the robustness grid: the truth against the controller's belief.
 struct GridCell {

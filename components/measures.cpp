@@ -25,6 +25,57 @@ double rms(const RunSeries& s, double t0, double t1, F f) {
   }
   return n ? std::sqrt(acc / static_cast<double>(n)) : kNaN;
 }
+// The retreat's measures (docs/design.md §6) into m: from tret, the end of the force request.
+void retreat_measures(const RunSeries& s, double tc, double tret, Measures* m) {
+  const size_t n = s.size();
+  m->retreat_rms_mm = kNaN;
+  m->retreat_lag_s = kNaN;
+  m->torque_limit_steps = -1;
+  m->max_torque_step_nm = kNaN;
+  size_t i_r = n;
+  for (size_t i = 0; i < n; ++i)
+    if (s.t_s[i] >= tret) { i_r = i; break; }
+  if (i_r < n && !std::isnan(tc)) {
+    m->retreat_rms_mm = 1e3 * rms(s, tret, s.t_s.back() + 1e-9, [&](size_t i) {
+      return std::hypot(s.x_m[i] - s.xd_m[i], s.y_m[i] - s.yd_m[i]);
+    });
+    // The wall's surface is where the tip was when the force last went to zero (the ball leaving
+    // it); 1 mm off means 1 mm back from there along the normal (−x).
+    size_t i_sep = i_r;
+    while (i_sep < n && s.fn_n[i_sep] > 0) ++i_sep;
+    if (i_sep < n) {
+      const double surface_x = s.x_m[i_sep];
+      for (size_t i = i_sep; i < n; ++i) {
+        if (s.x_m[i] <= surface_x - 1e-3 && s.fn_n[i] <= 0) {
+          m->retreat_lag_s = s.t_s[i] - tret;
+          break;
+        }
+      }
+    }
+  }
+  if (s.tau1_nm.empty() || s.tau2_nm.empty()) return;
+  const size_t nc = std::min({n, s.tau1_nm.size(), s.tau2_nm.size()});
+  const std::vector<double>* tau[2] = {&s.tau1_nm, &s.tau2_nm};
+  double step = 0.0;
+  for (int j = 0; j < 2; ++j)
+    for (size_t i = 1; i < nc; ++i) {
+      const double d = std::abs((*tau[j])[i] - (*tau[j])[i - 1]);
+      if (std::isfinite(d)) step = std::max(step, d);
+    }
+  m->max_torque_step_nm = step;
+  if (!(s.torque_limit_nm[0] > 0) || !(s.torque_limit_nm[1] > 0)) return;
+  int64_t at_limit = 0;
+  for (size_t i = 0; i < nc; ++i) {
+    // The impact's first 10 ms may ask for all the arm has: not counted.
+    if (!std::isnan(tc) && s.t_s[i] >= tc && s.t_s[i] < tc + 0.010) continue;
+    for (int j = 0; j < 2; ++j)
+      if (std::abs((*tau[j])[i]) >= s.torque_limit_nm[j] * (1.0 - 1e-9)) {
+        ++at_limit;
+        break;
+      }
+  }
+  m->torque_limit_steps = at_limit;
+}
 }  // namespace
 
 void RunSeries::push(double t, double x, double y, double fn, double xd, double yd, double vyd, double fd) {
@@ -36,6 +87,13 @@ void RunSeries::push(double t, double x, double y, double fn, double xd, double 
   yd_m.push_back(yd);
   vyd_m_s.push_back(vyd);
   fd_n.push_back(fd);
+}
+
+void RunSeries::push_command(double tau1, double tau2) {
+  tau1_nm.resize(t_s.size() - 1, kNaN);  // steps pushed without a command
+  tau2_nm.resize(t_s.size() - 1, kNaN);
+  tau1_nm.push_back(tau1);
+  tau2_nm.push_back(tau2);
 }
 
 double percentile(std::vector<double> v, double p) {
@@ -136,6 +194,7 @@ Measures compute_measures(const RunSeries& s) {
     m.slide_force_rms_n = rms(s, tslide + 0.2, tret - 0.05, [&](size_t i) { return s.fn_n[i] - s.fd_n[i]; });
     m.slide_track_rms_mm = 1e3 * rms(s, tslide + 0.2, tret - 0.05, [&](size_t i) { return s.y_m[i] - s.yd_m[i]; });
   }
+  retreat_measures(s, tc, tret, &m);
   m.step_us_p50 = percentile(s.step_us, 50);
   m.step_us_p99 = percentile(s.step_us, 99);
   m.deadline_misses = s.deadline_misses;
@@ -161,6 +220,10 @@ std::string measures_json(const Measures& m) {
   j["slide_start_err_n"] = num(m.slide_start_err_n);
   j["max_force_n"] = num(m.max_force_n);
   j["contact_lost_s"] = num(m.contact_lost_s);
+  j["retreat_rms_mm"] = num(m.retreat_rms_mm);
+  j["retreat_lag_s"] = num(m.retreat_lag_s);
+  j["torque_limit_steps"] = m.torque_limit_steps < 0 ? nlohmann::json(nullptr) : nlohmann::json(m.torque_limit_steps);
+  j["max_torque_step_nm"] = num(m.max_torque_step_nm);
   j["source"] = m.from_truth ? "truth" : "measured";
   return j.dump(2) + "\n";
 }

@@ -17,6 +17,10 @@ struct RunSeries {
   std::vector<double> vyd_m_s;           // reference tangential velocity
   std::vector<double> fd_n;              // reference normal force
   std::vector<double> step_us;           // controller compute time per step, µs (may be empty)
+  // The command of each step per joint, N·m (NaN where none was seen; both empty: not recorded).
+  std::vector<double> tau1_nm, tau2_nm;
+  // The joints' torque limits the commands are judged against, N·m (≤ 0: unknown, no count).
+  double torque_limit_nm[2] = {0.0, 0.0};
   uint64_t deadline_misses = 0;
   uint64_t lost_samples = 0;
   // Where position and force come from: the plant's truth, or (no truth: the hardware gateway) the
@@ -24,6 +28,8 @@ struct RunSeries {
   bool from_truth = true;
   // Appends one step; every series grows together.
   void push(double t, double x, double y, double fn, double xd, double yd, double vyd, double fd);
+  // Appends one step's command (after push); a step without one gets NaN.
+  void push_command(double tau1_nm_, double tau2_nm_);
   size_t size() const { return t_s.size(); }
 };
 
@@ -40,6 +46,14 @@ struct Measures {
   // first 0.2 s of the slide, N; largest f_n before the retreat, N; time without contact while a
   // force is requested, from when the reference reaches its level, s.
   double step_overshoot_pct, slide_start_err_n, max_force_n, contact_lost_s;
+  // The retreat (docs/design.md §6): tip RMS error against the reference from the end of the force
+  // request to the end of the run, mm; from the request's end until the tip is 1 mm off the wall
+  // (its x 1 mm short of where it was when the request ended), s (NaN: never); steps with a joint
+  // command at its torque limit outside the 10 ms after first touch; largest change of one joint's
+  // command between consecutive steps, N·m (NaN where no commands were recorded).
+  double retreat_rms_mm, retreat_lag_s;
+  int64_t torque_limit_steps;  // -1: no commands or no limits recorded
+  double max_torque_step_nm;
   // Phase boundaries found from the reference and the force (s; NaN if absent), for reports.
   double t_contact_s, t_force_s, t_slide_s, t_retreat_s;
   double t_level_s;  // the force reference first at its hold level (NaN if none is requested)

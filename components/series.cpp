@@ -1,6 +1,7 @@
 #include "series.h"
 
 #include <algorithm>
+#include <limits>
 
 namespace foresight {
 
@@ -46,7 +47,13 @@ void SeriesBuilder::on_status(const foresight_msg_ControllerStatus& s) {
   r.step_us = s.compute_s * 1e6;
 }
 
-void SeriesBuilder::on_command(const foresight_msg_JointTorqueCommand& s) { seq_["joint_torque_command"].see(s.seq); }
+void SeriesBuilder::on_command(const foresight_msg_JointTorqueCommand& s) {
+  seq_["joint_torque_command"].see(s.seq);
+  Row& r = rows_[s.seq];
+  r.has_cmd = true;
+  r.tau1 = s.tau_nm[0];
+  r.tau2 = s.tau_nm[1];
+}
 void SeriesBuilder::on_joint_state(const foresight_msg_JointState& s) {
   seq_["joint_state"].see(s.seq);
   if (!tip_of_) return;
@@ -111,7 +118,14 @@ RunSeries SeriesBuilder::series() const {
       measured.push_back(&r);
     }
     if (r.has_status) out.step_us.push_back(r.step_us);
+    if (r.has_cmd) out.push_command(r.tau1, r.tau2);
   }
+  if (!out.tau1_nm.empty()) {  // steps after the last command have none
+    out.tau1_nm.resize(out.size(), std::numeric_limits<double>::quiet_NaN());
+    out.tau2_nm.resize(out.size(), std::numeric_limits<double>::quiet_NaN());
+  }
+  out.torque_limit_nm[0] = limit_nm_[0];
+  out.torque_limit_nm[1] = limit_nm_[1];
   backdate_onsets(measured, &out);
   out.lost_samples = lost_samples();
   out.deadline_misses = deadline_misses();

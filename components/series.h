@@ -42,6 +42,8 @@ class SeriesBuilder {
   void on_command(const foresight_msg_JointTorqueCommand& s);
   void on_joint_state(const foresight_msg_JointState& s);
   void on_health(const foresight_msg_Health& s);
+  // The joints' torque limits (N·m) that torque_limit_steps counts against (unset: not counted).
+  void set_torque_limits(double joint1_nm, double joint2_nm) { limit_nm_[0] = joint1_nm; limit_nm_[1] = joint2_nm; }
   // Counts a sample of any other topic for lost-sample accounting.
   void on_other(const std::string& topic, uint64_t seq);
   // The joined series: steps that have truth (else a measured state and force) and a reference, in
@@ -53,7 +55,9 @@ class SeriesBuilder {
  private:
   struct Row {
     bool has_truth = false, has_ref = false, has_status = false, has_js = false, has_filt = false, has_raw = false;
+    bool has_cmd = false;
     double t, x, y, fn, xd, yd, vyd, fd, step_us;
+    double tau1, tau2;  // the command of this step, N·m
     double t_js, x_js, y_js, f_filt, f_raw;  // measured
     double f_filt_any;                      // the filtered normal force in or out of contact, N
     bool filt_contact = false;              // the force estimator's contact decision
@@ -61,6 +65,7 @@ class SeriesBuilder {
   // Moves each estimator onset back to where its force rise began (series.cpp).
   static void backdate_onsets(const std::vector<const Row*>& rows, RunSeries* out);
   TipOf tip_of_;
+  double limit_nm_[2] = {0.0, 0.0};
   std::map<uint64_t, Row> rows_;
   std::map<std::string, SeqCounter> seq_;
   std::map<std::string, uint64_t> deadline_misses_;  // by component, latest

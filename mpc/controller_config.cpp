@@ -128,7 +128,7 @@ void validate(const config::ControllerConfig& k, const ConfigSource* src) {
       .non_negative("empi.stick_band_rad_s").non_negative("empi.surface_band_m_s")
       .non_negative("empi.stiffness_delay_s").in_range("empi.stiffness_forgetting", 0.0, 1.0)
       .non_negative("empi.wall_sigma_m").non_negative("empi.stiffness_sigma")
-      .non_negative("empi.contact_preload_depth_m").non_negative("empi.gap_cost_n")
+      .non_negative("empi.contact_preload_depth_m").non_negative("empi.gap_cost_n").non_negative("empi.torque_step_nm")
       .non_negative("empi.wall_reset_sigma_m")
       .count("bfgs.q2", 0, 2).non_negative("bfgs.q2").non_negative("bfgs.tolerance")
       .in_range("bfgs.max_iterations", 0, 100000);

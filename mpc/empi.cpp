@@ -12,14 +12,14 @@ namespace foresight::mpc {
 
 namespace {
 
-// Interval of s for which lo ≤ a + b·s ≤ hi holds componentwise (empty: lo > hi on return).
-void torque_interval(const Vec2& tau0, const Vec2& b, const Vec2& limit, double* lo, double* hi) {
+// Interval of s for which box_lo ≤ τ0 + b·s ≤ box_hi holds componentwise (empty: lo > hi on return).
+void torque_interval(const Vec2& tau0, const Vec2& b, const Vec2& box_lo, const Vec2& box_hi, double* lo, double* hi) {
   *lo = -1e9;
   *hi = 1e9;
   for (int i = 0; i < 2; ++i) {
     if (std::abs(b[i]) < 1e-12) continue;
-    double s1 = (-limit[i] - tau0[i]) / b[i];
-    double s2 = (limit[i] - tau0[i]) / b[i];
+    double s1 = (box_lo[i] - tau0[i]) / b[i];
+    double s2 = (box_hi[i] - tau0[i]) / b[i];
     if (s1 > s2) std::swap(s1, s2);
     *lo = std::max(*lo, s1);
     *hi = std::min(*hi, s2);
@@ -125,6 +125,7 @@ EmpiController::EmpiController(const config::ControllerConfig& c, Mode mode)
       approach_margin_m_(std::max(0.0, c.empi().approach_margin_m())),
       approach_decel_m_s2_(c.empi().approach_decel_m_s2() > 0 ? c.empi().approach_decel_m_s2() : 10.0),
       dither_band_rad_s_(std::max(0.0, c.empi().dither_band_rad_s())),
+      torque_step_nm_(c.empi().torque_step_nm()),
       contact_force_n_(c.empi().contact_force_n() > 0 ? c.empi().contact_force_n() : 1.0),
       release_decay_(std::exp(-period_s_ / (c.empi().contact_release_s() > 0 ? c.empi().contact_release_s() : 0.05))),
       wall_est_(wall_estimator_params(c, wall0_)) {
@@ -175,6 +176,8 @@ void EmpiController::reset() {
   wall_found_m_ = wall0_.x_wall_m;
   gov_x_m_ = std::numeric_limits<double>::quiet_NaN();
   dither_sign_ = 1.0;
+  tau_prev_.setZero();
+  have_tau_prev_ = false;
 }
 
 double EmpiController::approach_bound(double x_m, double touch_m) const {
@@ -200,6 +203,13 @@ void EmpiController::prefilter_step(double fd, double dt, double* f, double* rat
   // Critically damped second order, f̈ = ω²(f_d − f) − 2ω ḟ (semi-implicit Euler, stable for
   // ω dt < 1): a step of the request becomes an S-curve with no overshoot and no jerk at its start,
   // within 0.2 % of the level after 9/ω.
+  if (fd <= 0.0) {
+    // A request that ends is a release, not a force to ramp down to: the reference leaves the wall
+    // with it, and a force asked to fade over the prefilter's 0.2 s held the tip there.
+    *f = 0.0;
+    *rate = 0.0;
+    return;
+  }
   const double w = rise_w_;
   *rate += dt * (w * w * (fd - *f) - 2.0 * w * *rate);
   *f += dt * *rate;
@@ -291,7 +301,7 @@ Vec2 EmpiController::search_direction(const ControllerInput& in, const Vec2& x0,
 double EmpiController::search_scalar(const Vec2& p, const Vec2& tau0, const Mat2& b, uint32_t* evals) {
   const Vec2 bp = b * p;
   double lo, hi;
-  torque_interval(tau0, bp, limit_nm_, &lo, &hi);
+  torque_interval(tau0, bp, box_lo_nm_, box_hi_nm_, &lo, &hi);
   if (lo > hi) {  // no λ keeps both joints inside: the one that violates least (clamped later)
     lo = hi = 0.5 * (lo + hi);
   }
@@ -305,7 +315,7 @@ double EmpiController::search_scalar(const Vec2& p, const Vec2& tau0, const Mat2
 
 Vec2 EmpiController::search_plane(const Vec2& tau0, const Mat2& b, const Mat2& binv, uint32_t* evals) {
   // Decision u = B c, the torque beyond τ0 (so that the torque limits are a box); c = B⁻¹ u.
-  const Vec2 ulo = -limit_nm_ - tau0, uhi = limit_nm_ - tau0;
+  const Vec2 ulo = box_lo_nm_ - tau0, uhi = box_hi_nm_ - tau0;
   Vec2 u = (b * c_prev_).cwiseMax(ulo).cwiseMin(uhi);
   auto total = [&](const Vec2& uu, RolloutInfo* info) {
     return rollout_cost(prob_, binv * uu, info) + q2_cost(tau0 + uu);
@@ -371,7 +381,7 @@ Vec2 EmpiController::search_plane(const Vec2& tau0, const Mat2& b, const Mat2& b
     if (si.surface_stuck) {
       const Vec2 dir = b * Vec2(0.0, 1.0);  // torque per unit of tangential command acceleration
       double lo, hi;
-      torque_interval(tau0 + u, dir, limit_nm_, &lo, &hi);  // keeps |τ0 + u + s·dir| inside the limits
+      torque_interval(tau0 + u, dir, box_lo_nm_, box_hi_nm_, &lo, &hi);  // keeps τ0 + u + s·dir in the box
       lo = std::max(lo, -50.0);
       hi = std::min(hi, 50.0);
       if (lo < hi) {
@@ -501,6 +511,13 @@ void EmpiController::step(const ControllerInput& in, ControllerOutput* out) {
   }
   fill_reference(in, seek_speed, touch_m);
 
+  // The torque box: the limits, and within torque_step_nm_ of the last command (input rate bound).
+  box_lo_nm_ = -limit_nm_;
+  box_hi_nm_ = limit_nm_;
+  if (torque_step_nm_ > 0 && have_tau_prev_) {
+    box_lo_nm_ = box_lo_nm_.cwiseMax(tau_prev_ - Vec2::Constant(torque_step_nm_));
+    box_hi_nm_ = box_hi_nm_.cwiseMin(tau_prev_ + Vec2::Constant(torque_step_nm_));
+  }
   uint32_t evals = 0;
   Vec2 c;
   double lambda = 0.0;
@@ -541,10 +558,18 @@ void EmpiController::step(const ControllerInput& in, ControllerOutput* out) {
     }
     dither_sign_ = -dither_sign_;
   }
-  if (clamp_torque(limit_nm_, &tau)) {
-    ++clamped_;
-    c = binv * (tau - tau0);
+  {
+    // What the search chose lies in the box; the friction feed-forward and the dither added after
+    // it may not: cut to the box, counted.
+    const Vec2 boxed = tau.cwiseMax(box_lo_nm_).cwiseMin(box_hi_nm_);
+    if (boxed != tau) {
+      tau = boxed;
+      ++clamped_;
+      c = binv * (tau - tau0);
+    }
   }
+  tau_prev_ = tau;
+  have_tau_prev_ = true;
   c_prev_ = c;
   RolloutInfo info;
   const double cost = rollout_cost(prob_, c, &info, period_steps_) + q2_cost(tau);

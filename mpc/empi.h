@@ -83,6 +83,7 @@ class EmpiController final : public Controller {
   double approach_speed_m_s_, approach_margin_m_, approach_decel_m_s2_;  // the approach governor
   Vec2 dither_nm_ = Vec2::Zero();  // dither amplitude per joint, Nm
   double dither_band_rad_s_;       // joint speed that halves the dither, rad/s (0: no fade)
+  double torque_step_nm_;          // largest command change per step, N·m (0: none)
   double contact_force_n_, release_decay_;  // χ: force at which its target is 1, N; decay per step
   double rise_w_;                           // force prefilter's natural frequency ω, rad/s (0: none)
   int lag_steps_;                           // the force filter's lag in control periods
@@ -107,6 +108,9 @@ class EmpiController final : public Controller {
   double wall_found_m_ = 0.0;  // farthest wall estimate any measured force (> 1 N) has shown, m
   double dither_sign_ = 1.0;   // the dither's sign this step (flips every step)
   double gov_x_m_ = 0.0;       // the governed reference's normal position now, m (NaN: not yet)
+  Vec2 tau_prev_ = Vec2::Zero();  // the last command, N·m
+  bool have_tau_prev_ = false;    // false until the first step after reset()
+  Vec2 box_lo_nm_ = Vec2::Zero(), box_hi_nm_ = Vec2::Zero();  // this step's torque box, N·m
 };
 
 }  // namespace foresight::mpc

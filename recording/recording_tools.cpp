@@ -55,7 +55,9 @@ SeriesBuilder::TipOf arm_tip(const config::ArmConfig& arm) {
 
 Measures measure_recording(const Recording& r, uint32_t robot_id) {
   // Without truth (a gateway run) the tip comes from the measured joints through the recorded arm.
-  SeriesBuilder b(arm_tip(recorded_plant(r).arm()));
+  const config::PlantConfig plant = recorded_plant(r);
+  SeriesBuilder b(arm_tip(plant.arm()));
+  if (plant.actuators().limit_nm_size() == 2) b.set_torque_limits(plant.actuators().limit_nm(0), plant.actuators().limit_nm(1));
   Decoders dec(r);
   for (const auto& m : r.messages) {
     Sample* s = dec.decode(m);

@@ -69,8 +69,71 @@ TEST(Measures, NoContactLeavesContactMeasuresUndefined) {
   for (const char* key : {"free_rms_mm", "impact_peak_n", "impact_slip_mm", "bounces", "hold_force_rms_n",
                           "slide_force_rms_n", "slide_track_rms_mm", "step_us_p50", "step_us_p99",
                           "deadline_misses", "lost_samples", "step_overshoot_pct", "slide_start_err_n",
-                          "max_force_n", "contact_lost_s"})
+                          "max_force_n", "contact_lost_s", "retreat_rms_mm", "retreat_lag_s",
+                          "torque_limit_steps", "max_torque_step_nm"})
     EXPECT_NE(j.find(std::string("\"") + key + "\""), std::string::npos) << key;
+}
+
+// A retreat whose answers are known: the force request ends at 1.0 s with the tip on the wall at
+// x = 0.39 m (10 N); the force falls to zero at 1.02 s; from 1.02 s the tip leaves at 0.1 m/s,
+// 2 mm behind a reference that left at 1.0 s at the same speed, so it is 1 mm off the wall at
+// 1.03 s (lag 0.03 s). Commands: 1 N·m, one step of 30 N·m on joint 2 at 1.5 s (back at 1.501 s),
+// joint 1 at its 90 N·m limit for 5 steps inside the 10 ms after the touch at 0.5 s (not counted)
+// and for 3 steps at 1.8 s (counted).
+RunSeries retreat_run() {
+  RunSeries s;
+  for (int k = 0; k < 2000; ++k) {
+    const double t = k * 1e-3;
+    const double fd = t >= 0.4 && t < 1.0 ? 10.0 : 0.0;
+    const double fn = t >= 0.5 && t < 1.02 ? 10.0 : 0.0;
+    const double xd = t < 1.0 ? 0.39 : 0.39 - 0.1 * (t - 1.0);
+    const double x = t < 1.02 ? 0.39 : 0.39 - 0.1 * (t - 1.02);
+    s.push(t, x, 0.0, fn, xd, 0.0, 0.0, fd);
+    double tau1 = 1.0, tau2 = 1.0;
+    if (k >= 500 && k < 505) tau1 = 90.0;
+    if (k >= 1800 && k < 1803) tau1 = -90.0;
+    if (k == 1500) tau2 = 31.0;
+    s.push_command(tau1, tau2);
+  }
+  s.torque_limit_nm[0] = 90.0;
+  s.torque_limit_nm[1] = 10.0;
+  return s;
+}
+
+TEST(Measures, RetreatTrackingAndLag) {
+  const Measures m = compute_measures(retreat_run());
+  EXPECT_NEAR(m.t_retreat_s, 1.0, 1e-9);
+  // 1 - 1.02 s: the error grows from 0 to 2 mm; after it, 2 mm. RMS over 1.0 - 2.0 s.
+  double acc = 0;
+  for (int k = 1000; k < 2000; ++k) {
+    const double t = k * 1e-3;
+    const double e = t < 1.02 ? 0.1 * (t - 1.0) : 0.002;
+    acc += e * e;
+  }
+  EXPECT_NEAR(m.retreat_rms_mm, 1e3 * std::sqrt(acc / 1000.0), 1e-6);
+  EXPECT_NEAR(m.retreat_lag_s, 0.03, 1.5e-3);
+}
+
+TEST(Measures, TorqueLimitStepsAndLargestTorqueStep) {
+  const Measures m = compute_measures(retreat_run());
+  EXPECT_EQ(m.torque_limit_steps, 3 + 1);  // 3 at joint 1's limit, and joint 2's 31 N·m is past its 10
+  EXPECT_NEAR(m.max_torque_step_nm, 91.0, 1e-9);  // 1 → −90 at 1.8 s
+  RunSeries s = retreat_run();
+  s.torque_limit_nm[0] = 0.0;  // no limits known: not counted
+  EXPECT_EQ(compute_measures(s).torque_limit_steps, -1);
+  EXPECT_NE(measures_json(compute_measures(s)).find("\"torque_limit_steps\": null"), std::string::npos);
+}
+
+TEST(Measures, ARetreatThatNeverLeavesTheWallHasNoLag) {
+  RunSeries s;
+  for (int k = 0; k < 2000; ++k) {
+    const double t = k * 1e-3;
+    s.push(t, 0.39, 0.0, t >= 0.5 ? 10.0 : 0.0, t < 1.0 ? 0.39 : 0.30, 0.0, 0.0, t >= 0.4 && t < 1.0 ? 10.0 : 0.0);
+  }
+  const Measures m = compute_measures(s);
+  EXPECT_TRUE(std::isnan(m.retreat_lag_s));
+  EXPECT_NEAR(m.retreat_rms_mm, 90.0, 1e-9);
+  EXPECT_TRUE(std::isnan(m.max_torque_step_nm));  // no commands recorded
 }
 
 // The measures off the nominal case (issue 13) on a run whose force is shaped by hand: after the

@@ -101,6 +101,42 @@ TEST(EmpiClosedLoop, HoldsTheForceWithinTodaysBoundOnEverySeed) {
   for (const Measures& m : seeds(0.0, 1.0)) EXPECT_LT(m.hold_force_rms_n, 0.6) << fixtures::measures_line(m);
 }
 
+// The retreat (docs/design.md §6): once the force request ends the tip is 1 mm off the wall within
+// 50 ms, and no command reaches a torque limit, on every judging seed (today 0.038-0.039 s and none;
+// before the prefilter released with the request the tip stayed on the wall 0.56 s, then broke
+// free at −90 / +10 N·m).
+TEST(EmpiClosedLoop, LetsGoOfTheWallWhenTheForceRequestEnds) {
+  for (const Measures& m : seeds(0.0, 1.0)) {
+    SCOPED_TRACE(fixtures::measures_line(m));
+    EXPECT_LE(m.retreat_lag_s, 0.05);
+    EXPECT_EQ(m.torque_limit_steps, 0);
+  }
+}
+
+// The retreat's tracking and command steps, regression bounds (today over seeds 21-40: retreat RMS
+// 0.606 mm mean, 0.609 max; largest command step 29.9 N·m mean, 32.8 max, at the breakaway from
+// the wall or a stick-slip event of the hold). The goals are 0.5 mm and 25 N·m (below).
+TEST(EmpiClosedLoop, RetreatWithinTodaysBounds) {
+  for (const Measures& m : seeds(0.0, 1.0)) {
+    SCOPED_TRACE(fixtures::measures_line(m));
+    EXPECT_LE(m.retreat_rms_mm, 0.65);
+    EXPECT_LE(m.max_torque_step_nm, 36.0);
+  }
+}
+
+// The retreat goals of issue 22: NOT MET. 0.37 mm of the 0.61 mm RMS is the scenario's own: its
+// reference sits 5 mm inside the wall when the request ends and the tip can only wait for it at
+// the wall; the rest is the ~1.5 mm the tip falls behind while it accelerates to the reference's
+// 0.19 m/s. An input-rate bound (empi.torque_step_nm) meets the 25 N·m step but costs the hold
+// and K ×4 bounces (docs/controllers.md). Enable once a law meets them.
+TEST(EmpiClosedLoop, DISABLED_MeetsTheRetreatGoalsOnEverySeed) {
+  for (const Measures& m : seeds(0.0, 1.0)) {
+    SCOPED_TRACE(fixtures::measures_line(m));
+    EXPECT_LE(m.retreat_rms_mm, 0.5);
+    EXPECT_LE(m.max_torque_step_nm, 25.0);
+  }
+}
+
 // Issue 13: no contact lost while a force is requested, on every seed.
 TEST(EmpiClosedLoop, NeverLosesContactWhileAForceIsRequested) {
   for (const Measures& m : seeds(0.0, 1.0)) {

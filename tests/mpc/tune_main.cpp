@@ -107,15 +107,16 @@ int main(int argc, char** argv) {
                  " | " + stat(&foresight::Measures::slide_track_rms_mm) + " | " +
                  stat(&foresight::Measures::step_overshoot_pct) + " | " + stat(&foresight::Measures::slide_start_err_n) +
                  " | " + stat(&foresight::Measures::max_force_n) + " | " + stat(&foresight::Measures::contact_lost_s) +
-                 "\n";
+                 " | " + stat(&foresight::Measures::retreat_rms_mm) + " | " + stat(&foresight::Measures::retreat_lag_s) +
+                 " | " + stat(&foresight::Measures::max_torque_step_nm) + "\n";
     }
     if (seeds.size() > 1)
       std::printf(
           "\nmean / max over %zu seeds:\n%-11s %15s | %15s | %15s | "
-          "%9s | %15s | %15s | %15s | %15s | %15s | %15s | %15s\n%s",
+          "%9s | %15s | %15s | %15s | %15s | %15s | %15s | %15s | %15s | %15s | %15s\n%s",
           seeds.size(), "variant", "free_rms_mm", "impact_peak_n", "impact_slip_mm", "bounces", "hold_force_rms_n",
           "slide_force_rms_n", "slide_track_mm", "overshoot_pct", "slide_start_n", "max_force_n", "contact_lost_s",
-          summary.c_str());
+          "retreat_rms_mm", "retreat_lag_s", "max_dtau_nm", summary.c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mpc_tune: %s\n", e.what());
     return 1;
