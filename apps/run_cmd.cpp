@@ -145,7 +145,7 @@ std::string arms_measures_file(const RunResult& r, bool complete, const std::str
   return j.dump(2) + "\n";
 }
 
-// The latency file a real-time plant wrote (components/realtime.h); empty stats if none.
+// The latency file a real-time plant wrote (components/core/realtime.h); empty stats if none.
 LatencyStats read_latency(const fs::path& p) {
   LatencyStats s;
   std::ifstream f(p);

@@ -1,5 +1,5 @@
 // `foresight security init DIR`: the files DDS Security needs for a Foresight domain
-// (components/security.h); a launch file or `foresight run --security DIR` turns it on.
+// (components/security/security.h); a launch file or `foresight run --security DIR` turns it on.
 #include <CLI/CLI.hpp>
 
 #include <cstdio>

@@ -1,5 +1,5 @@
 # Install rules and the Debian package (CPack, DEB generator): the `foresight` program in
-# <prefix>/bin, its data in <prefix>/share/foresight (components/data_paths.h finds it from the
+# <prefix>/bin, its data in <prefix>/share/foresight (components/core/data_paths.h finds it from the
 # program's own path): the default configurations, the scenarios, the example launch files and the
 # IDL. `cmake --build build --target package` makes build/foresight_<version>_<arch>.deb;
 # `cmake --install build --prefix DIR` installs the same tree.

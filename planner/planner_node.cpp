@@ -1,5 +1,5 @@
 // The planner process: binds the planner component to topics. Thin: the trajectory is
-// planner/trajectory.h, the step planner/planner_component.h, the loop components/driver.h.
+// planner/trajectory.h, the step planner/planner_component.h, the loop components/dds/driver.h.
 #include <CLI/CLI.hpp>
 
 #include "planner/commands.h"

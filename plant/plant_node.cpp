@@ -1,5 +1,5 @@
 // The sim plant process: the sim plant (plant/sim_plant.h) behind the plant seam, run by the plant
-// driver (components/plant_driver.h), which owns the lockstep master and the real-time tick.
+// driver (components/dds/plant_driver.h), which owns the lockstep master and the real-time tick.
 // Thin: the physics is plant/plant.h.
 #include <CLI/CLI.hpp>
 

@@ -1,5 +1,5 @@
 // The sim plant behind the plant seam: the physics of plant/plant.h as a PlantInterface, with its
-// truth. The plant driver (components/plant_driver.h) or the in-memory loop runs it.
+// truth. The plant driver (components/dds/plant_driver.h) or the in-memory loop runs it.
 #pragma once
 
 #include "config.pb.h"

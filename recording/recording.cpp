@@ -15,7 +15,7 @@ namespace foresight::rec {
 
 namespace {
 
-// The table entry of topic type T: names and profile from its TopicTraits (components/topic_list.h),
+// The table entry of topic type T: names and profile from its TopicTraits (components/framework/topic_list.h),
 // its fields from the fields() overload above.
 template <typename T>
 TopicInfo info() {

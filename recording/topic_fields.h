@@ -1,5 +1,5 @@
 // Every field of every Foresight topic, in declaration order, for CSV export: one fields()
-// overload per type of the topic table (components/topic_list.h). A new topic is a line of that
+// overload per type of the topic table (components/framework/topic_list.h). A new topic is a line of that
 // table and its fields() in topic_fields.cpp (a missing one fails to link).
 #pragma once
 

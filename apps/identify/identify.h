@@ -25,7 +25,7 @@ config::IdentifyConfig default_identify();
 // sensor); joint friction stays (θ4, θ5 are identified). The RLS's amplifier model follows.
 config::IdentifyConfig without_sensor_effects(config::IdentifyConfig c);
 
-// Checks an identification configuration; throws ConfigError (components/config.h) on error.
+// Checks an identification configuration; throws ConfigError (components/core/config.h) on error.
 void validate_identify(const config::IdentifyConfig& c);
 
 // One row of the convergence history.

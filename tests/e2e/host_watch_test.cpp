@@ -1,4 +1,4 @@
-// The launcher's watch of the components on a launch's other hosts (components/launcher.h
+// The launcher's watch of the components on a launch's other hosts (components/launcher/launcher.h
 // HostWatch) over a real DDS domain on loopback: with several arms, the Health of plant@1 and
 // plant@2 (role "plant", robot ids 1 and 2) is that of two components.
 #include <gtest/gtest.h>

@@ -1,6 +1,6 @@
 // A launch file over several machines, without starting anything: its checks, the DDS settings and
 // Cyclone configuration made for each host, and the part of the file each host runs
-// (components/launch_config.h, components/cyclone.h).
+// (components/launcher/launch_config.h, components/core/cyclone.h).
 #include <gtest/gtest.h>
 
 #include <google/protobuf/text_format.h>

@@ -1,4 +1,4 @@
-// The launcher's restart policy (components/launcher.h): back-off, when a process is started again,
+// The launcher's restart policy (components/launcher/launcher.h): back-off, when a process is started again,
 // the launch's end with RESTART_ALWAYS components, the status lines as plain lines on change, and
 // the launch file's checks of the policy. The children are small shell commands.
 #include <gtest/gtest.h>

@@ -156,7 +156,7 @@ TEST_F(TwoHosts, ThesisRunOverAVethPairGivesTheOneMachineRunsCommandsBitForBit) 
 
 // A host that disappears mid-run (every process in its namespace frozen, then killed: no goodbye,
 // no stop handler) is reported by the other host's launcher within the participant lease
-// (components/cyclone.h). Killed without the freeze, the launcher dies first and its children's
+// (components/core/cyclone.h). Killed without the freeze, the launcher dies first and its children's
 // parent-death signal lets them say FINISHED, which is a normal end, not a vanished host.
 TEST_F(TwoHosts, AHostThatDisappearsIsReportedByTheOtherHostsLauncher) {
   std::string log;

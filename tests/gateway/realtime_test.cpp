@@ -1,4 +1,4 @@
-// Real-time settings of the launch file (components/realtime.h): checks, what a launch hands each
+// Real-time settings of the launch file (components/core/realtime.h): checks, what a launch hands each
 // child, refusals reported with the setting and errno, the latency statistics, the period clock
 // and the host check.
 #include <gtest/gtest.h>

@@ -7,7 +7,7 @@ target_compile_definitions(package_tests PRIVATE FORESIGHT_CMAKE="${CMAKE_COMMAN
 add_dependencies(package_tests foresight foresight_defaults)
 gtest_discover_tests(package_tests PROPERTIES TIMEOUT 90 LABELS install)
 
-# Where the program finds its data (components/data_paths.h), from the build tree.
+# Where the program finds its data (components/core/data_paths.h), from the build tree.
 add_executable(data_paths_tests data_paths_test.cpp)
 target_link_libraries(data_paths_tests PRIVATE foresight_core GTest::gtest_main foresight_warnings)
 target_compile_definitions(data_paths_tests PRIVATE FORESIGHT_BUILD_DIR="${CMAKE_BINARY_DIR}"

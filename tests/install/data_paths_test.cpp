@@ -1,4 +1,4 @@
-// Where the program of a build tree finds its data (components/data_paths.h): its build tree's
+// Where the program of a build tree finds its data (components/core/data_paths.h): its build tree's
 // share/foresight (the generated defaults), then the source tree; a path given as it stands first.
 #include <gtest/gtest.h>
 

@@ -1,10 +1,10 @@
-# Dependencies point down (issue 9): no folder includes one above it in
-# components, plant, gateway, planner, estimator, mpc, recording, apps (check_includes.cmake).
+# Dependencies point down (issue 9): no layer includes one above it in components/measures,
+# components/core, components/framework, components/security, components/dds, components/launcher,
+# plant, gateway, planner, estimator, mpc, recording, apps (check_includes.cmake).
 add_test(NAME include_layering
   COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_includes.cmake)
-# The check itself: a tree with an upward include (plant -> mpc) and an include of apps/ must fail.
+# The check itself: bad/ holds an upward include (plant -> mpc), an include of apps/, the framework
+# including the DDS layer and a source of components/ in no layer; each must be reported.
 add_test(NAME include_layering_catches_violations
-  COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/bad -DNO_EXCEPTIONS=1
-  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_includes.cmake)
-set_tests_properties(include_layering_catches_violations PROPERTIES
-  PASS_REGULAR_EXPRESSION "2 include\\(s\\) against the folder order")
+  COMMAND ${CMAKE_COMMAND} -DCHECK=${CMAKE_CURRENT_SOURCE_DIR}/check_includes.cmake
+  -DBAD=${CMAKE_CURRENT_SOURCE_DIR}/bad -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_violations.cmake)

@@ -1,6 +1,6 @@
 // The in-memory transport: the same components that run as processes, connected by a bus in one
 // thread, in lockstep. Tests, tuning and benchmarks use it; a run over it gives bit-for-bit the
-// commands of the process pipeline (tests/components/inprocess_test.cpp).
+// commands of the process pipeline (tests/e2e/inprocess_identity_test.cpp).
 #pragma once
 
 #include <functional>

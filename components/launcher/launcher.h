@@ -117,7 +117,7 @@ class ProcessGroup {
 constexpr int kNotAlive = 101;
 
 // The argv of a launch file's component: `foresight <kind> --config <config> --name <name> args`,
-// and its real-time settings (its own, else the launch file's; components/realtime.h) in its
+// and its real-time settings (its own, else the launch file's; components/core/realtime.h) in its
 // environment when they are not the defaults.
 ChildSpec child_for(const config::LaunchFile& l, const config::ComponentLaunch& c, const std::string& launch_dir);
 

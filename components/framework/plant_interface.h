@@ -1,5 +1,5 @@
 // The plant seam (as ros2_control's SystemInterface): what the sim plant and the hardware gateway
-// both implement, so that one plant driver (components/plant_driver.h) owns the lockstep master and
+// both implement, so that one plant driver (components/dds/plant_driver.h) owns the lockstep master and
 // the real-time tick for either, and nothing else in the stack can tell them apart.
 #pragma once
 

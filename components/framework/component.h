@@ -1,7 +1,7 @@
 // The component framework: a component is a pure step object with declared typed inputs and
 // outputs (topic samples), a configuration given at construction, and a health. One driver runs any
-// component: over DDS in a process (components/driver.h), or in memory in a test
-// (components/memory.h). Nothing here knows DDS, files or clocks (docs/design.md §1).
+// component: over DDS in a process (components/dds/driver.h), or in memory in a test
+// (components/framework/memory.h). Nothing here knows DDS, files or clocks (docs/design.md §1).
 #pragma once
 
 #include <cmath>

@@ -1,0 +1,2 @@
+// A source of components/ in none of its layers.
+#include "base.h"
