@@ -102,6 +102,9 @@ int run_grid(const std::vector<std::string>& kinds, const std::vector<double>& e
         o.controller = fixtures::controller_config(k);
         o.plant.set_seed(seed);
         o.wall_offset_m = 1e-3 * c.wall_mm;
+        // A wall off its belief by k mm is a wall the scenario is unsure of by k mm: the plan
+        // slows through that band (planner/approach.h); K, μ and e cells keep a sure wall.
+        o.scenario.set_wall_uncertainty_m(1e-3 * std::abs(c.wall_mm));
         o.stiffness_scale = c.k_scale;
         o.friction_scale = c.mu_scale;
         o.restitution = c.restitution;
@@ -126,7 +129,7 @@ int run_grid(const std::vector<std::string>& kinds, const std::vector<double>& e
         "planner and controller code as the processes), plant seed "
      << seed
      << ", force estimator on; the truth differs from the controller's belief as the column says (wall "
-        "beyond the belief: +; stiffness, surface friction μ scaled; restitution e set). Each cell: hold "
+        "beyond the belief: +, and the scenario's wall_uncertainty_m that far; stiffness, surface friction μ scaled; restitution e set). Each cell: hold "
         "error RMS (N) / largest force before the retreat (N); `b` a bounce, `l` contact lost while a "
         "force is requested. Goals for `empi` in every cell: 0 bounces, 0 s of contact lost, largest "
         "force ≤ 1.5 × the force requested, hold < 1.5 N; a cell that misses one is marked ✗. Every "

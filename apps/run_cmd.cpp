@@ -31,6 +31,7 @@
 #include "mpc/controller.h"
 #include "mpc/controller_config.h"
 #include "planner/planner_config.h"
+#include "planner/trajectory.h"
 #include "recording/recording_tools.h"
 #include "plant/plant_config.h"
 #include "progress.h"
@@ -214,7 +215,7 @@ RunResult run_scenario(const RunOptions& o) {
     fs::create_directories(dir);
     const config::Scenario sc = scenario_named(o.scenario, default_arm());
     validate(sc, default_arm(), nullptr);
-    double duration = sc.segment(sc.segment_size() - 1).t_end_s();
+    double duration = planner::planned_duration_s(default_planner(), sc);  // the guarded approach included
 
     config::DdsConfig dds;
     if (o.auto_domain) {

@@ -1,6 +1,6 @@
 # Reference trajectories (pure library): scenario segments, the identification excitation, and the
 # planner's configuration (planner_config.h); and the planner process.
-add_library(foresight_planner STATIC trajectory.cpp excitation.cpp planner_config.cpp)
+add_library(foresight_planner STATIC trajectory.cpp approach.cpp excitation.cpp planner_config.cpp)
 target_include_directories(foresight_planner PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(foresight_planner PUBLIC foresight_arm Eigen3::Eigen foresight_config_proto foresight_core
   PRIVATE foresight_warnings)

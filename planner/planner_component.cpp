@@ -5,7 +5,7 @@ namespace foresight::planner {
 PlannerComponent::PlannerComponent(std::string name, const config::PlannerConfig& cfg, const config::Scenario& scenario)
     : Component(std::move(name), cfg.runtime().robot_id()),
       cfg_(cfg),
-      traj_(scenario),
+      traj_(scenario, approach_guard(cfg, scenario)),
       n_(static_cast<int>(cfg.horizon_samples())),
       excite_(cfg.excitation().enabled()),
       // Identification (thesis §6.2.2): a seeded random reference instead of the scenario, one sample

@@ -44,6 +44,11 @@ config::PlannerConfig default_planner() {
   *p.mutable_scenario() = thesis_scenario();
   p.set_horizon_samples(161);  // 0.08 s at 0.5 ms: enough for every controller's horizon
   p.set_sample_period_s(0.0005);
+  auto* a = p.mutable_approach();  // docs/controllers.md, "A wall the scenario is unsure of"
+  a->set_force_ratio(1.5);         // the force goal: the largest force at most 1.5 × the request
+  a->set_sensing_lag_s(0.012);     // the force estimator's filter lag (docs/estimators.md)
+  a->set_decel_m_s2(5.0);
+  *a->mutable_arm() = default_plant().arm();
   return p;
 }
 
@@ -51,7 +56,7 @@ void validate(const config::Scenario& s, const ConfigSource* src) {
   Checker c(s, src);
   c.count("start_m", 2, 2).finite("start_m").count("segment", 1, 100000);
   check_environment(c, "environment");
-  c.in_range("static_friction_ratio", 1.0, 10.0);
+  c.in_range("static_friction_ratio", 1.0, 10.0).in_range("wall_uncertainty_m", 0.0, kMaxPressDepthM);
   double prev = 0;
   for (int i = 0; i < s.segment_size(); ++i) {
     const auto& g = s.segment(i);
@@ -76,6 +81,9 @@ void validate(const config::PlannerConfig& p, const ConfigSource* src) {
   Checker c(p, src);
   check_runtime(c, "");
   c.in_range("horizon_samples", 1, 1024).positive("sample_period_s");
+  c.in_range("approach.force_ratio", 1.0, 100.0).in_range("approach.sensing_lag_s", 0.0, 1.0)
+      .in_range("approach.decel_m_s2", 0.01, 1000.0);
+  check_arm(c, "approach.arm");
   c.all_finite().throw_if_any();
   if (p.scenario_file().empty()) validate(p.scenario(), src);
 }

@@ -1,4 +1,4 @@
-add_executable(core_tests config_test.cpp measures_test.cpp trajectory_test.cpp)
+add_executable(core_tests config_test.cpp measures_test.cpp trajectory_test.cpp approach_test.cpp)
 target_link_libraries(core_tests PRIVATE foresight_core foresight_component foresight_arm foresight_planner GTest::gtest_main foresight_warnings)
 gtest_discover_tests(core_tests)
 

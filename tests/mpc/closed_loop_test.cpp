@@ -335,3 +335,57 @@ TEST(EmpiThesisClosedLoop, SlipsAlongTheWallAtTheImpact) {
 
 }  // namespace
 }  // namespace foresight
+
+namespace foresight {
+namespace {
+
+// A run of the thesis scenario unsure of its wall by `uncertainty_m`, the true wall `offset_m`
+// beyond the belief, every force request `force_n`, on plant seed `seed`.
+Measures unsure_run(uint64_t seed, double uncertainty_m, double offset_m, double force_n) {
+  fixtures::ClosedLoopOptions o;
+  o.controller = fixtures::controller_config("empi");
+  o.plant.set_seed(seed);
+  o.scenario.set_wall_uncertainty_m(uncertainty_m);
+  o.wall_offset_m = offset_m;
+  o.force_level_n = force_n;
+  return fixtures::run_closed_loop(o).measures;
+}
+
+// The planned approach through an uncertain wall's band (planner/approach.h), judged on seeds
+// 21-24. A wall 1 mm nearer than believed: with the band planned for, the largest force falls from
+// 24.7 N (no band: the touch at the reference's 95 mm/s) to 9.8 N at 5 N and 14.9-15.2 N at 10 N
+// (regression bounds below), and free motion stays under its 0.2 mm goal against the slowed
+// reference (0.09 mm).
+TEST(EmpiClosedLoop, AnUncertainWallIsPlannedFor) {
+  for (uint64_t seed = 21; seed <= 24; ++seed) {
+    for (double f : {5.0, 10.0}) {
+      const Measures sure = unsure_run(seed, 0.0, -1e-3, f);
+      const Measures planned = unsure_run(seed, 1e-3, -1e-3, f);
+      SCOPED_TRACE(fixtures::measures_line(planned));
+      EXPECT_GT(sure.max_force_n, 20.0);
+      EXPECT_LE(planned.max_force_n, f == 5.0 ? 10.5 : 15.5);
+      EXPECT_LT(planned.free_rms_mm, 0.2);
+      EXPECT_EQ(planned.contact_lost_s, 0.0);
+    }
+  }
+}
+
+// Issue 22's goals for the wall 1 mm nearer with the band planned for: NOT MET. At 5 N the force
+// peaks at 9.8 N (the goal is 7.5): `empi` moves its wall belief only once the force is 4 N more
+// than the belief explains (a smaller margin made K ×4 and K ×10 bounce), so a light request's
+// touch overshoots by that margin whatever the speed. At 10 N the peak is at the goal (15 N) but
+// 3 of the 4 seeds bounce once. Enable once the law meets them.
+TEST(EmpiClosedLoop, DISABLED_MeetsTheGoalsAtAnUncertainWall) {
+  for (uint64_t seed = 21; seed <= 24; ++seed) {
+    for (double f : {5.0, 10.0}) {
+      const Measures m = unsure_run(seed, 1e-3, -1e-3, f);
+      SCOPED_TRACE(fixtures::measures_line(m));
+      EXPECT_LE(m.max_force_n, 1.5 * f);
+      EXPECT_EQ(m.bounces, 0);
+      EXPECT_LT(m.hold_force_rms_n, 1.5);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace foresight

@@ -34,6 +34,8 @@ int main(int argc, char** argv) {
   app.add_option("--mu-scale", mu_scale, "true surface friction × this (every variant)");
   app.add_option("--restitution", restitution, "true restitution (every variant; < 0: the belief)");
   app.add_option("--force", force_n, "force requested, N (every variant; 0: the scenario's 10 N)");
+  double uncertainty_mm = 0;
+  app.add_option("--uncertainty-mm", uncertainty_mm, "the scenario's wall_uncertainty_m, mm (every variant; 0: none)");
   app.add_flag("--raw", raw, "raw sensor force (bias included), no force estimator");
   std::vector<uint64_t> seeds;
   app.add_option("--seeds", seeds, "plant noise seeds to run (default: the plant's own)");
@@ -61,6 +63,7 @@ int main(int argc, char** argv) {
         o.friction_scale = mu_scale;
         o.restitution = restitution;
         o.force_level_n = force_n;
+        o.scenario.set_wall_uncertainty_m(1e-3 * uncertainty_mm);
         o.use_force_estimator = !raw;
         if (know_k) {
           auto* env = o.scenario.mutable_environment();
