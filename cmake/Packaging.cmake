@@ -27,12 +27,16 @@ install(DIRECTORY ${CMAKE_SOURCE_DIR}/launch/ DESTINATION ${FORESIGHT_SHARE}/lau
 install(FILES ${CMAKE_SOURCE_DIR}/idl/foresight.idl ${CMAKE_SOURCE_DIR}/idl/config.proto
   DESTINATION ${FORESIGHT_SHARE}/idl)
 install(FILES ${CMAKE_SOURCE_DIR}/README.md ${CMAKE_SOURCE_DIR}/docs/design.md
-  ${CMAKE_SOURCE_DIR}/gateway/PROTOCOL.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+  ${CMAKE_SOURCE_DIR}/gateway/PROTOCOL.md ${CMAKE_SOURCE_DIR}/LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
+# Debian policy: the licence in the machine-readable copyright file of usr/share/doc/<package>/.
+install(FILES ${CMAKE_SOURCE_DIR}/cmake/copyright.in DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/foresight RENAME copyright)
 
 set(CPACK_GENERATOR DEB)
 set(CPACK_PACKAGE_NAME foresight)
 set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
 set(CPACK_PACKAGE_VENDOR "Foresight")
+set(CPACK_RESOURCE_FILE_LICENSE ${CMAKE_SOURCE_DIR}/LICENSE)
+set(CPACK_DEBIAN_PACKAGE_LICENSE Apache-2.0)
 set(CPACK_PACKAGE_CONTACT "Foresight maintainers <foresight@localhost>")
 set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
   "distributed model predictive force/motion control of a robot arm over Cyclone DDS")

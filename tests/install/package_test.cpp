@@ -55,6 +55,10 @@ TEST_F(Package, ExtractedPackageRunsTheThesisScenarioWithoutTheSourceTree) {
   ASSERT_EQ(sh("dpkg-deb -x " + deb + " " + root.string(), &log), 0) << log;
   const fs::path bin = root / "usr/bin/foresight", share = root / "usr/share/foresight";
   ASSERT_TRUE(fs::exists(bin)) << "the package has no usr/bin/foresight";
+  // The licence, as Debian policy asks: a copyright file naming it, and its text.
+  const std::string copyright = slurp(root / "usr/share/doc/foresight/copyright");
+  EXPECT_NE(copyright.find("License: Apache-2.0"), std::string::npos) << "no copyright file naming the licence";
+  EXPECT_TRUE(fs::exists(root / "usr/share/doc/foresight/LICENSE")) << "the package has no LICENSE";
   for (const char* f : {"scenarios/thesis.textproto", "configs/plant.textproto", "configs/controller.textproto",
                         "configs/launch.textproto", "launch/two_hosts.textproto", "idl/foresight.idl", "idl/config.proto"})
     EXPECT_TRUE(fs::exists(share / f)) << "the package has no usr/share/foresight/" << f;
