@@ -1,5 +1,8 @@
 #include "controller_component.h"
 
+#include <stdexcept>
+#include <string>
+
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -67,9 +70,17 @@ bool ControllerComponent::step(const StepInfo& s) {
   const int64_t t1 = s.now_ns ? s.now_ns() : 0;
   if (!std::isfinite(out_.tau_nm[0]) || !std::isfinite(out_.tau_nm[1])) {
     ++counters().rejected;
+    // A law that keeps failing is not controlling the arm: after kMaxNonFiniteInARow steps of zero
+    // torque the component fails (the run then fails naming it) instead of sending zero forever.
+    if (++nonfinite_in_a_row_ >= kMaxNonFiniteInARow)
+      throw std::runtime_error(name() + ": controller " + cfg_.kind() + " produced a non-finite torque " +
+                               std::to_string(nonfinite_in_a_row_) + " steps in a row (step " + std::to_string(s.seq) +
+                               "): its model or gains are not usable");
     std::fprintf(stderr, "%s: controller %s produced a non-finite torque at step %llu; sending zero\n",
                  name().c_str(), cfg_.kind().c_str(), static_cast<unsigned long long>(s.seq));
     out_.tau_nm.setZero();
+  } else {
+    nonfinite_in_a_row_ = 0;
   }
   cmd_.seq = st_.seq = s.seq;
   cmd_.stamp_ns = st_.stamp_ns = js.stamp_ns;

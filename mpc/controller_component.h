@@ -28,6 +28,8 @@ class ControllerComponent final : public Component {
   int ref_n_ = 0;
   double ref_period_s_ = 0.0;
   ControllerOutput out_;
+  static constexpr int kMaxNonFiniteInARow = 10;  // non-finite commands in a row before the component fails
+  int nonfinite_in_a_row_ = 0;
   foresight_msg_JointTorqueCommand cmd_{};
   foresight_msg_ControllerStatus st_{};
   In<foresight_msg_JointState> js_;

@@ -91,7 +91,19 @@ void validate(const config::ControllerConfig& k, const ConfigSource* src) {
   Checker c(k, src);
   check_runtime(c, "");
   c.one_of("kind", mpc::controller_kind_names());  // the kinds make_controller builds
-  c.count("model.theta", 5, 5).finite("model.theta").count("torque_limit_nm", 2, 2).positive("torque_limit_nm");
+  c.count("model.theta", 5, 5).in_range("model.theta", -1e3, 1e3).count("torque_limit_nm", 2, 2)
+      .in_range("torque_limit_nm", 1e-3, 1e4);
+  // Gains and weights a controller of a real arm can have (kp: 1e308 passed once): bounded, so
+  // that no product of them and a state overflows.
+  for (const char* g : {"stiffness.kp_n_m", "stiffness.kd_n_s_m", "impedance.kp_n_m", "impedance.kd_n_s_m",
+                        "hybrid.kp_n_m", "hybrid.kd_n_s_m"})
+    c.in_range(g, 0.0, 1e8);
+  for (const char* g : {"stiffness.force_gain", "impedance.force_kp", "impedance.force_ki", "impedance.mass_kg",
+                        "hybrid.force_kp", "hybrid.force_ki", "empi.gamma_x", "empi.gamma_v", "empi.gamma_f",
+                        "empi.force_ki", "empi.disturbance_gain"})
+    c.in_range(g, 0.0, 1e4);
+  for (const char* g : {"empi.q1", "empi.q2", "bfgs.q1", "bfgs.q2", "nlp.q1", "nlp.q2"}) c.in_range(g, 0.0, 1e12);
+  for (const char* g : {"empi.horizon_s", "bfgs.horizon_s", "nlp.horizon_s"}) c.in_range(g, 1e-6, 10.0);
   check_arm(c, "model.arm");
   check_environment(c, "model_environment");
   c.count("stiffness.kp_n_m", 2, 2).non_negative("stiffness.kp_n_m")

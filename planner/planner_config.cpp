@@ -72,6 +72,9 @@ void validate(const config::Scenario& s, const ConfigSource* src) {
       if (!std::isfinite(g.to_m(k))) c.fail(at, "number " + std::to_string(i) + ": to_m must be finite");
     if (!std::isfinite(g.force_step_s()) || g.force_step_s() < 0)
       c.fail(at, "number " + std::to_string(i) + ": force_step_s must be finite and >= 0");
+    if (std::isfinite(g.t_end_s()) && g.t_end_s() > kMaxRunDurationS)
+      c.fail_at(at, i, "ends at " + std::to_string(g.t_end_s()) + " s, past the longest run there is, " +
+                           std::to_string(kMaxRunDurationS) + " s");
     if (std::isfinite(g.t_end_s())) prev = g.t_end_s();
   }
   c.all_finite().throw_if_any();

@@ -80,15 +80,19 @@ config::PlantConfig default_plant() {
 }
 
 void check_environment(Checker& c, const std::string& e) {
-  c.finite(e + ".wall_x_m").positive(e + ".tip_radius_m").positive(e + ".stiffness_n_m")
+  c.in_range(e + ".wall_x_m", -10.0, 10.0).in_range(e + ".tip_radius_m", 1e-5, 1.0)
+      .in_range(e + ".stiffness_n_m", 1.0, 1e9)
       .in_range(e + ".restitution", 1e-6, 1.0).non_negative(e + ".mu_kinetic")
       .non_negative(e + ".mu_static").non_negative(e + ".unload_band_m_s")
       .positive(e + ".restitution_speed_m_s").positive(e + ".smooth_width_m")
       .non_negative(e + ".surface_stick_band_m_s");
 }
 void check_arm(Checker& c, const std::string& a) {
-  for (const char* f : {"l1_m", "l2_m", "r1_m", "r2_m", "m1_kg", "m2_kg", "i1_kgm2", "i2_kgm2"})
-    c.positive(a + "." + f);
+  // What an arm on a bench can be: links up to 5 m, masses up to 1000 kg, inertias to 1000 kg·m²
+  // (a 1e308 m link gave NaN torques that a run sent as zero for all its steps).
+  for (const char* f : {"l1_m", "l2_m", "r1_m", "r2_m"}) c.in_range(a + "." + f, 1e-4, 5.0);
+  for (const char* f : {"m1_kg", "m2_kg"}) c.in_range(a + "." + f, 1e-4, 1000.0);
+  for (const char* f : {"i1_kgm2", "i2_kgm2"}) c.in_range(a + "." + f, 1e-7, 1000.0);
 }
 
 void validate(const config::PlantConfig& p, const ConfigSource* src) {

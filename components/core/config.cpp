@@ -2,7 +2,9 @@
 
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/io/tokenizer.h>
+#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -142,13 +144,108 @@ void clear_named_repeated(const pb::Message& src, pb::Message* dst) {
 
 }  // namespace
 
+namespace {
+
+// "file:line:col: " of a tokenizer position.
+std::string at(const std::string& file, int line, int column) {
+  return file + ":" + std::to_string(line + 1) + ":" + std::to_string(column + 1) + ": ";
+}
+
+// A field given twice in one message of the text. protobuf's parser refuses a repeated singular
+// field only when the first value differs from the field's default (proto3 has no presence), so
+// `kp: 0 kp: 5` passed as 5: the text is walked here, message by message, and a singular field
+// named twice is refused where it is named again.
+void refuse_duplicates(const std::string& file, const std::string& text, const pb::Descriptor* root,
+                       std::string* errors) {
+  pb::io::ArrayInputStream in(text.data(), static_cast<int>(text.size()));
+  Collector quiet(file);  // syntax errors are the parser's to report
+  pb::io::Tokenizer tok(&in, &quiet);
+  tok.set_comment_style(pb::io::Tokenizer::SH_COMMENT_STYLE);
+  struct Level {
+    const pb::Descriptor* d;
+    std::vector<const pb::FieldDescriptor*> seen;
+  };
+  std::vector<Level> stack{{root, {}}};
+  using T = pb::io::Tokenizer;
+  auto next = [&] { return tok.Next(); };
+  next();
+  while (tok.current().type != T::TYPE_END) {
+    const auto& t = tok.current();
+    if (t.text == "}" || t.text == ">") {
+      if (stack.size() > 1) stack.pop_back();
+      next();
+      continue;
+    }
+    if (t.text == "," || t.text == ";" || t.type != T::TYPE_IDENTIFIER) {
+      next();
+      continue;
+    }
+    Level& lv = stack.back();
+    const pb::FieldDescriptor* f = lv.d ? lv.d->FindFieldByName(t.text) : nullptr;
+    if (f && !f->is_repeated()) {
+      if (std::find(lv.seen.begin(), lv.seen.end(), f) != lv.seen.end())
+        *errors += at(file, t.line, t.column) + "field '" + f->name() + "' is given twice in one message\n";
+      lv.seen.push_back(f);
+    }
+    next();
+    if (tok.current().text == ":") next();
+    const std::string open = tok.current().text;
+    if (open == "{" || open == "<") {
+      stack.push_back({f && f->message_type() ? f->message_type() : nullptr, {}});
+      next();
+    } else if (open == "[") {  // a list: skip to its end
+      while (tok.current().type != T::TYPE_END && tok.current().text != "]") next();
+      next();
+    } else {  // one value: a sign and a token, or adjacent strings
+      if (tok.current().text == "-") next();
+      const bool str = tok.current().type == T::TYPE_STRING;
+      next();
+      while (str && tok.current().type == T::TYPE_STRING) next();
+    }
+  }
+}
+
+// An enum field holding a number its enum does not name (proto3 enums are open: `model: 12`
+// parses): refused with the field's place.
+void refuse_unknown_enums(const pb::Message& m, const ConfigSource& src, const pb::Message& root,
+                          const std::string& prefix, std::string* errors) {
+  const pb::Reflection* r = m.GetReflection();
+  std::vector<const pb::FieldDescriptor*> fields;
+  r->ListFields(m, &fields);
+  for (const auto* f : fields) {
+    const std::string path = prefix + f->name();
+    if (f->cpp_type() == pb::FieldDescriptor::CPPTYPE_ENUM) {
+      const int n = f->is_repeated() ? r->FieldSize(m, f) : 1;
+      for (int i = 0; i < n; ++i) {
+        const int v = f->is_repeated() ? r->GetRepeatedEnumValue(m, f, i) : r->GetEnumValue(m, f);
+        if (f->enum_type()->FindValueByNumber(v)) continue;
+        std::string names;
+        for (int k = 0; k < f->enum_type()->value_count(); ++k)
+          names += (k ? ", " : "") + f->enum_type()->value(k)->name();
+        *errors += src.where(root, path, f->is_repeated() ? i : -1) + ": field '" + path + "' has no value " +
+                   std::to_string(v) + " (one of " + names + ")\n";
+      }
+    } else if (f->cpp_type() == pb::FieldDescriptor::CPPTYPE_MESSAGE && !f->is_repeated()) {
+      refuse_unknown_enums(r->GetMessage(m, f), src, root, path + ".", errors);
+    }
+  }
+}
+
+}  // namespace
+
 void merge_text(const std::string& file, const std::string& text, pb::Message* msg, ConfigSource* source) {
   Collector errors(file);
   pb::TextFormat::Parser parser;
   parser.RecordErrorsTo(&errors);
   std::unique_ptr<pb::Message> scratch(msg->New());
-  if (source) parser.WriteLocationsTo(source->tree());
+  ConfigSource local(file, text);
+  ConfigSource* src = source ? source : &local;
+  parser.WriteLocationsTo(src->tree());
   if (!parser.ParseFromString(text, scratch.get())) throw ConfigError(errors.errors);
+  std::string refused;
+  refuse_duplicates(file, text, msg->GetDescriptor(), &refused);
+  refuse_unknown_enums(*scratch, *src, *scratch, "", &refused);
+  if (!refused.empty()) throw ConfigError(refused);
   clear_named_repeated(*scratch, msg);
   pb::TextFormat::Parser merger;
   if (!merger.MergeFromString(text, msg)) throw ConfigError(file + ": could not be merged");
@@ -298,6 +395,11 @@ Checker& Checker::fail(const std::string& path, const std::string& why) {
   errors_.push_back(loc + ": field '" + path + "' " + why);
   return *this;
 }
+Checker& Checker::fail_at(const std::string& path, int index, const std::string& why) {
+  const std::string loc = source_ ? source_->where(root_, path, index) : std::string("<default>");
+  errors_.push_back(loc + ": field '" + path + "[" + std::to_string(index) + "]' " + why);
+  return *this;
+}
 void Checker::throw_if_any() const {
   if (errors_.empty()) return;
   std::string all;
@@ -306,7 +408,8 @@ void Checker::throw_if_any() const {
 }
 
 void check_runtime(Checker& c, const std::string& prefix) {
-  c.positive(prefix + "runtime.control_period_s").positive(prefix + "runtime.duration_s")
+  c.in_range(prefix + "runtime.control_period_s", 1e-5, 1.0)
+      .in_range(prefix + "runtime.duration_s", 1e-9, kMaxRunDurationS)
       .positive(prefix + "runtime.start_timeout_s").positive(prefix + "runtime.step_timeout_s")
       .in_range(prefix + "dds.domain_id", 0, 230);
 }

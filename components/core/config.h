@@ -75,6 +75,8 @@ class Checker {
   Checker& all_finite();
   Checker& one_of(const std::string& path, const std::vector<std::string>& allowed);
   Checker& fail(const std::string& path, const std::string& why);
+  // The same, placed at element `index` of a repeated field.
+  Checker& fail_at(const std::string& path, int index, const std::string& why);
   void throw_if_any() const;
   bool ok() const { return errors_.empty(); }
 
@@ -86,6 +88,10 @@ class Checker {
   const ConfigSource* source_;
   std::vector<std::string> errors_;
 };
+
+// The longest run any component or scenario may ask for, s: the sim's own bound (`foresight sim`),
+// so that a scenario of 1e9 s is refused by `config --check` with its line, not by a timeout.
+inline constexpr double kMaxRunDurationS = 600.0;
 
 // Checks of the shared `runtime` and `dds` sections of a component configuration whose fields sit
 // under `prefix` ("" at the root, "plant." for a nested one).

@@ -81,6 +81,20 @@ TEST(ApproachGuard, ReferenceRespectsTheBoundAndDelaysTheRest) {
   EXPECT_NEAR(guarded.at(5.0 + d).pos_m[1], plain.at(5.0).pos_m[1], 1e-12);  // the slide, delayed
 }
 
+// A scenario longer than any run there is (the sim's 600 s) is refused where its segment ends.
+TEST(Scenario, TheCheckRefusesARunLongerThanTheLongest) {
+  config::Scenario s = thesis_scenario();
+  ConfigSource src("long.textproto", "segment {\n  t_end_s: 1e9\n}\n");
+  merge_text(src.file(), src.text(), &s, &src);
+  try {
+    validate(s, &src);
+    FAIL() << "a scenario of 1e9 s was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("long.textproto:1:"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("600"), std::string::npos) << e.what();
+  }
+}
+
 TEST(ApproachGuard, TheCheckRefusesAnUncertaintyPastThePressDepth) {
   config::Scenario s = unsure(0.05);
   EXPECT_THROW(validate(s, nullptr), ConfigError);

@@ -39,6 +39,54 @@ TEST(Config, RangeErrorNamesFileLineColumnAndField) {
   }
 }
 
+// Refused at the parse, with where: a singular field given twice (protobuf's own parser lets it
+// pass when the first value is the field's default), and an enum number its enum does not name.
+TEST(Config, RefusesAFieldGivenTwiceAndAnUnknownEnumValue) {
+  for (const char* text : {"environment {\n  stiffness_n_m: 0\n  stiffness_n_m: 2e5\n}\n",
+                           "environment {\n  stiffness_n_m: 1e5\n  stiffness_n_m: 2e5\n}\n"}) {
+    config::PlantConfig p = default_plant();
+    try {
+      merge_text("dup.textproto", text, &p);
+      FAIL() << "a duplicated field was accepted: " << text;
+    } catch (const ConfigError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("dup.textproto:3:"), std::string::npos) << m;  // where it is named again
+      EXPECT_NE(m.find("stiffness_n_m"), std::string::npos) << m;
+    }
+  }
+  config::PlantConfig p = default_plant();
+  try {
+    merge_text("enum.textproto", "\nfriction {\n  model: 12\n}\n", &p);
+    FAIL() << "friction.model 12 was accepted";
+  } catch (const ConfigError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("enum.textproto:3:"), std::string::npos) << m;
+    EXPECT_NE(m.find("friction.model"), std::string::npos) << m;
+    EXPECT_NE(m.find("12"), std::string::npos) << m;
+  }
+  // Repeated fields and the same name in two messages are not duplicates.
+  config::PlantConfig q = default_plant();
+  EXPECT_NO_THROW(merge_text("ok.textproto", "friction { kinetic_nm: 1 kinetic_nm: 2 }\nenvironment { mu_kinetic: 0.1 }\n"
+                             "force_sensor { noise_n: 0.1 }\n", &q));
+}
+
+// Physical quantities have the ranges physics allows: a 1e308 m link, a run of 1e9 s.
+TEST(Config, RefusesAbsurdLengthsAndDurations) {
+  config::PlantConfig p = default_plant();
+  ConfigSource src("arm.textproto", "arm {\n  l2_m: 1e308\n}\n");
+  merge_text(src.file(), src.text(), &p, &src);
+  try {
+    validate(p, &src);
+    FAIL() << "a 1e308 m link was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("arm.textproto:2:"), std::string::npos) << e.what();
+  }
+  config::PlantConfig q = default_plant();
+  ConfigSource src2("long.textproto", "runtime {\n  duration_s: 1e9\n}\n");
+  merge_text(src2.file(), src2.text(), &q, &src2);
+  EXPECT_THROW(validate(q, &src2), ConfigError);
+}
+
 TEST(Config, SyntaxErrorNamesLine) {
   config::PlantConfig p = default_plant();
   try {

@@ -67,6 +67,23 @@ TEST(Controllers, TheCheckRefusesAMalformedDitherOrApproach) {
   EXPECT_THROW(validate(c, nullptr), ConfigError);
 }
 
+// Gains a real arm's controller can have, and a model arm it can be: kp 1e308 and a 1e308 m link
+// (which ran to "complete" with NaN status and zero torque) are refused, naming the field.
+TEST(Controllers, TheCheckRefusesAbsurdGainsAndModels) {
+  config::ControllerConfig c = default_controller("stiffness");
+  c.mutable_stiffness()->set_kp_n_m(0, 1e308);
+  try {
+    validate(c, nullptr);
+    ADD_FAILURE() << "kp 1e308 accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("stiffness.kp_n_m"), std::string::npos) << e.what();
+  }
+  config::ControllerConfig m = default_controller("empi");
+  m.mutable_model()->mutable_arm()->set_l2_m(1e308);
+  EXPECT_THROW(validate(m, nullptr), ConfigError);
+  EXPECT_NO_THROW(validate(default_controller("empi"), nullptr));
+}
+
 // A reference 10 cm away, running away at 1.4 m/s, asks for more than the amplifiers give: every
 // command stays inside the limits.
 TEST(Controllers, RespectTheTorqueLimits) {
