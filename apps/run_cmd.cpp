@@ -158,6 +158,9 @@ LatencyStats read_latency(const fs::path& p) {
     s.max_us = j.at("latency_us_max").get<double>();
     s.late = j.value("latency_late", uint64_t{0});
     s.unanswered = j.value("latency_unanswered", uint64_t{0});
+    s.watchdog_held = j.value("watchdog_held_periods", int64_t{-1});  // a gateway's (gateway/gateway_node.cpp)
+    s.watchdog_zeroed = j.value("watchdog_zeroed_periods", int64_t{-1});
+    s.watchdog_longest_gap = j.value("watchdog_longest_gap_periods", int64_t{-1});
   } catch (const std::exception& e) {
     std::fprintf(stderr, "foresight run: %s is not a latency file (%s); no latency reported\n", p.string().c_str(), e.what());
     return {};
@@ -336,7 +339,7 @@ RunResult run_scenario(const RunOptions& o) {
         emu.mutable_plant()->clear_wait_for();
         emu.set_listen_port(port);
         emu.set_lockstep(!o.realtime);
-        emu.set_idle_exit_s(1.0);
+        emu.set_gateway_address("127.0.0.1:" + std::to_string(port + 1));  // idle_exit_s: the default (the slowest start)
         config::GatewayConfig gw = default_gateway();
         *gw.mutable_runtime() = p.runtime();
         *gw.mutable_dds() = dds;

@@ -125,6 +125,9 @@ std::string latency_json(const LatencyStats& s, const std::vector<std::pair<uint
                 static_cast<unsigned long long>(s.samples), s.p50_us, s.p99_us, s.max_us,
                 static_cast<unsigned long long>(s.late), static_cast<unsigned long long>(s.unanswered));
   std::string j = b;
+  if (s.watchdog_held >= 0)
+    j += ",\n  \"watchdog_held_periods\": " + std::to_string(s.watchdog_held) + ",\n  \"watchdog_zeroed_periods\": " +
+         std::to_string(s.watchdog_zeroed) + ",\n  \"watchdog_longest_gap_periods\": " + std::to_string(s.watchdog_longest_gap);
   if (!misses.empty()) {
     j += ",\n  \"missed_steps\": [";
     for (size_t i = 0; i < misses.size(); ++i) {

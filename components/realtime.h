@@ -50,6 +50,8 @@ struct LatencyStats {
   double p50_us = 0, p99_us = 0, max_us = 0;
   uint64_t late = 0;        // answered after their deadline (a deadline miss, counted in the stats)
   uint64_t unanswered = 0;  // sent, but no command of theirs ever came (superseded or lost)
+  // A gateway's watchdog (gateway/PROTOCOL.md), periods: held, zeroed, longest gap; -1: no gateway.
+  int64_t watchdog_held = -1, watchdog_zeroed = -1, watchdog_longest_gap = -1;
 };
 
 // Nearest-rank percentiles (p50, p99; measures.h percentile) and the max of ns samples, in µs.

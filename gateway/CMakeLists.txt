@@ -4,10 +4,11 @@ add_library(foresight_gateway_config STATIC gateway_config.cpp)
 target_include_directories(foresight_gateway_config PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(foresight_gateway_config PUBLIC foresight_core foresight_arm PRIVATE foresight_warnings)
 
-# Frames, CRC-32 (pure: no sockets).
-add_library(foresight_protocol STATIC protocol.cpp)
+# Frames, CRC-32, the frames' HMAC-SHA256 (pure: no sockets; libcrypto's SHA-256).
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+add_library(foresight_protocol STATIC protocol.cpp frame_mac.cpp)
 target_include_directories(foresight_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(foresight_protocol PRIVATE foresight_warnings)
+target_link_libraries(foresight_protocol PRIVATE OpenSSL::Crypto foresight_warnings)
 
 # Gateway and emulator (UDP on 127.0.0.1; no DDS).
 add_library(foresight_gateway STATIC gateway.cpp emulator.cpp udp.cpp)

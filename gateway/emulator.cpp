@@ -5,6 +5,7 @@
 #include <ctime>
 #include <numbers>
 
+#include "gateway_config.h"
 #include "runtime.h"
 
 namespace foresight::gateway {
@@ -51,20 +52,61 @@ StateFrame EmulatorRobot::frame(uint32_t status) const {
 }
 
 Emulator::Emulator(const config::EmulatorConfig& cfg)
-    : cfg_(cfg), robot_(cfg.plant()), sock_(static_cast<uint16_t>(cfg.listen_port())), rng_(cfg.seed()) {}
+    : cfg_(cfg), robot_(cfg.plant()), sock_(static_cast<uint16_t>(cfg.listen_port())), rng_(cfg.seed()) {
+  if (!cfg.gateway_address().empty()) {
+    sock_.set_peer(cfg.gateway_address());
+    sock_.set_only_from_peer(true);
+  }
+  if (!cfg.mac_key_file().empty()) mac_ = std::make_unique<FrameMac>(load_mac_key(cfg.mac_key_file()));
+}
+
+Emulator::~Emulator() = default;
 
 bool Emulator::handle(const uint8_t* p, long n, CommandFrame* c) {
+  if (n == UdpSocket::kForeign) {
+    ++n_.foreign;
+    return false;
+  }
   if (n < 0) return false;
   const auto& fl = cfg_.faults();
   if (fl.dead_from_frame() > 0 && frames_ >= fl.dead_from_frame()) return false;  // a dead link hears nothing
-  if (decode(p, static_cast<size_t>(n), c) != ParseStatus::kOk) {
-    ++n_.bad_frames;
+  uint64_t session = 0;
+  const ParseStatus s = mac_ ? decode(p, static_cast<size_t>(n), *mac_, c, &session) : decode(p, static_cast<size_t>(n), c);
+  if (s != ParseStatus::kOk) {
+    ++(s == ParseStatus::kBadMac ? n_.bad_mac : n_.bad_frames);
+    // A frame of the other mode's size: the two sides disagree on the MAC (said once).
+    const size_t other = mac_ ? kCommandFrameSize : kCommandFrameSize + kAuthSize;
+    if (static_cast<size_t>(n) == other && !size_reported_) {
+      size_reported_ = true;
+      std::fprintf(stderr, "emulator: command frames of %ld bytes where %zu were expected: mac_key_file is set on %s only\n",
+                   n, kCommandFrameSize + (mac_ ? kAuthSize : 0), mac_ ? "the emulator" : "the gateway");
+    }
     return false;
   }
+  const bool reset = (c->flags & kCommandReset) != 0;
+  if (mac_) {
+    // A reset starts its session. While the link is live only a newer command's does (a replayed
+    // reset is older); once the robot has stopped (its watchdog latched, or before the first) any
+    // authenticated reset does: a gateway started again counts its commands from 1.
+    if (reset && !reset_open_ && have_cmd_ && c->seq <= last_cmd_seq_) {
+      ++n_.old_session;
+      return false;
+    }
+    if (!reset && session != session_) {
+      ++n_.old_session;
+      return false;
+    }
+    if (reset) session_ = session;
+  }
   // Stale, duplicated and reordered commands are never applied; a reset re-arms from any seq.
-  if (have_cmd_ && c->seq <= last_cmd_seq_ && !(c->flags & kCommandReset)) {
+  if (have_cmd_ && c->seq <= last_cmd_seq_ && !reset) {
     ++n_.stale_commands;
     return false;
+  }
+  // Without gateway_address, the first valid reset's sender is the only one heard from then on.
+  if (reset && !sock_.only_from_peer()) {
+    sock_.adopt_last_sender();
+    sock_.set_only_from_peer(true);
   }
   have_cmd_ = true;
   last_cmd_seq_ = c->seq;
@@ -90,8 +132,9 @@ void Emulator::send(StateFrame f) {
     }
     ++n_.frozen;
   }
-  std::vector<uint8_t> b(kStateFrameSize);
-  encode(f, b.data());
+  std::vector<uint8_t> b(kStateFrameSize + (mac_ ? kAuthSize : 0));
+  if (mac_) encode(f, session_, *mac_, b.data());
+  else encode(f, b.data());
   if (r_corrupt < fl.corrupted()) {
     b[bit / 8] ^= static_cast<uint8_t>(1u << (bit % 8));
     ++n_.corrupted;
@@ -125,14 +168,18 @@ void Emulator::flush_due() {
   }
 }
 
-int Emulator::run(const bool* stop) {
+int Emulator::run(const std::atomic<bool>* stop) {
   const auto& rt = cfg_.plant().runtime();
   const double period_s = rt.control_period_s();
   const int64_t period_ns = static_cast<int64_t>(period_s * 1e9 + 0.5);
   const uint64_t total = static_cast<uint64_t>(std::llround(rt.duration_s() / period_s));
-  const int64_t idle_ns = static_cast<int64_t>((cfg_.idle_exit_s() > 0 ? cfg_.idle_exit_s() : 5.0) * 1e9);
-  const uint32_t wd_periods = cfg_.watchdog_periods() > 0 ? cfg_.watchdog_periods() : 2;
-  auto stopped = [&] { return (stop && *stop) || stop_requested(); };
+  // Never shorter than the slowest start a gateway tolerates (gateway_config.h): a slow start's
+  // reset must still find the robot.
+  const int64_t idle_ns = static_cast<int64_t>(emulator_idle_limit_s(cfg_) * 1e9);
+  // Real time: the run's steps served, a link this quiet means the gateway has ended.
+  constexpr int64_t kEndQuietNs = 250'000'000;
+  const uint32_t wd_periods = cfg_.watchdog_periods() > 0 ? cfg_.watchdog_periods() : 20;
+  auto stopped = [&] { return (stop && stop->load()) || stop_requested(); };
   uint8_t buf[256];
   CommandFrame c;
   int64_t last_rx_ns = steady_now_ns();
@@ -150,6 +197,7 @@ int Emulator::run(const bool* stop) {
       last_rx_ns = now;
       if (c.flags & kCommandReset) {
         armed = true;
+        reset_open_ = false;
         send(robot_.reset());
       } else if (armed) {
         ++n_.commands;
@@ -166,6 +214,7 @@ int Emulator::run(const bool* stop) {
     if (handle(buf, n, &c) && (c.flags & kCommandReset)) armed = true;
     else if (steady_now_ns() - last_rx_ns > idle_ns) return 0;
   }
+  reset_open_ = false;
   send(robot_.reset());
   CommandFrame held{};  // torque 0, disabled
   uint64_t since_cmd = 0;
@@ -181,12 +230,13 @@ int Emulator::run(const bool* stop) {
       ++next.tv_sec;
     }
     clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
-    bool got = false;
-    for (long n; (n = sock_.recv(buf, sizeof buf, 0, true)) >= 0;) {
+    bool got = false, reset = false;
+    for (long n; (n = sock_.recv(buf, sizeof buf, 0, true)) != UdpSocket::kNone;) {
       if (!handle(buf, n, &c)) continue;
       if (c.flags & kCommandReset) {
-        robot_.reset();
+        reset = true;
         latched = false;
+        reset_open_ = false;
         held = CommandFrame{};
       } else {
         held = c;
@@ -200,9 +250,14 @@ int Emulator::run(const bool* stop) {
     // The robot's own watchdog: torque 0 until the gateway resets it.
     if (since_cmd >= wd_periods && !latched) {
       latched = true;
+      reset_open_ = true;  // stopped: a gateway started again may reset it
       ++n_.watchdog_trips;
     }
-    if (now - last_rx_ns > idle_ns) break;
+    if (now - last_rx_ns > (n_.steps >= total ? kEndQuietNs : idle_ns)) break;
+    if (reset) {
+      send(robot_.reset());  // the reset's answer (seq 0) this period: a gateway re-arming its link waits for it
+      continue;
+    }
     ++n_.steps;
     send(robot_.step(held, latched));
   }

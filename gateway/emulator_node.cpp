@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <filesystem>
 #include <string>
 
 #include "config.h"
@@ -25,16 +26,20 @@ int emulator(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   auto cfg = load_config(config_path, default_emulator());
   if (lockstep) cfg.set_lockstep(true);
+  if (!cfg.mac_key_file().empty() && !config_path.empty() && std::filesystem::path(cfg.mac_key_file()).is_relative())
+    cfg.set_mac_key_file((std::filesystem::path(config_path).parent_path() / cfg.mac_key_file()).string());
   install_stop_handlers();
   apply_realtime_from_env(name);  // the launch file's settings (components/realtime.h)
   gateway::Emulator emu(cfg);
   const int rc = emu.run(nullptr);
   const auto& n = emu.counters();
   std::fprintf(stderr,
-               "emulator: %llu steps, %llu commands, %llu bad command frames, %llu stale commands, %llu watchdog trips; "
+               "emulator: %llu steps, %llu commands, %llu bad command frames, %llu stale commands, %llu foreign, "
+               "%llu bad mac, %llu old session, %llu watchdog trips; "
                "injected: lost %llu, delayed %llu, duplicated %llu, reordered %llu, corrupted %llu, frozen %llu, dead %llu\n",
                (unsigned long long)n.steps, (unsigned long long)n.commands, (unsigned long long)n.bad_frames,
-               (unsigned long long)n.stale_commands, (unsigned long long)n.watchdog_trips, (unsigned long long)n.lost,
+               (unsigned long long)n.stale_commands, (unsigned long long)n.foreign, (unsigned long long)n.bad_mac,
+               (unsigned long long)n.old_session, (unsigned long long)n.watchdog_trips, (unsigned long long)n.lost,
                (unsigned long long)n.delayed, (unsigned long long)n.duplicated, (unsigned long long)n.reordered,
                (unsigned long long)n.corrupted, (unsigned long long)n.frozen, (unsigned long long)n.dead);
   return rc;

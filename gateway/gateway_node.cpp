@@ -3,17 +3,56 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "config.h"
 #include "gateway.h"
 #include "gateway/commands.h"
 #include "gateway_config.h"
 #include "plant_driver.h"
+#include "realtime.h"
 
 namespace foresight::cmd {
+
+namespace {
+
+// A path of the configuration, relative to the config file's folder (as calibration_file is).
+std::string beside(const std::string& config_path, const std::string& file) {
+  std::filesystem::path p(file);
+  if (p.is_relative() && !config_path.empty()) p = std::filesystem::path(config_path).parent_path() / p;
+  return p.string();
+}
+
+// Adds the watchdog's counts to the latency file the plant driver wrote ($FORESIGHT_LATENCY_FILE;
+// components/realtime.h), where `run` takes them into measures.json. Nothing if it wrote none.
+void add_watchdog_counts(const gateway::GatewayCounters& n) {
+  const char* path = std::getenv(kLatencyFileEnv);
+  if (!path || !*path) return;
+  nlohmann::ordered_json j;
+  {
+    std::ifstream f(path);
+    if (!f) return;
+    j = nlohmann::ordered_json::parse(f, nullptr, false);
+  }
+  if (!j.is_object()) {
+    std::fprintf(stderr, "gateway: %s is not a latency file; the watchdog's counts are not in it\n", path);
+    return;
+  }
+  j["watchdog_held_periods"] = n.held_periods;
+  j["watchdog_zeroed_periods"] = n.zeroed_periods;
+  j["watchdog_longest_gap_periods"] = n.longest_gap_periods;
+  std::ofstream f(path);
+  f << j.dump(2) << "\n";
+  if (!f) std::fprintf(stderr, "gateway: %s cannot be written\n", path);
+}
+
+}  // namespace
 
 int gateway(int argc, char** argv) {
   CLI::App app{"Hardware gateway: the robot over UDP (gateway/PROTOCOL.md) as the plant, with safety rules."};
@@ -25,11 +64,9 @@ int gateway(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   auto cfg = load_config(config_path, default_gateway());
-  if (!cfg.calibration_file().empty()) {
-    std::filesystem::path p(cfg.calibration_file());
-    if (p.is_relative() && !config_path.empty()) p = std::filesystem::path(config_path).parent_path() / p;
-    *cfg.mutable_calibration() = load_config(p.string(), gateway::default_calibration());
-  }
+  if (!cfg.calibration_file().empty())
+    *cfg.mutable_calibration() = load_config(beside(config_path, cfg.calibration_file()), gateway::default_calibration());
+  if (!cfg.mac_key_file().empty()) cfg.set_mac_key_file(beside(config_path, cfg.mac_key_file()));
   const bool realtime = cfg.runtime().clock() == config::REALTIME;
   gateway::install_estop_signal();
   gateway::Gateway gw(cfg, realtime);
@@ -38,6 +75,7 @@ int gateway(int argc, char** argv) {
   o.wait_for.assign(cfg.wait_for().begin(), cfg.wait_for().end());
   o.wait_for.insert(o.wait_for.end(), extra_wait.begin(), extra_wait.end());
   const int rc = run_plant(gw, cfg.runtime(), cfg.dds(), o);
+  add_watchdog_counts(gw.counters());
   std::fprintf(stderr, "gateway: %s\ngateway: %s\n", gw.health().message.c_str(), gw.latency_summary().c_str());
   return rc;
 }

@@ -63,6 +63,7 @@ const char* to_string(ParseStatus s) {
     case ParseStatus::kUnknownVersion: return "unknown version";
     case ParseStatus::kWrongType: return "wrong type";
     case ParseStatus::kMalformed: return "malformed";
+    case ParseStatus::kBadMac: return "bad mac";
   }
   return "?";
 }
@@ -126,6 +127,48 @@ ParseStatus decode(const uint8_t* p, size_t n, CommandFrame* f) {
   f->torque_dac_counts[1] = t1;
   f->flags = p[12];
   return ParseStatus::kOk;
+}
+
+namespace {
+
+// The frame's checks, then the tag over the frame and its session.
+template <typename Frame>
+ParseStatus decode_authenticated(const uint8_t* p, size_t n, size_t size, const FrameMac& mac, Frame* f,
+                                 uint64_t* session) {
+  if (n < size + kAuthSize) return ParseStatus::kShort;
+  if (n > size + kAuthSize) return ParseStatus::kLong;
+  Frame g;
+  const ParseStatus s = decode(p, size, &g);
+  if (s != ParseStatus::kOk) return s;
+  if (!mac.verify(p, size + kSessionSize, p + size + kSessionSize)) return ParseStatus::kBadMac;
+  *f = g;
+  *session = get64(p + size);
+  return ParseStatus::kOk;
+}
+
+template <typename Frame>
+void encode_authenticated(const Frame& f, size_t size, uint64_t session, const FrameMac& mac, uint8_t* out) {
+  encode(f, out);
+  put64(out + size, session);
+  mac.tag(out, size + kSessionSize, out + size + kSessionSize);
+}
+
+}  // namespace
+
+void encode(const StateFrame& f, uint64_t session, const FrameMac& mac, uint8_t out[kStateFrameSize + kAuthSize]) {
+  encode_authenticated(f, kStateFrameSize, session, mac, out);
+}
+
+void encode(const CommandFrame& f, uint64_t session, const FrameMac& mac, uint8_t out[kCommandFrameSize + kAuthSize]) {
+  encode_authenticated(f, kCommandFrameSize, session, mac, out);
+}
+
+ParseStatus decode(const uint8_t* p, size_t n, const FrameMac& mac, StateFrame* f, uint64_t* session) {
+  return decode_authenticated(p, n, kStateFrameSize, mac, f, session);
+}
+
+ParseStatus decode(const uint8_t* p, size_t n, const FrameMac& mac, CommandFrame* f, uint64_t* session) {
+  return decode_authenticated(p, n, kCommandFrameSize, mac, f, session);
 }
 
 }  // namespace foresight::gateway

@@ -1,9 +1,12 @@
 // The wire protocol between the gateway and the robot (gateway/PROTOCOL.md): fixed-layout UDP
-// frames, explicit little-endian byte order, CRC-32 (IEEE 802.3). Pure: no sockets, no allocation.
+// frames, explicit little-endian byte order, CRC-32 (IEEE 802.3), and optionally a session and an
+// HMAC-SHA256 tag after each frame (authenticated link). Pure: no sockets, no allocation.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+
+#include "frame_mac.h"
 
 namespace foresight::gateway {
 
@@ -12,6 +15,10 @@ inline constexpr uint8_t kStateType = 'S';
 inline constexpr uint8_t kCommandType = 'C';
 inline constexpr size_t kStateFrameSize = 36;    // bytes on the wire
 inline constexpr size_t kCommandFrameSize = 20;
+// An authenticated frame is the frame, then its session (u64) and the HMAC-SHA256 tag of both.
+inline constexpr size_t kSessionSize = 8;
+inline constexpr size_t kAuthSize = kSessionSize + kMacTagSize;  // bytes after the frame
+inline constexpr size_t kMaxFrameSize = kStateFrameSize + kAuthSize;  // the largest datagram of the protocol
 
 // Status bits of a state frame.
 inline constexpr uint32_t kStatusForceFresh = 1u << 0;  // a new force-sensor sample this period
@@ -42,7 +49,7 @@ struct CommandFrame {
 };
 
 // Result of decoding a frame; only kOk frames may be acted on.
-enum class ParseStatus : uint8_t { kOk, kShort, kLong, kBadChecksum, kUnknownVersion, kWrongType, kMalformed };
+enum class ParseStatus : uint8_t { kOk, kShort, kLong, kBadChecksum, kUnknownVersion, kWrongType, kMalformed, kBadMac };
 
 // Name of a status, for logs.
 const char* to_string(ParseStatus s);
@@ -57,5 +64,14 @@ void encode(const CommandFrame& f, uint8_t out[kCommandFrameSize]);
 // Decodes n bytes; *f is written only when the result is kOk.
 ParseStatus decode(const uint8_t* p, size_t n, StateFrame* f);
 ParseStatus decode(const uint8_t* p, size_t n, CommandFrame* f);
+
+// Authenticated: writes the frame, then `session` and the tag of both (size + kAuthSize bytes).
+void encode(const StateFrame& f, uint64_t session, const FrameMac& mac, uint8_t out[kStateFrameSize + kAuthSize]);
+void encode(const CommandFrame& f, uint64_t session, const FrameMac& mac, uint8_t out[kCommandFrameSize + kAuthSize]);
+
+// Authenticated: length, the frame's own checks (as decode above), then the tag (kBadMac); *f and
+// *session are written only when the result is kOk. The caller checks the session, then the seq.
+ParseStatus decode(const uint8_t* p, size_t n, const FrameMac& mac, StateFrame* f, uint64_t* session);
+ParseStatus decode(const uint8_t* p, size_t n, const FrameMac& mac, CommandFrame* f, uint64_t* session);
 
 }  // namespace foresight::gateway

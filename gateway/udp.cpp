@@ -48,6 +48,17 @@ void UdpSocket::set_peer(const std::string& host_port) {
   has_peer_ = true;
 }
 
+void UdpSocket::adopt_last_sender() {
+  peer_ = last_from_;
+  has_peer_ = true;
+}
+
+std::string UdpSocket::last_sender() const {
+  char host[INET_ADDRSTRLEN] = "?";
+  ::inet_ntop(AF_INET, &last_from_.sin_addr, host, sizeof host);
+  return std::string(host) + ":" + std::to_string(ntohs(last_from_.sin_port));
+}
+
 void UdpSocket::send(const uint8_t* p, size_t n) {
   if (!has_peer_) return;
   // A full buffer or an absent peer loses the frame, as a wire would; the receiver counts it.
@@ -63,18 +74,22 @@ long UdpSocket::recv(uint8_t* p, size_t cap, int64_t timeout_ns, bool remember_s
   for (;;) {
     const int r = ::ppoll(&pf, 1, &ts, nullptr);
     if (r < 0) {
-      if (errno == EINTR) return -1;
+      if (errno == EINTR) return kNone;
       fail("poll");
     }
-    if (r == 0) return -1;
+    if (r == 0) return kNone;
     sockaddr_in from{};
     socklen_t len = sizeof from;
     const ssize_t n = ::recvfrom(fd_, p, cap, MSG_DONTWAIT | MSG_TRUNC, reinterpret_cast<sockaddr*>(&from), &len);
     if (n < 0) {
-      if (errno == EAGAIN || errno == ECONNREFUSED || errno == EINTR) return -1;
+      if (errno == EAGAIN || errno == ECONNREFUSED || errno == EINTR) return kNone;
       fail("recvfrom");
     }
-    if (remember_sender) {
+    last_from_ = from;
+    if (only_from_peer_ &&
+        (!has_peer_ || from.sin_addr.s_addr != peer_.sin_addr.s_addr || from.sin_port != peer_.sin_port))
+      return kForeign;
+    if (remember_sender && !only_from_peer_) {
       peer_ = from;
       has_peer_ = true;
     }

@@ -46,3 +46,11 @@ target_link_libraries(restart_policy_tests PRIVATE foresight_launcher GTest::gte
 target_include_directories(restart_policy_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_compile_definitions(restart_policy_tests PRIVATE FORESIGHT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(restart_policy_tests PROPERTIES TIMEOUT 60)
+
+# The gateway's watchdog rides through a stopped controller and latches on a long stop (real time).
+add_executable(ride_through_tests ride_through_test.cpp)
+target_link_libraries(ride_through_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json foresight_warnings)
+target_include_directories(ride_through_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+target_compile_definitions(ride_through_tests PRIVATE FORESIGHT_BIN="$<TARGET_FILE:foresight>")
+add_dependencies(ride_through_tests foresight)
+gtest_discover_tests(ride_through_tests PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)

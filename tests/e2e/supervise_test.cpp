@@ -1,8 +1,9 @@
 // Supervision end to end with real processes (issues 10 and 11): a real-time run with the emulated
 // robot behind the gateway, whose controller is killed (kill -9) mid-run. The launcher reports the
 // death and restarts the controller by its policy, the plant reports the writer's liveliness lost,
-// the gateway's watchdog puts the torque to 0 within 2 periods and latches, the restarted controller
-// rejoins (not taken for a second writer) and its commands are refused until the explicit reset.
+// the gateway's watchdog puts the torque to 0 within hold_periods + 1 (6) periods of the last valid
+// command and latches within latch_periods (20), the restarted controller rejoins (not taken for a
+// second writer) and its commands are refused until the explicit reset.
 #include <gtest/gtest.h>
 
 #include <signal.h>
@@ -119,9 +120,8 @@ TEST(Supervise, KilledControllerIsReportedTorqueGoesSafeAndTheRestartedOneResume
   // ("[c]" keeps the shell that runs pgrep, whose command line holds the pattern, from matching.)
   ASSERT_EQ(sh("pgrep -f '[c]ontroller --config ./controller.textproto' -P " + launcher, &pid), 0) << pid;
   pid = std::to_string(std::stoi(pid));
-  // A loaded machine's scheduling can leave a 2-period gap and latch the watchdog before the kill
-  // (the rule is strict): reset it, and kill as soon as torque flows again, so that the latch
-  // measured is the kill's.
+  // A loaded machine's scheduling can leave a 20-period gap and latch the watchdog before the kill:
+  // reset it, and kill as soon as torque flows again, so that the latch measured is the kill's.
   const size_t before_reset = slurp(log).size();
   std::ofstream(d / "reset") << "";
   ASSERT_GT(wait_for(log, std::regex("gateway: torque enabled again in period"), Clock::now(), 10, &m, before_reset), 0)
@@ -145,17 +145,31 @@ TEST(Supervise, KilledControllerIsReportedTorqueGoesSafeAndTheRestartedOneResume
   EXPECT_GE(others_s, 0) << slurp(log);
   EXPECT_LT(others_s, 4.0);
 
-  // The gateway: torque 0 within 2 periods of the last valid command, latched.
-  ASSERT_GT(wait_for(log, std::regex("gateway: watchdog latched in period ([0-9]+): no valid command for ([0-9]+) "
-                                     "periods \\(the last in period ([0-9]+)\\)"),
+  // The gateway: the last valid command held for at most hold_periods (5), torque 0 from at most
+  // the 6th period after it, unlatched ...
+  ASSERT_GT(wait_for(log, std::regex("gateway: torque 0 from period ([0-9]+): no valid command for ([0-9]+) periods "
+                                     "\\(the last in period ([0-9]+), held for ([0-9]+)\\)"),
+                     t_kill, 10, &m, before_kill),
+            0)
+      << slurp(log);
+  const long zeroed = std::stol(m[1]), zero_last_valid = std::stol(m[3]), held = std::stol(m[4]);
+  // ... and the latch within latch_periods (20) of it: by the period rule, or by the wall-clock rule
+  // (watchdog_timeout_s) when the gateway's own loop was not scheduled for whole periods.
+  ASSERT_GT(wait_for(log, std::regex("gateway: watchdog latched in period ([0-9]+): no valid command for [0-9.]+ "
+                                     "(periods|ms of wall time) \\(the last in period ([0-9]+)\\)"),
                      t_kill, 10, &m, before_kill),
             0)
       << slurp(log);
   const long latched = std::stol(m[1]), last_valid = std::stol(m[3]);
-  std::printf("watchdog: last valid command in period %ld, torque 0 from period %ld (%ld periods)\n", last_valid,
-              latched, latched - last_valid);
-  EXPECT_LE(latched - last_valid, 2);
-  EXPECT_GE(latched - last_valid, 1);
+  std::printf("watchdog: last valid command in period %ld, held %ld periods, torque 0 from period %ld (%ld periods), "
+              "latched in period %ld (%ld periods)\n",
+              last_valid, held, zeroed, zeroed - last_valid, latched, latched - last_valid);
+  EXPECT_EQ(zero_last_valid, last_valid);
+  EXPECT_LE(zeroed - last_valid, 6) << "hold_periods + 1";
+  EXPECT_GE(zeroed - last_valid, 1);
+  EXPECT_LE(held, 5);
+  EXPECT_LE(latched - last_valid, 20) << "latch_periods";
+  EXPECT_GT(latched, zeroed);
 
   // The restart: a new controller, which rejoins the run with the latest parameters and commands
   // again; the gateway refuses its commands while latched.
@@ -207,9 +221,9 @@ TEST(Supervise, KilledControllerIsReportedTorqueGoesSafeAndTheRestartedOneResume
   EXPECT_FALSE(fs::exists(d / "reset")) << "the gateway consumes the reset file";
 
   // The run ends by itself; every component's last end is clean. A run that ends latched fails (the
-  // arm was held at zero torque), and on a loaded machine a scheduling stall can latch the strict
-  // 2-period watchdog again in the seconds left: as an operator would, the test resets each such
-  // latch, and counts them.
+  // arm was held at zero torque), and on a loaded machine a scheduling stall of 20 periods can latch
+  // the watchdog again in the seconds left: as an operator would, the test resets each such latch,
+  // and counts them.
   int operator_resets = 0;
   size_t seen = slurp(log).size();
   for (int i = 0; i < 600 && !fs::exists(d / "rc"); ++i) {

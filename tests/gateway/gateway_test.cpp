@@ -82,6 +82,7 @@ TEST(Gateway, SameJointStateAsTheSimPlantWithinQuantization) {
   EXPECT_LE(worst_f, 0.5);    // within one ADC step
   EXPECT_EQ(gw.counters().missing, 0u);
   EXPECT_EQ(gw.counters().bad_checksum, 0u);
+  EXPECT_EQ(gw.counters().implausible, 0u);
 }
 
 struct FaultCase {
@@ -128,6 +129,8 @@ TEST(Gateway, EachInjectedFaultIsDetectedCountedAndSafe) {
       expect_safe(gw, g);
     }
     EXPECT_GT(fc.count(gw.counters()), 0u) << gw.health().message;
+    EXPECT_EQ(gw.counters().implausible, 0u) << "a link fault taken for an impossible reading: " << gw.health().message;
+    EXPECT_EQ(gw.counters().foreign, 0u);
     EXPECT_EQ(gw.health().failed, fc.fails) << gw.health().message;
     EXPECT_EQ(gw.failed(), fc.fails);
     EXPECT_GT(gw.health().faults, 0u);
@@ -158,40 +161,117 @@ TEST(Gateway, ASingleMissedPeriodDoesNotLatchTheWatchdog) {
   EXPECT_EQ(gw.counters().watchdog_trips, 0u);
 }
 
-TEST(Gateway, WatchdogLatchesOnAMissingCommandUntilReset) {
+// The watchdog on FCI's terms with the defaults (hold 5, latch 20): a controller that stops
+// answering gets its last command replayed for 5 periods, torque 0 from the 6th (hold_periods + 1)
+// without a latch, and the latch in the 20th, until a reset.
+TEST(Gateway, WatchdogHoldsThenZeroesThenLatchesOnAMissingCommandUntilReset) {
   Robot robot(emulator_config());
   const config::GatewayConfig g = gateway_config(robot.emu.port());
+  ASSERT_EQ(g.hold_periods(), 5u);
+  ASSERT_EQ(g.latch_periods(), 20u);
   Gateway gw(g, false);
   PlantReading r;
   const double tau[2] = {10.0, 1.0};
   gw.read(&r);
-  gw.write(tau);
-  EXPECT_NE(gw.last_command().flags & kCommandEnable, 0);
-  gw.read(&r);  // one period without a command (the driver holds the last): still armed
-  gw.hold(tau);
-  EXPECT_FALSE(gw.watchdog_latched());
-  EXPECT_NE(gw.last_command().flags & kCommandEnable, 0);
-  gw.read(&r);  // two: latched at its end, and the torque goes to 0 in that period
-  EXPECT_FALSE(gw.watchdog_latched()) << "a late command of the period before may still come";
-  gw.hold(tau);
-  EXPECT_TRUE(gw.watchdog_latched());
-  EXPECT_EQ(gw.last_command().flags & kCommandEnable, 0);
-  gw.read(&r);
-  for (int k = 0; k < 5; ++k) {
-    gw.write(tau);
-    EXPECT_EQ(gw.last_command().flags & kCommandEnable, 0);
-    EXPECT_EQ(gw.last_command().torque_dac_counts[0], 0);
+  gw.write(tau);  // period 0: the last valid command
+  const CommandFrame valid = gw.last_command();
+  EXPECT_NE(valid.flags & kCommandEnable, 0);
+  for (int p = 1; p <= 25; ++p) {
     gw.read(&r);
+    if (p == 20) {
+      EXPECT_FALSE(gw.watchdog_latched()) << "a late command of the period before may still come";
+    }
+    gw.hold(tau);
+    const CommandFrame& c = gw.last_command();
+    if (p <= 5) {  // held: the same torque again
+      EXPECT_NE(c.flags & kCommandEnable, 0) << "period " << p;
+      EXPECT_EQ(c.torque_dac_counts[0], valid.torque_dac_counts[0]) << "period " << p;
+      EXPECT_EQ(c.torque_dac_counts[1], valid.torque_dac_counts[1]) << "period " << p;
+    } else {  // torque 0 (the robot told: disabled)
+      EXPECT_EQ(c.flags & kCommandEnable, 0) << "period " << p;
+      EXPECT_EQ(c.torque_dac_counts[0], 0) << "period " << p;
+    }
+    EXPECT_EQ(gw.watchdog_latched(), p >= 20) << "period " << p;
   }
-  EXPECT_EQ(gw.counters().watchdog_trips, 1u);
+  // A valid command in period 26: refused while latched.
+  gw.read(&r);
+  gw.write(tau);
+  EXPECT_EQ(gw.last_command().flags & kCommandEnable, 0);
+  const GatewayCounters& n = gw.counters();
+  EXPECT_EQ(n.watchdog_trips, 1u);
+  EXPECT_EQ(n.held_periods, 5u);
+  EXPECT_EQ(n.zeroed_periods, 14u);  // periods 6 to 19
+  EXPECT_EQ(n.longest_gap_periods, 25u);
+  const std::string m = gw.health().message;
+  EXPECT_NE(m.find("held 5, zeroed 14, longest gap 25, watchdog trips 1"), std::string::npos) << m;
   // A run that ended here held the arm at zero torque: it says so, with the period it latched in.
-  EXPECT_EQ(gw.end_fault(), "the watchdog latched in period 2 and was not reset: torque 0 for the last 7 of 9 periods");
+  EXPECT_EQ(gw.end_fault(), "the watchdog latched in period 20 and was not reset: torque 0 for the last 7 of 27 periods");
   gw.reset();
   gw.read(&r);
   gw.write(tau);
   EXPECT_FALSE(gw.watchdog_latched());
   EXPECT_NE(gw.last_command().flags & kCommandEnable, 0);
   EXPECT_EQ(gw.end_fault(), "") << "reset: the run may end well";
+}
+
+// A gap shorter than latch_periods rides through: held, then zeroed, and the next valid command
+// flows again at once, without a latch or a reset.
+TEST(Gateway, AGapShorterThanTheLatchRidesThrough) {
+  Robot robot(emulator_config());
+  Gateway gw(gateway_config(robot.emu.port()), false);
+  PlantReading r;
+  const double tau[2] = {10.0, 1.0};
+  for (int k = 0; k < 10; ++k) {
+    gw.read(&r);
+    gw.write(tau);
+  }
+  for (int gap = 1; gap <= 12; ++gap) {  // 12 periods without a command: 5 held, 7 zeroed
+    gw.read(&r);
+    gw.hold(tau);
+  }
+  gw.read(&r);
+  gw.write(tau);
+  EXPECT_FALSE(gw.watchdog_latched());
+  EXPECT_NE(gw.last_command().flags & kCommandEnable, 0);
+  EXPECT_EQ(gw.counters().held_periods, 5u);
+  EXPECT_EQ(gw.counters().zeroed_periods, 7u);
+  EXPECT_EQ(gw.counters().longest_gap_periods, 12u);
+  EXPECT_EQ(gw.counters().watchdog_trips, 0u);
+  EXPECT_EQ(gw.end_fault(), "");
+}
+
+// The watchdog's settings are checked against each other and against the wall-clock rule.
+TEST(GatewayConfig, RefusesAWatchdogThatCannotRideThroughOrHoldsTooLong) {
+  auto refusal = [](const std::string& text) {
+    config::GatewayConfig g = default_gateway();
+    ConfigSource src("gw.textproto", text);
+    try {
+      merge_text("gw.textproto", text, &g, &src);
+      validate(g, &src);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(refusal("hold_periods: 19\nlatch_periods: 20\n"), "");
+  const std::string above = refusal("hold_periods: 20\n");
+  EXPECT_NE(above.find("gw.textproto:1"), std::string::npos) << above;
+  EXPECT_NE(above.find("hold_periods"), std::string::npos) << above;
+  EXPECT_NE(above.find("must be below latch_periods (20)"), std::string::npos) << above;
+  EXPECT_NE(refusal("latch_periods: 0\n").find("latch_periods"), std::string::npos);
+  const std::string long_hold = refusal("runtime { control_period_s: 0.01 }\nhold_periods: 15\nlatch_periods: 40\n"
+                                        "watchdog_timeout_s: 0.5\n");
+  EXPECT_NE(long_hold.find("holds the last command for 0.15 s"), std::string::npos) << long_hold;
+  const std::string wall = refusal("watchdog_timeout_s: 0.01\n");
+  EXPECT_NE(wall.find("watchdog_timeout_s"), std::string::npos) << wall;
+  EXPECT_NE(wall.find("at least latch_periods x runtime.control_period_s = 0.02 s"), std::string::npos) << wall;
+  EXPECT_EQ(refusal("watchdog_timeout_s: 0\n"), "") << "0: the wall-clock rule off";
+  // The old 2-period setting is gone, by name: a file that still sets it says so.
+  const std::string old = refusal("watchdog_periods: 2\n");
+  EXPECT_NE(old.find("watchdog_periods"), std::string::npos) << old;
+  EXPECT_NE(refusal("sensor_fault_frames: 0\n").find("sensor_fault_frames"), std::string::npos);
+  EXPECT_NE(refusal("sensor_margin_rad: -0.1\n").find("sensor_margin_rad"), std::string::npos);
+  EXPECT_NE(refusal("max_joint_speed_rad_s: [0, 5]\n").find("max_joint_speed_rad_s"), std::string::npos);
 }
 
 TEST(Gateway, LimitsNonFiniteAndEmergencyStop) {

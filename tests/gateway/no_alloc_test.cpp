@@ -3,9 +3,16 @@
 // not counted), after a warm-up.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
+#include <atomic>
 #include <cstdlib>
+#include <fstream>
 #include <new>
+#include <string>
 #include <thread>
+
+#include <openssl/crypto.h>
 
 #include "emulator.h"
 #include "gateway.h"
@@ -28,6 +35,21 @@ void* operator new(std::size_t n) {
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
+// libcrypto's own allocations (the frames' HMAC), counted the same way: its allocator is replaced
+// before it allocates anything.
+namespace {
+void* crypto_malloc(size_t n, const char*, int) {
+  if (g_counting) ++g_allocations;
+  return std::malloc(n);
+}
+void* crypto_realloc(void* p, size_t n, const char*, int) {
+  if (g_counting) ++g_allocations;
+  return std::realloc(p, n);
+}
+void crypto_free(void* p, const char*, int) { std::free(p); }
+const bool g_crypto_counted = CRYPTO_set_mem_functions(crypto_malloc, crypto_realloc, crypto_free) == 1;
+}  // namespace
+
 namespace foresight::gateway {
 namespace {
 
@@ -35,9 +57,9 @@ TEST(NoAllocation, GatewayReadWriteAndFailedAllocateNothingInTheStep) {
   config::EmulatorConfig ec = default_emulator();
   ec.set_listen_port(0);
   ec.set_lockstep(true);
-  ec.set_idle_exit_s(0.3);
   Emulator emu(ec);
-  std::thread robot([&] { emu.run(nullptr); });
+  std::atomic<bool> stop{false};
+  std::thread robot([&] { emu.run(&stop); });
   config::GatewayConfig g = default_gateway();
   g.set_robot_address("127.0.0.1:" + std::to_string(emu.port()));
   g.set_listen_port(0);
@@ -61,6 +83,48 @@ TEST(NoAllocation, GatewayReadWriteAndFailedAllocateNothingInTheStep) {
     EXPECT_GT(gw.counters().state_frames, 500u);
     EXPECT_FALSE(failed) << gw.health().message;
   }
+  stop.store(true);
+  robot.join();
+}
+
+// With the frames authenticated (HMAC-SHA256 both ways), the step allocates nothing either, in
+// libcrypto included.
+TEST(NoAllocation, AnAuthenticatedLinkAllocatesNothingInTheStep) {
+  ASSERT_TRUE(g_crypto_counted) << "libcrypto allocated before its allocator could be replaced";
+  const std::string key = std::string(GATEWAY_NO_ALLOC_TMP) + "/no_alloc.key";
+  { std::ofstream(key) << "00112233445566778899aabbccddeeff00112233445566778899aabbccddeeff\n"; }
+  ::chmod(key.c_str(), 0600);
+  config::EmulatorConfig ec = default_emulator();
+  ec.set_listen_port(0);
+  ec.set_lockstep(true);
+  ec.set_mac_key_file(key);
+  Emulator emu(ec);
+  std::atomic<bool> stop{false};
+  std::thread robot([&] { emu.run(&stop); });
+  config::GatewayConfig g = default_gateway();
+  g.set_robot_address("127.0.0.1:" + std::to_string(emu.port()));
+  g.set_listen_port(0);
+  g.set_reply_timeout_s(0.005);
+  g.set_mac_key_file(key);
+  {
+    Gateway gw(g, false);
+    PlantReading r;
+    auto step = [&](int k) {
+      gw.read(&r);
+      const double tau[2] = {10.0 * (k % 7), -1.0 * (k % 5)};
+      gw.write(tau);
+    };
+    for (int k = 0; k < 50; ++k) step(k);
+    g_allocations = 0;
+    g_counting = true;
+    for (int k = 50; k < 550; ++k) step(k);
+    g_counting = false;
+    EXPECT_EQ(g_allocations, 0u) << "allocations in 500 authenticated gateway steps";
+    EXPECT_GT(gw.counters().state_frames, 500u);
+    EXPECT_EQ(gw.counters().bad_mac, 0u);
+    EXPECT_FALSE(gw.failed()) << gw.health().message;
+  }
+  stop.store(true);
   robot.join();
 }
 
