@@ -156,11 +156,12 @@ bool Gateway::plausible(const StateFrame& f) {
     return true;
   }
   ++n_.implausible;
-  fault_kind_ = kind, fault_index_ = index, fault_value_ = value, fault_bound_ = bound;
   const uint32_t limit = cfg_.sensor_fault_frames() > 0 ? cfg_.sensor_fault_frames() : 3;
   if (++fault_run_ >= limit && !link_dead_) {
     link_dead_ = true;  // torque 0 from now on, as a dead link
     sensor_failed_ = true;
+    // What failed it, for the message (no formatting in the step).
+    fault_kind_ = kind, fault_index_ = index, fault_value_ = value, fault_bound_ = bound, fault_failed_run_ = fault_run_;
   }
   return false;
 }
@@ -506,7 +507,7 @@ PlantHealth Gateway::health() const {
                                         "force %d at %.0f counts, beyond %.0f"};
     char b[160];
     std::snprintf(b, sizeof b, kWhat[fault_kind_], fault_index_ + 1, fault_value_, fault_bound_);
-    m = "sensor fault: " + std::to_string(fault_run_) + " impossible state frames in a row (" + b + "); torque 0; ";
+    m = "sensor fault: " + std::to_string(fault_failed_run_) + " impossible state frames in a row (" + b + "); torque 0; ";
   } else if (link_dead_) {
     m = "link dead: no state frame for " + std::to_string(missing_run_) + " periods; ";
   }

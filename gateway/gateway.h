@@ -126,10 +126,11 @@ class Gateway final : public PlantInterface {
   plant::ArmParams arm_;
   uint32_t missing_run_ = 0;       // consecutive steps without a new frame
   uint32_t fault_run_ = 0;         // consecutive impossible frames
-  // The last impossible reading: what (1 position, 2 speed, 3 force), which joint or axis, its value
-  // and the bound it broke (for the failure's message; no formatting in the step).
+  // The impossible reading that failed the link: what (1 position, 2 speed, 3 force), which joint or
+  // axis, its value, the bound it broke and the run it ended (for the failure's message).
   int fault_kind_ = 0, fault_index_ = 0;
   double fault_value_ = 0, fault_bound_ = 0;
+  uint32_t fault_failed_run_ = 0;
   bool link_dead_ = false;
   bool sensor_failed_ = false;     // the link failed on impossible readings (not on missing frames)
   size_t last_bad_size_ = 0;       // the size of the last datagram refused as short or long

@@ -133,10 +133,12 @@ TEST(RideThrough, AControllerStoppedFor200msLatchesAndTheRunFailsNamingTheWatchd
   BackgroundRun run("200ms", 95);
   const std::string controller = controller_of(run);
   ASSERT_FALSE(controller.empty()) << run.log();
+  const size_t before_stop = run.log().size();  // a loaded host's own gaps before the stop are not the stop's
   stop_for(controller, 200);
   const int rc = run.wait_end(120);
-  const std::string log = run.log();
-  EXPECT_NE(rc, 0) << log;
+  const std::string whole = run.log();
+  EXPECT_NE(rc, 0) << whole;
+  const std::string log = whole.substr(before_stop);
   // Torque 0 from the hold_periods + 1 = 6th period after the last valid command, unlatched ...
   std::smatch z;
   ASSERT_TRUE(std::regex_search(log, z, std::regex("gateway: torque 0 from period ([0-9]+): no valid command for 6 periods "
