@@ -231,7 +231,8 @@ int Emulator::run(const std::atomic<bool>* stop) {
     }
     clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
     bool got = false, reset = false;
-    for (long n; (n = sock_.recv(buf, sizeof buf, 0, true)) != UdpSocket::kNone;) {
+    long n = 0;
+    for (int i = 0; i < 256 && (n = sock_.recv(buf, sizeof buf, 0, true)) != UdpSocket::kNone; ++i) {  // a flood cannot hold the period
       if (!handle(buf, n, &c)) continue;
       if (c.flags & kCommandReset) {
         reset = true;

@@ -258,7 +258,9 @@ bool Gateway::receive(int64_t timeout_ns) {
   uint8_t buf[256];
   const int64_t until = steady_now_ns() + timeout_ns;
   bool got = false;
-  for (;;) {
+  // At most this many datagrams a call: a flood (of forged frames, say) cannot hold the step.
+  constexpr int kMaxDatagrams = 256;
+  for (int i = 0; i < kMaxDatagrams; ++i) {
     const int64_t left = got ? 0 : std::max<int64_t>(0, until - steady_now_ns());
     const long n = sock_.recv(buf, sizeof buf, left, false);
     if (n == UdpSocket::kNone) {
@@ -266,14 +268,17 @@ bool Gateway::receive(int64_t timeout_ns) {
       continue;
     }
     StateFrame f;
-    if (!take(buf, n, &f)) continue;
-    if (f.seq <= st_.seq) {
-      ++n_.out_of_order;  // stale, duplicated, reordered or replayed: never acted on
-    } else if (plausible(f)) {  // an impossible reading is not published (and does not advance the seq)
-      accept(f, steady_now_ns());
-      got = true;
+    if (take(buf, n, &f)) {
+      if (f.seq <= st_.seq) {
+        ++n_.out_of_order;  // stale, duplicated, reordered or replayed: never acted on
+      } else if (plausible(f)) {  // an impossible reading is not published (and does not advance the seq)
+        accept(f, steady_now_ns());
+        got = true;
+      }
     }
+    if (!got && steady_now_ns() >= until) return false;
   }
+  return got;
 }
 
 void Gateway::read(PlantReading* r) {
