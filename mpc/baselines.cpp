@@ -52,12 +52,13 @@ void SwitchingController::set_parameters(const double theta[5]) {
 void SwitchingController::step(const ControllerInput& in, ControllerOutput* out) {
   const Vec2& q = in.q_rad;
   const Vec2& qd = in.qd_rad_s;
-  const Vec2 x = plant::forward_kinematics(arm_, q);
-  const Mat2 j = plant::jacobian(arm_, q);
+  const plant::ArmTerms<double> at = plant::arm_terms(arm_, q, qd);  // the arm's terms (plant/arm.h), once
+  const Vec2 x = plant::tip_position(at);
+  const Mat2 j = plant::jacobian(at);
   const Mat2 jinv = j.inverse();
   const Vec2 v = j * qd;
-  const Mat2 m = plant::mass_matrix(arm_, q);
-  const Vec2 jdqd = plant::jacobian_dot_qd(arm_, q, qd);
+  const Mat2 m = plant::mass_matrix(at);
+  const Vec2 jdqd = plant::jacobian_dot_qd(at);
   const RefSample r = reference_at(in, 0.0);
   const double f = in.force_valid ? in.force_n[0] : 0.0;
   // The switching law: the force estimator's trigger where it runs, else hysteresis on the force.
@@ -66,7 +67,7 @@ void SwitchingController::step(const ControllerInput& in, ControllerOutput* out)
   if (contact_ && !was) force_int_ = 0.0;
   if (contact_) force_int_ = std::clamp(force_int_ + period_s_ * (r.force_n - f), -2.0, 2.0);
 
-  const Vec2 base = friction_compensation(tk_nm_[0], tk_nm_[1], qd, 0.01) + plant::coriolis(arm_, q, qd);
+  const Vec2 base = friction_compensation(tk_nm_[0], tk_nm_[1], qd, 0.01) + plant::coriolis(at);
   // Cartesian impedance acceleration toward the reference (eq 3.29 with Z = m s² + b s + k).
   const Vec2 a_pos = (kp_n_m_.cwiseProduct(r.pos_m - x) + kd_n_s_m_.cwiseProduct(r.vel_m_s - v)).cwiseQuotient(mass_kg_);
   // Force law along the wall normal (eq 3.30): PI on the force error, damping of the normal speed.

@@ -416,16 +416,17 @@ Vec2 EmpiController::search_plane(const Vec2& tau0, const Mat2& b, const Mat2& b
 void EmpiController::step(const ControllerInput& in, ControllerOutput* out) {
   const Vec2& q = in.q_rad;
   const Vec2& qd = in.qd_rad_s;
-  const Vec2 x0 = plant::forward_kinematics(arm_, q);
-  const Mat2 j = plant::jacobian(arm_, q);
+  const plant::ArmTerms<double> at = plant::arm_terms(arm_, q, qd);  // the arm's terms (plant/arm.h), once
+  const Vec2 x0 = plant::tip_position(at);
+  const Mat2 j = plant::jacobian(at);
   const Vec2 v0 = j * qd;
-  const Mat2 m = plant::mass_matrix(arm_, q);
+  const Mat2 m = plant::mass_matrix(at);
   const Mat2 jinv = j.inverse();
   const Mat2 b = m * jinv;          // c ↦ joint torque: M J⁻¹
   const Mat2 binv = j * m.inverse();
   // Torque for zero command acceleration: friction (outside the Jacobian), Coriolis, −M J⁻¹ J̇q̇.
   const Vec2 tau0 = friction_compensation(tk_nm_[0], tk_nm_[1], qd, friction_band_rad_s_) +
-                    plant::coriolis(arm_, q, qd) - b * plant::jacobian_dot_qd(arm_, q, qd);
+                    plant::coriolis(at) - b * plant::jacobian_dot_qd(at);
 
   const RefSample r0 = reference_at(in, 0.0);
   // χ, the extent of contact: its target is the measured force over `contact_force_n_` (clipped to
@@ -520,9 +521,9 @@ void EmpiController::step(const ControllerInput& in, ControllerOutput* out) {
     // about to set moving needs its friction compensated now, not once the encoder sees it move:
     // use the predicted joint speed one period ahead (the model's own acceleration).
     Vec2 ft;
-    const double pn = normal_load(prob_.wall, x0[0], v0[0]);
+    const double pn = plant::tip_normal_load(prob_.wall, x0[0], v0[0]);
     ft << -pn, 0.0;
-    const Vec2 qdd = jinv * (c + prob_.dist_m_s2 + prob_.mx_inv * ft - plant::jacobian_dot_qd(arm_, q, qd));
+    const Vec2 qdd = jinv * (c + prob_.dist_m_s2 + prob_.mx_inv * ft - plant::jacobian_dot_qd(at));
     const Vec2 qd_next = qd + period_s_ * qdd;
     tau += friction_compensation(tk_nm_[0], tk_nm_[1], qd_next, predicted_band_rad_s_) -
            friction_compensation(tk_nm_[0], tk_nm_[1], qd, friction_band_rad_s_);

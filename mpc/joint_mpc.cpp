@@ -50,8 +50,11 @@ void JointSearchController::set_parameters(const double theta[5]) {
 void JointSearchController::step(const ControllerInput& in, ControllerOutput* out) {
   const Vec2& q = in.q_rad;
   const Vec2& qd = in.qd_rad_s;
-  const Vec2 x = plant::forward_kinematics(arm_, q);
-  const Mat2 j = plant::jacobian(arm_, q);
+  plant::ArmTerms<double> at;  // the arm's geometry and N (plant/arm.h), evaluated once
+  plant::arm_geometry(arm_, q[0], q[1], &at);
+  plant::arm_coriolis(arm_, q[1], qd[0], qd[1], &at);
+  const Vec2 x = plant::tip_position(at);
+  const Mat2 j = plant::jacobian(at);
   const Vec2 v = j * qd;
   const RefSample r = reference_at(in, 0.0);
   const double f = in.force_valid ? in.force_n[0] : 0.0;
@@ -64,7 +67,7 @@ void JointSearchController::step(const ControllerInput& in, ControllerOutput* ou
   prob_.q0_rad = q;
   prob_.qd0_rad_s = qd;
   fill_joint_reference(in, &prob_);
-  const Vec2 tau0 = friction_compensation(tk_nm_[0], tk_nm_[1], qd, 0.01) + plant::coriolis(arm_, q, qd);  // eq 5.49
+  const Vec2 tau0 = friction_compensation(tk_nm_[0], tk_nm_[1], qd, 0.01) + plant::coriolis(at);  // eq 5.49
   double lo = -1e9, hi = 1e9;
   for (int i = 0; i < 2; ++i) {
     if (std::abs(s[i]) < 1e-12) continue;

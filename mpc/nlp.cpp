@@ -15,169 +15,79 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "plant/arm.h"
+#include "plant/contact.h"
+#include "plant/dual.h"
 #include "stiffness.h"
 
 namespace foresight::mpc {
 
 namespace {
 
-// Scalar with N forward-mode derivatives (fixed size, no allocation): the local Jacobians of one
-// predictor step with respect to (q, q̇, τ) and of one output with respect to (q, q̇).
+// Scalar with N forward-mode derivatives (plant/dual.h): the local Jacobians of one predictor step
+// with respect to (q, q̇, τ) and of one output with respect to (q, q̇).
 template <int N>
-struct Dn {
-  double v = 0.0;
-  std::array<double, N> d{};
-  Dn() = default;
-  Dn(double x) : v(x) {}  // NOLINT: implicit from a constant on purpose
-  static Dn var(double x, int i) {
-    Dn r(x);
-    r.d[static_cast<size_t>(i)] = 1.0;
-    return r;
-  }
+using Dn = plant::Dual<N>;
+using plant::value;
+
+// What one evaluation of the model reads besides the state: the model, the wall its contact law
+// sees (the belief with eq 2.26's smoothed onset, the regularization a C1 objective needs) and the
+// joint torque held over the horizon.
+struct Ctx {
+  const NlpModel& m;
+  plant::ContactParams wall;
+  Vec2 tau_held_nm;  // −τ̂f(q̇0): the compensated joint friction, held
 };
-template <int N>
-Dn<N> chain(double v, double dv, const Dn<N>& a) {  // f(a) with f(a.v) = v, f'(a.v) = dv
-  Dn<N> r(v);
-  for (int i = 0; i < N; ++i) r.d[i] = dv * a.d[i];
-  return r;
-}
-template <int N>
-Dn<N> operator+(const Dn<N>& a, const Dn<N>& b) {
-  Dn<N> r(a.v + b.v);
-  for (int i = 0; i < N; ++i) r.d[i] = a.d[i] + b.d[i];
-  return r;
-}
-template <int N>
-Dn<N> operator-(const Dn<N>& a, const Dn<N>& b) {
-  Dn<N> r(a.v - b.v);
-  for (int i = 0; i < N; ++i) r.d[i] = a.d[i] - b.d[i];
-  return r;
-}
-template <int N>
-Dn<N> operator-(const Dn<N>& a) {
-  return chain(-a.v, -1.0, a);
-}
-template <int N>
-Dn<N> operator*(const Dn<N>& a, const Dn<N>& b) {
-  Dn<N> r(a.v * b.v);
-  for (int i = 0; i < N; ++i) r.d[i] = a.d[i] * b.v + a.v * b.d[i];
-  return r;
-}
-template <int N>
-Dn<N> operator/(const Dn<N>& a, const Dn<N>& b) {
-  const double inv = 1.0 / b.v;
-  Dn<N> r(a.v * inv);
-  for (int i = 0; i < N; ++i) r.d[i] = (a.d[i] - r.v * b.d[i]) * inv;
-  return r;
-}
-template <int N> Dn<N> operator+(const Dn<N>& a, double b) { return chain(a.v + b, 1.0, a); }
-template <int N> Dn<N> operator+(double b, const Dn<N>& a) { return chain(a.v + b, 1.0, a); }
-template <int N> Dn<N> operator-(const Dn<N>& a, double b) { return chain(a.v - b, 1.0, a); }
-template <int N> Dn<N> operator-(double b, const Dn<N>& a) { return chain(b - a.v, -1.0, a); }
-template <int N> Dn<N> operator*(const Dn<N>& a, double b) { return chain(a.v * b, b, a); }
-template <int N> Dn<N> operator*(double b, const Dn<N>& a) { return chain(a.v * b, b, a); }
-template <int N> Dn<N> operator/(const Dn<N>& a, double b) { return chain(a.v / b, 1.0 / b, a); }
-template <int N> Dn<N> sin(const Dn<N>& a) { return chain(std::sin(a.v), std::cos(a.v), a); }
-template <int N> Dn<N> cos(const Dn<N>& a) { return chain(std::cos(a.v), -std::sin(a.v), a); }
-template <int N> Dn<N> exp(const Dn<N>& a) {
-  const double e = std::exp(a.v);
-  return chain(e, e, a);
-}
-template <int N> Dn<N> tanh(const Dn<N>& a) {
-  const double t = std::tanh(a.v);
-  return chain(t, 1.0 - t * t, a);
-}
-template <int N> Dn<N> pow(const Dn<N>& a, double p) {  // a.v > 0
-  const double y = std::pow(a.v, p);
-  return chain(y, p * y / a.v, a);
-}
-template <int N> double val(const Dn<N>& a) { return a.v; }
-double val(double a) { return a; }
 
-using std::cos;
-using std::exp;
-using std::pow;
-using std::sin;
-using std::tanh;
-
-// Normal load P ≥ 0 of the tip on the wall for tip x and normal speed vx (N). Penetration
-// d = x + R − x_wall (eq 6.7); eq 2.26 in this sign convention, P = K·(1 − exp(−(d/ε)^δ))·d for
-// d > 0 (C^δ at d = 0: the smoothed onset the NLP needs), times the loading/unloading factor of
-// eq 2.31 regularized over the ḋ band exactly as plant::unload_factor (C1 smoothstep).
-template <typename S>
-S smooth_load(const NlpModel& m, const S& x, const S& vx) {
-  const S d = x + (m.wall.radius_m - m.wall.x_wall_m);
-  if (!(val(d) > 0.0)) return S(0.0);
-  S k = S(m.wall.stiffness_n_m);
-  if (m.smooth_width_m > 0) k = m.wall.stiffness_n_m * (1.0 - exp(-pow(d / m.smooth_width_m, m.smooth_exponent)));
-  const double vd = val(vx);
-  S fac(1.0);
-  if (vd < 0.0) {
-    const double band = m.wall.unload_band_m_s;
-    if (!(band > 0.0) || vd <= -band) {
-      fac = S(m.wall.restitution);
-    } else {
-      const S u = vx * (-1.0 / band);
-      fac = 1.0 - (1.0 - m.wall.restitution) * (u * u * (3.0 - 2.0 * u));
-    }
+Ctx context(const NlpModel& m, const Vec2& tau_friction_nm) {
+  Ctx c{m, m.wall, -tau_friction_nm};
+  if (m.smooth_width_m > 0) {
+    c.wall.law = config::SMOOTH;
+    c.wall.smooth_width_m = m.smooth_width_m;
+    c.wall.smooth_exponent = m.smooth_exponent;
   }
-  return k * d * fac;
+  return c;
 }
 
-// Tip position and velocity (docs/design.md §3) of the joint state w = (q1, q2, q̇1, q̇2); j = J(q).
+// Outputs y = (x, y, ẋ, ẏ, f_n) of eq 5.25 for the joint state w = (q1, q2, q̇1, q̇2): the arm's
+// geometry (plant/arm.h) and the wall's normal load (plant/contact.h).
 template <typename S>
-void tip(const NlpModel& m, const S* w, S* x, S* v, S* j) {
-  const S c1 = cos(w[0]), s1 = sin(w[0]), c12 = cos(w[0] + w[1]), s12 = sin(w[0] + w[1]);
-  const double l1 = m.arm.l1_m, l2 = m.arm.l2_m;
-  x[0] = l1 * c1 + l2 * c12;
-  x[1] = l1 * s1 + l2 * s12;
-  j[0] = -(l1 * s1) - l2 * s12;  // row-major J
-  j[1] = -(l2 * s12);
-  j[2] = l1 * c1 + l2 * c12;
-  j[3] = l2 * c12;
-  v[0] = j[0] * w[2] + j[1] * w[3];
-  v[1] = j[2] * w[2] + j[3] * w[3];
+void outputs(const Ctx& c, const S* w, S* y) {
+  plant::ArmTerms<S> t;
+  plant::arm_geometry(c.m.arm, w[0], w[1], &t);
+  plant::arm_velocity(w[2], w[3], &t);
+  y[0] = t.tip[0];
+  y[1] = t.tip[1];
+  y[2] = t.tip_vel[0];
+  y[3] = t.tip_vel[1];
+  y[4] = plant::tip_normal_load(c.wall, t.tip[0], t.tip_vel[0]);
 }
 
-// Outputs y = (x, y, ẋ, ẏ, f_n) of eq 5.25 for the joint state w.
+// Joint acceleration of the model: M(q) q̈ = τ + τ_held − N(q, q̇) + Jᵀ f_tip, f_tip = (−P, F_t) the
+// wall's reaction on the tip (normal load, and a smooth Coulomb surface friction against the
+// sliding speed), every term from the plant's model (plant/arm.h, plant/contact.h).
 template <typename S>
-void outputs(const NlpModel& m, const S* w, S* y) {
-  S x[2], v[2], j[4];
-  tip(m, w, x, v, j);
-  y[0] = x[0];
-  y[1] = x[1];
-  y[2] = v[0];
-  y[3] = v[1];
-  y[4] = smooth_load(m, x[0], v[0]);
-}
-
-// Joint acceleration of the model: M(q) q̈ = τ − τ̂f − N(q, q̇) + Jᵀ f_tip, f_tip = (−P, −μ·P·tanh(ẏ / band)) the wall's reaction on
-// the tip (normal load and a smooth Coulomb surface friction against the sliding speed).
-template <typename S>
-void accel(const NlpModel& m, const Vec2& tau_f, const S* w, const S* u, S* a) {
-  S x[2], v[2], j[4];
-  tip(m, w, x, v, j);
-  const S pn = smooth_load(m, x[0], v[0]);
+void accel(const Ctx& c, const S* w, const S* u, S* a) {
+  const NlpModel& m = c.m;
+  plant::ArmTerms<S> t;
+  plant::arm_geometry(m.arm, w[0], w[1], &t);
+  plant::arm_inertia(m.arm, w[1], &t);
+  plant::arm_coriolis(m.arm, w[1], w[2], w[3], &t);
+  plant::arm_velocity(w[2], w[3], &t);
+  const S pn = plant::tip_normal_load(c.wall, t.tip[0], t.tip_vel[0]);
   const S fx = -pn;
-  const S fy = -(m.wall.mu * pn) * tanh(v[1] / m.surface_band_m_s);
-  const S c2 = cos(w[1]), s2 = sin(w[1]);
-  const double t1 = m.arm.theta1_kgm2, t2 = m.arm.theta2_kgm2, t3 = m.arm.theta3_kgm2;
-  const S m11 = t1 + 2.0 * t3 * c2, m12 = t2 + t3 * c2;
-  const S n1 = -(t3 * s2) * (2.0 * w[2] * w[3] + w[3] * w[3]);
-  const S n2 = (t3 * s2) * (w[2] * w[2]);
-  const S r1 = u[0] - tau_f[0] - n1 + (j[0] * fx + j[2] * fy);
-  const S r2 = u[1] - tau_f[1] - n2 + (j[1] * fx + j[3] * fy);
-  const S det = m11 * t2 - m12 * m12;
-  a[0] = (t2 * r1 - m12 * r2) / det;
-  a[1] = (m11 * r2 - m12 * r1) / det;
+  const S fy = plant::smooth_surface_friction(c.wall, pn, t.tip_vel[1], m.surface_band_m_s);
+  const S r[2] = {u[0] + c.tau_held_nm[0] - t.N[0] + (t.J[0][0] * fx + t.J[1][0] * fy),
+                  u[1] + c.tau_held_nm[1] - t.N[1] + (t.J[0][1] * fx + t.J[1][1] * fy)};
+  plant::solve_inertia(t, r, a);
 }
 
 // One predictor step (eq 5.31, semi-implicit: q̇ first, then q with the new q̇).
 template <typename S>
-void step(const NlpModel& m, const Vec2& tau_f, const S* w, const S* u, S* out) {
+void step(const Ctx& c, const S* w, const S* u, S* out) {
   S a[2];
-  accel(m, tau_f, w, u, a);
-  const double dt = m.step_s;
+  accel(c, w, u, a);
+  const double dt = c.m.step_s;
   out[2] = w[2] + dt * a[0];
   out[3] = w[3] + dt * a[1];
   out[0] = w[0] + dt * out[2];
@@ -186,9 +96,10 @@ void step(const NlpModel& m, const Vec2& tau_f, const S* w, const S* u, S* out) 
 
 // ℓ_k = (y_k − r_k)ᵀ Q1 (y_k − r_k), reference index i = k − 1.
 template <typename S>
-S stage_cost(const NlpModel& m, const NlpProblem& p, int i, const S* w) {
+S stage_cost(const Ctx& ctx, const NlpProblem& p, int i, const S* w) {
+  const NlpModel& m = ctx.m;
   S y[5];
-  outputs(m, w, y);
+  outputs(ctx, w, y);
   const double r[5] = {p.rx[i], p.ry[i], p.rvx[i], p.rvy[i], p.rf[i]};
   S c(0.0);
   for (int a = 0; a < 5; ++a) {
@@ -206,7 +117,7 @@ void nlp_dynamics(const NlpModel& m, const Vec2& tau_f, const double w[4], const
   Dn<6> wd[4], ud[2], a[2];
   for (int i = 0; i < 4; ++i) wd[i] = Dn<6>::var(w[i], i);
   for (int i = 0; i < 2; ++i) ud[i] = Dn<6>::var(tau[i], 4 + i);
-  accel(m, tau_f, wd, ud, a);
+  accel(context(m, tau_f), wd, ud, a);
   const Dn<6> f[4] = {wd[2], wd[3], a[0], a[1]};
   for (int r = 0; r < 4; ++r) {
     wdot[r] = f[r].v;
@@ -220,7 +131,7 @@ void nlp_dynamics(const NlpModel& m, const Vec2& tau_f, const double w[4], const
 void nlp_outputs(const NlpModel& m, const double w[4], double y[5], double* dydw) {
   Dn<4> wd[4], yd[5];
   for (int i = 0; i < 4; ++i) wd[i] = Dn<4>::var(w[i], i);
-  outputs(m, wd, yd);
+  outputs(context(m, Vec2::Zero()), wd, yd);
   for (int r = 0; r < 5; ++r) {
     y[r] = yd[r].v;
     for (int c = 0; c < 4; ++c)
@@ -281,6 +192,7 @@ NlpProblem nlp_problem(const NlpModel& m, const ControllerInput& in, double ref_
 
 double nlp_objective(const NlpModel& m, const NlpProblem& p, const double* tau, double* grad, NlpTrajectory* traj) {
   const int n = m.steps;
+  const Ctx ctx = context(m, p.tau_friction_nm);
   if (traj) {
     traj->tip_m.assign(static_cast<size_t>(n), Vec2::Zero());
     traj->tip_vel_m_s.assign(static_cast<size_t>(n), Vec2::Zero());
@@ -295,7 +207,7 @@ double nlp_objective(const NlpModel& m, const NlpProblem& p, const double* tau, 
   auto record = [&](int k, const double* wk) {
     if (!traj) return;
     double y[5];
-    outputs(m, wk, y);
+    outputs(ctx, wk, y);
     traj->tip_m[static_cast<size_t>(k)] = Vec2(y[0], y[1]);
     traj->tip_vel_m_s[static_cast<size_t>(k)] = Vec2(y[2], y[3]);
     traj->force_n[static_cast<size_t>(k)] = y[4];
@@ -305,9 +217,9 @@ double nlp_objective(const NlpModel& m, const NlpProblem& p, const double* tau, 
   if (!grad) {
     for (int k = 0; k < n; ++k) {
       double nw[4];
-      step(m, p.tau_friction_nm, w, tau + 2 * k, nw);
+      step(ctx, w, tau + 2 * k, nw);
       std::copy_n(nw, 4, w);
-      cost += stage_cost(m, p, k, w);
+      cost += stage_cost(ctx, p, k, w);
       record(k, w);
     }
     return cost;
@@ -320,7 +232,7 @@ double nlp_objective(const NlpModel& m, const NlpProblem& p, const double* tau, 
     Dn<6> wd[4], ud[2], nw[4];
     for (int a = 0; a < 4; ++a) wd[a] = Dn<6>::var(w[a], a);
     for (int a = 0; a < 2; ++a) ud[a] = Dn<6>::var(tau[2 * k + a], 4 + a);
-    step(m, p.tau_friction_nm, wd, ud, nw);
+    step(ctx, wd, ud, nw);
     auto& abk = ab[static_cast<size_t>(k)];
     for (int r = 0; r < 4; ++r) {
       w[r] = nw[r].v;
@@ -328,7 +240,7 @@ double nlp_objective(const NlpModel& m, const NlpProblem& p, const double* tau, 
     }
     Dn<4> w4[4];
     for (int a = 0; a < 4; ++a) w4[a] = Dn<4>::var(w[a], a);
-    const Dn<4> l = stage_cost(m, p, k, w4);
+    const Dn<4> l = stage_cost(ctx, p, k, w4);
     cost += l.v;
     gl[static_cast<size_t>(k)] = l.d;
     record(k, w);
@@ -356,6 +268,7 @@ double nlp_objective(const NlpModel& m, const NlpProblem& p, const double* tau, 
 
 void nlp_gauss_newton(const NlpModel& m, const NlpProblem& p, const double* tau, Eigen::MatrixXd* h) {
   const int n = m.steps, nv = 2 * n;
+  const Ctx ctx = context(m, p.tau_friction_nm);
   // H = 2 Σ_k (∂y_k/∂T)ᵀ Q1 (∂y_k/∂T) + 2 Q2 (eq 5.35's residuals), in O(N²) rather than as a sum of
   // dense products. With the step Jacobians A_k = ∂w_{k+1}/∂w_k, B_k = ∂w_{k+1}/∂τ_k, the output
   // Jacobian C_k = ∂y_k/∂w_k and Q̃_k = 2 C_kᵀ Q1 C_k: the forward sensitivities S_{k+1} = A_k S_k +
@@ -371,7 +284,7 @@ void nlp_gauss_newton(const NlpModel& m, const NlpProblem& p, const double* tau,
     Dn<6> wd[4], ud[2], nw[4];
     for (int c = 0; c < 4; ++c) wd[c] = Dn<6>::var(w[c], c);
     for (int c = 0; c < 2; ++c) ud[c] = Dn<6>::var(tau[2 * k + c], 4 + c);
-    step(m, p.tau_friction_nm, wd, ud, nw);
+    step(ctx, wd, ud, nw);
     auto& ak = a[static_cast<size_t>(k)];
     auto& bk = b[static_cast<size_t>(k)];
     for (int r = 0; r < 4; ++r) {
@@ -385,7 +298,7 @@ void nlp_gauss_newton(const NlpModel& m, const NlpProblem& p, const double* tau,
     sens[static_cast<size_t>(k)] = s.leftCols(used);
     Dn<4> w4[4], y[5];
     for (int c = 0; c < 4; ++c) w4[c] = Dn<4>::var(w[c], c);
-    outputs(m, w4, y);
+    outputs(ctx, w4, y);
     Eigen::Matrix<double, 5, 4> cy;
     for (int r = 0; r < 5; ++r)
       for (int c = 0; c < 4; ++c) cy(r, c) = y[r].d[static_cast<size_t>(c)];

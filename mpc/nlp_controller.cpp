@@ -69,8 +69,9 @@ void NlpController::update_wall(const ControllerInput& in, const Vec2& x0, const
 }
 
 void NlpController::step(const ControllerInput& in, ControllerOutput* out) {
-  const Vec2 x0 = plant::forward_kinematics(arm_, in.q_rad);
-  const Vec2 v0 = plant::jacobian(arm_, in.q_rad) * in.qd_rad_s;
+  const plant::ArmTerms<double> at = plant::arm_terms(arm_, in.q_rad, in.qd_rad_s);
+  const Vec2 x0 = plant::tip_position(at);
+  const Vec2 v0 = plant::tip_velocity(at);
   if (params_.estimate_wall) update_wall(in, x0, v0);
   ++since_solve_;
   uint32_t iterations = 0;

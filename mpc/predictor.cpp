@@ -2,16 +2,7 @@
 
 namespace foresight::mpc {
 
-WallModel wall_model(const config::EnvironmentConfig& e) {
-  WallModel w;
-  w.x_wall_m = e.wall_x_m();
-  w.radius_m = e.tip_radius_m();
-  w.stiffness_n_m = e.stiffness_n_m();
-  w.restitution = e.restitution();
-  w.mu = e.mu_kinetic();
-  w.unload_band_m_s = e.unload_band_m_s();
-  return w;
-}
+WallModel wall_model(const config::EnvironmentConfig& e) { return plant::contact_params(e); }
 
 namespace {
 
@@ -43,7 +34,7 @@ double rollout(const PredictorProblem& p, const S& cx, const S& cy, Mat2* h, Vec
   };
   S pn(0.0);
   for (int k = 0;; ++k) {
-    pn = normal_load(p.wall, x, vx);  // force of the tip on the wall, + into it
+    pn = plant::tip_normal_load(p.wall, x, vx);  // force of the tip on the wall, + into it
     if (value(pn) > 0) contact = true;
     if (k >= 1) {  // eq 5.35: outputs y = (x, y, ẋ, ẏ, f_n) at steps 1..h_p
       const int i = k - 1;
@@ -54,7 +45,7 @@ double rollout(const PredictorProblem& p, const S& cx, const S& cy, Mat2* h, Vec
       if (p.gap_cost_n > 0 && value(pn) <= 0 && p.rf[i] > 0) {
         // In contact and asked to stay: a predicted separation costs the force it would take to
         // close the gap (K·d, bounded), not just the missing reference force.
-        S fv = p.wall.stiffness_n_m * (x + (p.wall.radius_m - p.wall.x_wall_m));
+        S fv = p.wall.stiffness_n_m * plant::penetration(p.wall, x);
         if (value(fv) < -p.gap_cost_n) fv = S(-p.gap_cost_n);
         add(w[4], fv - p.rf[i]);
       } else {
@@ -64,9 +55,9 @@ double rollout(const PredictorProblem& p, const S& cx, const S& cy, Mat2* h, Vec
     if (k == first_steps && info) info->v_first_m_s = {value(vx), value(vy)};
     if (k == p.steps) break;
     if (p.reevaluate) {  // §5.2.5: M_x(q)⁻¹ = J M⁻¹ Jᵀ along the prediction
-      const Mat2 j = plant::jacobian(p.arm, q);
-      mi = j * plant::mass_matrix(p.arm, q).inverse() * j.transpose();
-      q += dt * j.inverse() * Vec2(value(vx), value(vy));
+      const plant::ArmTerms<double> at = plant::arm_kinematics(p.arm, q);
+      mi = plant::op_space_inverse_inertia(at);
+      q += dt * plant::jacobian(at).inverse() * Vec2(value(vx), value(vy));
     }
     // Reaction of the wall on the tip: −P along x, surface friction along y. Coulomb friction
     // regularized over a tangential speed band (viscous inside it), solved implicitly for the new
@@ -75,16 +66,14 @@ double rollout(const PredictorProblem& p, const S& cx, const S& cy, Mat2* h, Vec
     const S ay_free = cy + p.dist_m_s2[1] - mi(1, 0) * pn;
     S ft(0.0);
     if (value(pn) > 0) {
-      const S lim = p.wall.mu * pn;
+      // ft = banded_surface_friction(v_new) with v_new = v_free + dt·M_x⁻¹_yy·ft: inside the band
+      // the law is linear in v_new, so v_new has the closed form below; outside, its sign is v_free's.
+      const S lim = p.wall.mu_kinetic * pn;
       const S vfree = vy + dt * ay_free;
       const double band = p.surface_band_m_s;
       const S vnew = vfree / (1.0 + (dt * mi(1, 1) / band) * lim);
-      if (std::abs(value(vnew)) < band) {
-        ft = (-1.0 / band) * (lim * vnew);
-      } else {
-        ft = value(vfree) > 0 ? -lim : lim;
-        surface_stuck = false;
-      }
+      ft = plant::banded_surface_friction(p.wall, pn, vnew, band);
+      if (!(std::abs(value(vnew)) < band)) surface_stuck = false;
     } else {
       surface_stuck = false;
     }

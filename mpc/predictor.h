@@ -1,6 +1,7 @@
 // The Cartesian predictor of the EMPI family (§5.2.5-5.2.6, eq 5.58-5.61 corrected as in docs/design.md
 // §4): ẍ = c + M_x⁻¹ f_tip(x, ẋ) + d̂ over the horizon, c constant (mean level), with the wall's
-// restitution contact law and surface friction inside. Fixed-size storage; no allocation.
+// restitution contact law and surface friction inside (the plant's, plant/contact.h). Fixed-size
+// storage; no allocation.
 #pragma once
 
 #include <Eigen/Core>
@@ -13,6 +14,8 @@
 
 #include "config.pb.h"
 #include "plant/arm.h"
+#include "plant/contact.h"
+#include "plant/dual.h"
 
 namespace foresight::mpc {
 
@@ -22,60 +25,16 @@ using plant::Vec2;
 // Largest predictor horizon in steps (160 steps is the benchmark's top; room to spare).
 inline constexpr int kMaxHorizonSteps = 400;
 
-// The controller's belief about the wall x = x_wall_m (normal −x towards the arm), eq 5.14-5.22.
-struct WallModel {
-  double x_wall_m = 0.40;
-  double radius_m = 0.01;
-  double stiffness_n_m = 5.0e4;
-  double restitution = 0.5;
-  double mu = 0.2;
-  double unload_band_m_s = 0.002;  // ḋ band over which loading (K·d) blends into unloading (e·K·d)
-};
+// The controller's belief about the wall x = x_wall_m (normal −x towards the arm), eq 5.14-5.22: the
+// plant's own contact parameters (plant/contact.h), so that every predictor evaluates the plant's law.
+using WallModel = plant::ContactParams;
 
-// Wall model from an environment configuration.
+// Wall model from an environment configuration (plant::contact_params).
 WallModel wall_model(const config::EnvironmentConfig& e);
 
-// Scalar with two forward-mode derivatives (sensitivities of the rollout to a 2-vector decision).
-struct Dual2 {
-  double v = 0.0;
-  double d0 = 0.0, d1 = 0.0;
-  Dual2() = default;
-  Dual2(double x) : v(x) {}  // NOLINT: implicit from a constant on purpose
-  Dual2(double x, double a, double b) : v(x), d0(a), d1(b) {}
-};
-inline Dual2 operator+(Dual2 a, Dual2 b) { return {a.v + b.v, a.d0 + b.d0, a.d1 + b.d1}; }
-inline Dual2 operator-(Dual2 a, Dual2 b) { return {a.v - b.v, a.d0 - b.d0, a.d1 - b.d1}; }
-inline Dual2 operator-(Dual2 a) { return {-a.v, -a.d0, -a.d1}; }
-inline Dual2 operator*(Dual2 a, Dual2 b) { return {a.v * b.v, a.d0 * b.v + a.v * b.d0, a.d1 * b.v + a.v * b.d1}; }
-inline Dual2 operator*(double s, Dual2 a) { return {s * a.v, s * a.d0, s * a.d1}; }
-inline Dual2 operator*(Dual2 a, double s) { return {s * a.v, s * a.d0, s * a.d1}; }
-inline Dual2 operator/(Dual2 a, Dual2 b) {
-  const double inv = 1.0 / b.v;
-  return {a.v * inv, (a.d0 * b.v - a.v * b.d0) * inv * inv, (a.d1 * b.v - a.v * b.d1) * inv * inv};
-}
-inline double value(double x) { return x; }
-inline double value(const Dual2& x) { return x.v; }
-
-// Normal load P(d, ḋ) on the wall for tip x and normal speed vx (eq 5.15 regularized exactly as
-// plant::unload_factor of plant/contact.h: 1 while loading, e once unloading faster than the band,
-// a C1 smoothstep between), K·d·factor, 0 when d ≤ 0. Written generically here so that the
-// Gauss-Newton rollout gets its derivatives.
-template <typename S>
-S normal_load(const WallModel& w, const S& x, const S& vx) {
-  const S d = x + (w.radius_m - w.x_wall_m);
-  if (value(d) <= 0.0) return S(0.0);
-  const double vd = value(vx);
-  S fac(1.0);
-  if (vd < 0.0) {
-    if (!(w.unload_band_m_s > 0.0) || vd <= -w.unload_band_m_s) {
-      fac = S(w.restitution);
-    } else {
-      const S u = (-1.0 / w.unload_band_m_s) * vx;  // 0 .. 1 across the band
-      fac = 1.0 - (1.0 - w.restitution) * (u * u * (3.0 - 2.0 * u));
-    }
-  }
-  return (w.stiffness_n_m * d) * fac;
-}
+// The scalar of the Gauss-Newton rollout (two forward-mode derivatives, plant/dual.h).
+using plant::Dual2;
+using plant::value;
 
 // Everything a rollout needs besides the decision: initial state, frozen M_x⁻¹, disturbance,
 // reference and weights; filled once per control step.

@@ -34,8 +34,10 @@ void StiffnessController::set_parameters(const double theta[5]) {
 
 void StiffnessController::step(const ControllerInput& in, ControllerOutput* out) {
   const RefSample r = reference_at(in, 0.0);
-  const Vec2 x = plant::forward_kinematics(arm_, in.q_rad);
-  const plant::Mat2 j = plant::jacobian(arm_, in.q_rad);
+  plant::ArmTerms<double> at;  // the arm's geometry (plant/arm.h), evaluated once
+  plant::arm_geometry(arm_, in.q_rad[0], in.q_rad[1], &at);
+  const Vec2 x = plant::tip_position(at);
+  const plant::Mat2 j = plant::jacobian(at);
   const Vec2 xd = j * in.qd_rad_s;
   Vec2 x_des = r.pos_m;
   x_des[0] += force_gain_m_n_ * r.force_n;  // push past the wall to ask for a force

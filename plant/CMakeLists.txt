@@ -1,12 +1,14 @@
 # Arm model, friction, contact, integrator, sensors and actuators (pure), and the sim-plant process.
-# The arm model and the plant's configuration (defaults and checks of PlantConfig, its arm and
-# environment, which every model above shares): plant_config.h.
-add_library(foresight_arm STATIC arm.cpp plant_config.cpp)
+# The model every consumer shares (the plant and the controllers' predictors and NLP): the arm
+# (arm.h), its contact with the wall (contact.h) and joint friction (friction.h), templates over the
+# scalar (dual.h), and the plant's configuration (defaults and checks of PlantConfig, its arm and
+# environment): plant_config.h.
+add_library(foresight_arm STATIC arm.cpp contact.cpp friction.cpp plant_config.cpp)
 target_include_directories(foresight_arm PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(foresight_arm PUBLIC Eigen3::Eigen foresight_config_proto foresight_core PRIVATE foresight_warnings)
 
 # The pure sim-plant model (no DDS, no files, no clock).
-add_library(foresight_plant STATIC contact.cpp sensors.cpp plant.cpp)
+add_library(foresight_plant STATIC sensors.cpp plant.cpp)
 target_include_directories(foresight_plant PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(foresight_plant PUBLIC foresight_arm Eigen3::Eigen foresight_core PRIVATE foresight_warnings)
 

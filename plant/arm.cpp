@@ -25,38 +25,36 @@ ArmParams arm_params(const config::ArmConfig& a, double theta1, double theta2, d
   return p;
 }
 
+// The single quantities are the template's terms (plant/arm.h): the equations are not repeated.
 Vec2 forward_kinematics(const ArmParams& p, const Vec2& q) {
-  const double q12 = q[0] + q[1];
-  return {p.l1_m * std::cos(q[0]) + p.l2_m * std::cos(q12), p.l1_m * std::sin(q[0]) + p.l2_m * std::sin(q12)};
+  ArmTerms<double> t;
+  arm_geometry(p, q[0], q[1], &t);
+  return tip_position(t);
 }
 
 Mat2 jacobian(const ArmParams& p, const Vec2& q) {
-  const double s1 = std::sin(q[0]), c1 = std::cos(q[0]);
-  const double s12 = std::sin(q[0] + q[1]), c12 = std::cos(q[0] + q[1]);
-  Mat2 j;
-  j << -p.l1_m * s1 - p.l2_m * s12, -p.l2_m * s12,  //
-      p.l1_m * c1 + p.l2_m * c12, p.l2_m * c12;
-  return j;
+  ArmTerms<double> t;
+  arm_geometry(p, q[0], q[1], &t);
+  return jacobian(t);
 }
 
 Vec2 jacobian_dot_qd(const ArmParams& p, const Vec2& q, const Vec2& qd) {
-  const double c1 = std::cos(q[0]), s1 = std::sin(q[0]);
-  const double c12 = std::cos(q[0] + q[1]), s12 = std::sin(q[0] + q[1]);
-  const double w1 = qd[0], w12 = qd[0] + qd[1];
-  return {-p.l1_m * c1 * w1 * w1 - p.l2_m * c12 * w12 * w12, -p.l1_m * s1 * w1 * w1 - p.l2_m * s12 * w12 * w12};
+  ArmTerms<double> t;
+  arm_geometry(p, q[0], q[1], &t);
+  arm_jacobian_dot(p, qd[0], qd[1], &t);
+  return jacobian_dot_qd(t);
 }
 
 Mat2 mass_matrix(const ArmParams& p, const Vec2& q) {
-  const double c2 = std::cos(q[1]);
-  Mat2 m;
-  m << p.theta1_kgm2 + 2.0 * p.theta3_kgm2 * c2, p.theta2_kgm2 + p.theta3_kgm2 * c2,  //
-      p.theta2_kgm2 + p.theta3_kgm2 * c2, p.theta2_kgm2;
-  return m;
+  ArmTerms<double> t;
+  arm_inertia(p, q[1], &t);
+  return mass_matrix(t);
 }
 
 Vec2 coriolis(const ArmParams& p, const Vec2& q, const Vec2& qd) {
-  const double s2 = std::sin(q[1]);
-  return {-p.theta3_kgm2 * s2 * (2.0 * qd[0] * qd[1] + qd[1] * qd[1]), p.theta3_kgm2 * s2 * qd[0] * qd[0]};
+  ArmTerms<double> t;
+  arm_coriolis(p, q[1], qd[0], qd[1], &t);
+  return coriolis(t);
 }
 
 double kinetic_energy(const ArmParams& p, const Vec2& q, const Vec2& qd) {

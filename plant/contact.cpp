@@ -1,15 +1,13 @@
 #include "contact.h"
 
-#include <Eigen/LU>
-
 #include <cmath>
 
 namespace foresight::plant {
 
 ContactParams contact_params(const config::EnvironmentConfig& env) {
   ContactParams c;
-  c.wall_x_m = env.wall_x_m();
-  c.tip_radius_m = env.tip_radius_m();
+  c.x_wall_m = env.wall_x_m();
+  c.radius_m = env.tip_radius_m();
   c.stiffness_n_m = env.stiffness_n_m();
   c.restitution = env.restitution();
   c.mu_kinetic = env.mu_kinetic();
@@ -26,8 +24,6 @@ ContactParams contact_params(const config::EnvironmentConfig& env) {
   return c;
 }
 
-double penetration(const ContactParams& c, const Vec2& tip) { return tip[0] + c.tip_radius_m - c.wall_x_m; }
-
 double restitution_at(const ContactParams& c, double v_imp) {
   if (c.law != config::SPEED_RESTITUTION) return c.restitution;
   const double vc = c.restitution_critical_speed_m_s;
@@ -40,34 +36,23 @@ double restitution_at(const ContactParams& c, double v_imp) {
          (c.restitution - c.restitution_min) * std::exp(-std::log(2.0) * std::pow(u, c.restitution_exponent));
 }
 
-double unload_factor(double e, double d_dot, double band) {
-  if (d_dot >= 0.0) return 1.0;
-  if (!(band > 0.0) || d_dot <= -band) return e;
-  const double u = -d_dot / band;                // 0 .. 1 across the band
-  const double s = u * u * (3.0 - 2.0 * u);      // C1 smoothstep
-  return 1.0 - (1.0 - e) * s;
-}
-
-double normal_force(const ContactParams& c, double d, double d_dot, double e) {
-  if (!(d > 0.0)) return 0.0;
-  double k = c.stiffness_n_m;
-  if (c.law == config::SMOOTH && c.smooth_width_m > 0.0)  // eq 2.26: smooth onset over ε
-    k *= 1.0 - std::exp(-std::pow(d / c.smooth_width_m, c.smooth_exponent));
-  return unload_factor(e, d_dot, c.unload_band_m_s) * k * d;  // eq 2.31 (regularized)
-}
+double normal_force(const ContactParams& c, double d, double d_dot, double e) { return normal_load(c, d, d_dot, e); }
 
 double normal_force(const config::EnvironmentConfig& env, double d, double d_dot, double v_imp) {
   const ContactParams c = contact_params(env);
   return normal_force(c, d, d_dot, restitution_at(c, v_imp));
 }
 
-double equivalent_tangential_force(const ArmParams& p, const Vec2& q, const Vec2& qd, const Vec2& tau_net) {
-  const Mat2 j = jacobian(p, q);
-  const double det = j.determinant();
+double equivalent_tangential_force(const ArmTerms<double>& t, const Vec2& tau_net) {
+  const double det = t.J[0][0] * t.J[1][1] - t.J[0][1] * t.J[1][0];
   if (std::abs(det) < 1e-12) return 0.0;
-  const Vec2 rhs = tau_net - coriolis(p, q, qd);  // eq 6.10, G = 0
+  const Vec2 rhs = tau_net - coriolis(t);  // eq 6.10, G = 0
   // F = J^{-T} rhs; y component by Cramer's rule on Jᵀ F = rhs.
-  return (j(0, 0) * rhs[1] - j(0, 1) * rhs[0]) / det;
+  return (t.J[0][0] * rhs[1] - t.J[0][1] * rhs[0]) / det;
+}
+
+double equivalent_tangential_force(const ArmParams& p, const Vec2& q, const Vec2& qd, const Vec2& tau_net) {
+  return equivalent_tangential_force(arm_terms(p, q, qd), tau_net);
 }
 
 double surface_friction(const ContactParams& c, double p_n, double y_dot, double f_eq) {

@@ -45,63 +45,38 @@ struct Eval {
   Vec2 tip = Vec2::Zero(), tip_vel = Vec2::Zero();
 };
 
-bool coulomb_like(const PlantModel& m) {
-  return m.friction_model == config::COULOMB_STICTION || m.friction_model == config::STRIBECK;
-}
-
-// Sliding friction level at speed |q̇|: τk, or the Stribeck curve of eq 2.13.
-double sliding_level(const PlantModel& m, int i, double qd) {
-  double level = m.kinetic_nm[i];
-  if (m.friction_model == config::STRIBECK)
-    level += (m.static_nm[i] - m.kinetic_nm[i]) *
-             std::exp(-std::pow(std::abs(qd) / m.stribeck_speed_rad_s, m.stribeck_exponent));
-  return level;
-}
-
 bool surface_frictional(const PlantModel& m) { return m.contact.mu_static > 0 || m.contact.mu_kinetic > 0; }
 
 // Right-hand side: M q̈ + N = τ - τ_f + Jᵀ f_tip (eq 2.49, G = 0), with stuck joints (q̈_i = 0) and
 // a stuck tip (ÿ = 0) as constraints whose multipliers are the friction torque / force (eq 6.3-6.4).
 void evaluate(const PlantModel& m, const Modes& md, const Vec2& tau, const State& s, Eval* e) {
-  const ArmParams& p = m.arm;
-  // The expressions of arm.h (eq 6.1, corrected) with the six trigonometric values computed once.
-  const double s1 = std::sin(s.q[0]), c1 = std::cos(s.q[0]), s2 = std::sin(s.q[1]), c2 = std::cos(s.q[1]);
-  const double s12 = std::sin(s.q[0] + s.q[1]), c12 = std::cos(s.q[0] + s.q[1]);
-  Mat2 j;
-  j << -p.l1_m * s1 - p.l2_m * s12, -p.l2_m * s12,  //
-      p.l1_m * c1 + p.l2_m * c12, p.l2_m * c12;
-  e->tip = {p.l1_m * c1 + p.l2_m * c12, p.l1_m * s1 + p.l2_m * s12};
-  e->tip_vel = j * s.qd;
-  const double m00 = p.theta1_kgm2 + 2.0 * p.theta3_kgm2 * c2, m01 = p.theta2_kgm2 + p.theta3_kgm2 * c2,
-               m11 = p.theta2_kgm2;
-  const double mdet = m00 * m11 - m01 * m01;
-  Mat2 minv;
-  minv << m11 / mdet, -m01 / mdet, -m01 / mdet, m00 / mdet;
-  const Vec2 nq{-p.theta3_kgm2 * s2 * (2.0 * s.qd[0] * s.qd[1] + s.qd[1] * s.qd[1]),
-                p.theta3_kgm2 * s2 * s.qd[0] * s.qd[0]};
-  const double w1 = s.qd[0], w12 = s.qd[0] + s.qd[1];
-  const Vec2 jdqd{-p.l1_m * c1 * w1 * w1 - p.l2_m * c12 * w12 * w12,
-                  -p.l1_m * s1 * w1 * w1 - p.l2_m * s12 * w12 * w12};
+  // The arm's terms (plant/arm.h, eq 6.1 corrected), evaluated once at this state.
+  ArmTerms<double> at;
+  arm_terms(m.arm, s.q[0], s.q[1], s.qd[0], s.qd[1], &at);
+  const Mat2 j = jacobian(at);
+  e->tip = tip_position(at);
+  e->tip_vel = tip_velocity(at);
+  const Mat2 minv = inverse_mass_matrix(at);
+  const Vec2 nq = coriolis(at);
+  const Vec2 jdqd = jacobian_dot_qd(at);
   Vec2 b = tau - nq;
 
   e->d_m = penetration(m.contact, e->tip);
-  e->p_n = m.contact_enabled ? normal_force(m.contact, e->d_m, e->tip_vel[0], md.restitution) : 0.0;
+  e->p_n = m.contact_enabled ? normal_load(m.contact, e->d_m, e->tip_vel[0], md.restitution) : 0.0;
   b -= e->p_n * j.row(0).transpose();  // wall pushes the tip along n = (-1, 0)
 
   e->tau_f.setZero();
   e->zd.setZero();
-  const bool cl = coulomb_like(m);
+  const JointFrictionParams& fr = m.friction;
+  const bool cl = coulomb_like(fr);
   for (int i = 0; i < 2; ++i) {
     if (cl) {
-      if (md.joint[i] == SlipMode::kSliding)
-        e->tau_f[i] = sliding_level(m, i, s.qd[i]) * md.joint_dir[i] + m.viscous_nm_s_rad[i] * s.qd[i];
-    } else if (m.friction_model == config::LUGRE) {  // eq 2.14-2.15 (Canudas de Wit form)
-      const double g = sliding_level(m, i, s.qd[i]) +
-                       (m.static_nm[i] - m.kinetic_nm[i]) *
-                           std::exp(-std::pow(std::abs(s.qd[i]) / m.stribeck_speed_rad_s, m.stribeck_exponent));
-      const double zd = g > 0 ? s.qd[i] - m.lugre_sigma0_nm_rad * std::abs(s.qd[i]) * s.z[i] / g : s.qd[i];
+      if (md.joint[i] == SlipMode::kSliding) e->tau_f[i] = sliding_friction(fr, i, s.qd[i], md.joint_dir[i]);
+    } else if (fr.model == config::LUGRE) {  // eq 2.14-2.15 (Canudas de Wit form)
+      const double g = sliding_level(fr, i, s.qd[i]) + stribeck_excess(fr, i, s.qd[i]);
+      const double zd = g > 0 ? s.qd[i] - fr.lugre_sigma0_nm_rad * std::abs(s.qd[i]) * s.z[i] / g : s.qd[i];
       e->zd[i] = zd;
-      e->tau_f[i] = m.lugre_sigma0_nm_rad * s.z[i] + m.lugre_sigma1_nm_s_rad * zd + m.viscous_nm_s_rad[i] * s.qd[i];
+      e->tau_f[i] = fr.lugre_sigma0_nm_rad * s.z[i] + fr.lugre_sigma1_nm_s_rad * zd + fr.viscous_nm_s_rad[i] * s.qd[i];
     }
   }
   b -= e->tau_f;
@@ -109,7 +84,7 @@ void evaluate(const PlantModel& m, const Modes& md, const Vec2& tau, const State
   e->t_n = 0;
   const bool loaded = e->p_n > 0;
   if (loaded && md.surface == SlipMode::kSliding) {
-    e->t_n = -m.contact.mu_kinetic * e->p_n * md.surface_dir;  // eq 6.9, kinetic
+    e->t_n = kinetic_surface_friction(m.contact, e->p_n, md.surface_dir);  // eq 6.9, kinetic
     b += e->t_n * j.row(1).transpose();
   }
 
@@ -123,7 +98,7 @@ void evaluate(const PlantModel& m, const Modes& md, const Vec2& tau, const State
       // The reactions form a line, λ = -b - s·J_y (joint torques on the joints), T = s (wall);
       // take the s that loads each in proportion to its static limit (weighted least squares),
       // clamped into the range where every reaction is within its limit, if that range exists.
-      const double lim[3] = {m.static_nm[0], m.static_nm[1], m.contact.mu_static * e->p_n};
+      const double lim[3] = {fr.static_nm[0], fr.static_nm[1], m.contact.mu_static * e->p_n};
       const double jy[2] = {j(1, 0), j(1, 1)};
       double num = 0, den = 0, lo = -std::numeric_limits<double>::infinity(), hi = -lo;
       bool feasible = true;
@@ -203,10 +178,7 @@ void evaluate(const PlantModel& m, const Modes& md, const Vec2& tau, const State
   }
   e->ydd = 0;
   if (loaded) {
-    // eq 6.10: F_eq = [J^{-T}(τ - τ_f - N)]_y (Cramer's rule on Jᵀ F = r)
-    const Vec2 r = tau - e->tau_f - nq;
-    const double jdet = j(0, 0) * j(1, 1) - j(0, 1) * j(1, 0);
-    e->f_eq = std::abs(jdet) < 1e-12 ? 0.0 : (j(0, 0) * r[1] - j(0, 1) * r[0]) / jdet;
+    e->f_eq = equivalent_tangential_force(at, tau - e->tau_f);  // eq 6.10
     e->ydd = j.row(1).dot(e->qdd) + jdqd[1];
   } else {
     e->f_eq = 0;
@@ -246,7 +218,7 @@ State rkn_step(const PlantModel& m, const Modes& md, const TorqueHold& hold, con
 // Stuck items whose sticking torque/force has left its static limit (0..1 joints, 2 tip), and how far.
 bool joint_violates(const PlantModel& m, int i, const Eval& e) {
   const double t = std::abs(e.tau_f[i]);
-  return t >= m.static_nm[i] && t > 0;
+  return t >= m.friction.static_nm[i] && t > 0;
 }
 bool surface_violates(const PlantModel& m, const Eval& e) {
   // eq 6.9-6.10 on F_eq, and the constraint force that actually holds the tip must be in the cone.
@@ -265,25 +237,27 @@ void select_modes(const PlantModel& m, PlantData* d, const Vec2& tau, Locks* loc
   Modes& md = d->modes;
   const Modes before = md;
   const ArmParams& p = m.arm;
-  const Mat2 j = jacobian(p, s.q);
-  const Vec2 tip = forward_kinematics(p, s.q), v = j * s.qd;
+  ArmTerms<double> at;
+  arm_geometry(p, s.q[0], s.q[1], &at);
+  const Mat2 j = jacobian(at);
+  const Vec2 tip = tip_position(at), v = j * s.qd;
   const double pen = penetration(m.contact, tip);
   const bool contact = m.contact_enabled && pen > 0;
   if (contact && !d->in_contact) md.restitution = restitution_at(m.contact, std::max(0.0, v[0]));
   d->in_contact = contact;
 
-  const bool cl = coulomb_like(m);
+  const bool cl = coulomb_like(m.friction);
   for (int i = 0; i < 2; ++i) {
     if (!cl) {
       md.joint[i] = SlipMode::kSmooth;
-    } else if (std::abs(s.qd[i]) >= m.stick_band_rad_s) {
+    } else if (std::abs(s.qd[i]) >= m.friction.stick_band_rad_s) {
       md.joint[i] = SlipMode::kSliding;
       md.joint_dir[i] = sgn(s.qd[i]);
     } else {
       md.joint[i] = SlipMode::kStuck;  // candidate; released below if its torque exceeds τs
     }
   }
-  const double pn = contact ? normal_force(m.contact, pen, v[0], md.restitution) : 0.0;
+  const double pn = contact ? normal_load(m.contact, pen, v[0], md.restitution) : 0.0;
   if (!(pn > 0) || !surface_frictional(m)) {
     md.surface = SlipMode::kSmooth;
   } else if (std::abs(v[1]) >= m.contact.surface_stick_band_m_s) {
@@ -352,7 +326,7 @@ void select_modes(const PlantModel& m, PlantData* d, const Vec2& tau, Locks* loc
       double worst_ratio = 0;
       for (int i = 0; i < 2; ++i)
         if (md.joint[i] == SlipMode::kStuck && !locks->item[i] && joint_violates(m, i, *e)) {
-          const double r = std::abs(e->tau_f[i]) / std::max(m.static_nm[i], 1e-300);
+          const double r = std::abs(e->tau_f[i]) / std::max(m.friction.static_nm[i], 1e-300);
           if (worst < 0 || r > worst_ratio) worst = i, worst_ratio = r;
         }
       if (md.surface == SlipMode::kStuck && !locks->item[2] && surface_violates(m, *e)) {
@@ -458,9 +432,10 @@ double lugre_max_step(const PlantModel& m, const PlantData& d) {
   const Mat2 minv = mass_matrix(m.arm, d.x.q).inverse();
   double r = 0;
   for (int i = 0; i < 2; ++i) {
-    const double gmin = std::max(std::min(m.kinetic_nm[i], m.static_nm[i]), 1e-12);
-    r = std::max(r, m.lugre_sigma0_nm_rad * std::abs(d.x.qd[i]) / gmin +
-                        m.lugre_sigma1_nm_s_rad * minv(i, i) + std::sqrt(m.lugre_sigma0_nm_rad * minv(i, i)));
+    const JointFrictionParams& f = m.friction;
+    const double gmin = std::max(std::min(f.kinetic_nm[i], f.static_nm[i]), 1e-12);
+    r = std::max(r, f.lugre_sigma0_nm_rad * std::abs(d.x.qd[i]) / gmin + f.lugre_sigma1_nm_s_rad * minv(i, i) +
+                        std::sqrt(f.lugre_sigma0_nm_rad * minv(i, i)));
   }
   return r > 0 ? 1.0 / r : std::numeric_limits<double>::infinity();
 }
@@ -476,7 +451,7 @@ void plant_step(const PlantModel& m, PlantData* d, const TorqueHold& hold, doubl
     select_modes(m, d, hold.at(t), &locks, e);
     double h = rem;
     if (d->in_contact) h = rem / std::ceil(rem / h_sub - 1e-9);
-    if (m.friction_model == config::LUGRE) {
+    if (m.friction.model == config::LUGRE) {
       const double hmax = std::max(lugre_max_step(m, *d), big_h / kMaxLugreSubsteps);
       if (h > hmax) h = rem / std::ceil(rem / hmax);
     }
@@ -558,7 +533,7 @@ void fill_outputs(const PlantModel& m, PlantData* d, const Eval& e) {
   o.force_fresh = d->fresh;
   o.q_meas_rad = m.encoders_enabled ? d->q_meas_prev : d->x.q;
   o.qd_meas_rad_s = m.encoders_enabled ? d->qd_meas : d->x.qd;
-  const bool cl = coulomb_like(m);
+  const bool cl = coulomb_like(m.friction);
   for (int i = 0; i < 2; ++i) o.joint_stuck[i] = cl && d->modes.joint[i] == SlipMode::kStuck;
   o.surface_stuck = d->modes.surface == SlipMode::kStuck;
   o.clamped_commands = d->clamped_commands;
@@ -595,24 +570,8 @@ PlantModel make_plant_model(const config::PlantConfig& cfg) {
   if (m.contact.law == config::SMOOTH && !(m.contact.smooth_width_m > 0))
     fail("environment.smooth_width_m", "must be > 0 for the SMOOTH law");
 
-  const auto& f = cfg.friction();
-  m.friction_model = f.model();
-  for (int i = 0; i < 2; ++i) {
-    m.kinetic_nm[i] = f.kinetic_nm(i);
-    m.static_nm[i] = f.static_nm(i);
-    m.viscous_nm_s_rad[i] = i < f.viscous_nm_s_rad_size() ? f.viscous_nm_s_rad(i) : 0.0;
-  }
-  if (m.friction_model == config::NONE) {
-    m.kinetic_nm.setZero();
-    m.static_nm.setZero();
-    m.viscous_nm_s_rad.setZero();
-  }
-  m.stick_band_rad_s = f.stick_band_rad_s();
-  m.stribeck_speed_rad_s = f.stribeck_speed_rad_s();
-  m.stribeck_exponent = f.stribeck_exponent() > 0 ? f.stribeck_exponent() : 2.0;
-  m.lugre_sigma0_nm_rad = f.lugre_sigma0_nm_rad();
-  m.lugre_sigma1_nm_s_rad = f.lugre_sigma1_nm_s_rad();
-  if (m.friction_model == config::LUGRE && !(m.lugre_sigma0_nm_rad > 0))
+  m.friction = joint_friction_params(cfg.friction());
+  if (m.friction.model == config::LUGRE && !(m.friction.lugre_sigma0_nm_rad > 0))
     fail("friction.lugre_sigma0_nm_rad", "must be > 0 for the LUGRE model");
 
   m.step_s = cfg.integrator().step_s();
@@ -756,13 +715,37 @@ void step_control_period(const PlantModel& m, PlantData* d, const Vec2& tau_cmd)
 
 const PlantOutputs& outputs(const PlantData& d) { return d.out; }
 
+SlidingRhs sliding_rhs(const PlantModel& m, const Vec2& q, const Vec2& qd, const Vec2& tau, double restitution) {
+  Modes md;
+  md.restitution = restitution;
+  for (int i = 0; i < 2; ++i) {
+    md.joint[i] = coulomb_like(m.friction) ? SlipMode::kSliding : SlipMode::kSmooth;
+    md.joint_dir[i] = sgn(qd[i]);
+  }
+  md.surface = surface_frictional(m) ? SlipMode::kSliding : SlipMode::kSmooth;
+  md.surface_dir = sgn(jacobian(m.arm, q).row(1).dot(qd));
+  State s;
+  s.q = q;
+  s.qd = qd;
+  Eval e;
+  evaluate(m, md, tau, s, &e);
+  SlidingRhs r;
+  r.qdd_rad_s2 = e.qdd;
+  r.tip_m = e.tip;
+  r.tip_vel_m_s = e.tip_vel;
+  r.normal_n = e.p_n;
+  r.tangential_n = e.t_n;
+  r.friction_nm = e.tau_f;
+  return r;
+}
+
 double mechanical_energy(const PlantModel& m, const PlantData& d) {
   double e = kinetic_energy(m.arm, d.x.q, d.x.qd);
   if (m.contact_enabled) {
     const double pen = penetration(m.contact, forward_kinematics(m.arm, d.x.q));
     if (pen > 0) e += 0.5 * m.contact.stiffness_n_m * pen * pen;
   }
-  if (m.friction_model == config::LUGRE) e += 0.5 * m.lugre_sigma0_nm_rad * d.x.z.squaredNorm();
+  if (m.friction.model == config::LUGRE) e += 0.5 * m.friction.lugre_sigma0_nm_rad * d.x.z.squaredNorm();
   return e;
 }
 

@@ -37,6 +37,7 @@
 #include "arm.h"
 #include "config.pb.h"
 #include "contact.h"
+#include "friction.h"
 #include "sensors.h"
 
 namespace foresight::plant {
@@ -47,12 +48,7 @@ struct PlantModel {
   ArmParams arm;
   ContactParams contact;
   bool contact_enabled = true;
-  // joint friction
-  config::FrictionModel friction_model = config::COULOMB_STICTION;
-  Vec2 kinetic_nm = Vec2::Zero(), static_nm = Vec2::Zero(), viscous_nm_s_rad = Vec2::Zero();
-  double stick_band_rad_s = 1e-4;
-  double stribeck_speed_rad_s = 0.01, stribeck_exponent = 2.0;
-  double lugre_sigma0_nm_rad = 1e4, lugre_sigma1_nm_s_rad = 10.0;
+  JointFrictionParams friction;
   // integration
   double step_s = 5e-4;
   int steps_per_period = 2;
@@ -161,5 +157,19 @@ const PlantOutputs& outputs(const PlantData& d);
 
 // Total mechanical energy: kinetic + stored in the wall spring (loading branch) + LuGre bristles, J.
 double mechanical_energy(const PlantModel& m, const PlantData& d);
+
+// The plant's right-hand side at one state, every joint sliding the way it moves (no stiction
+// constraint; LuGre bristles at rest) and the tip sliding on the wall the way it moves: what the
+// integrator evaluates between events. The controllers' models are checked against it.
+struct SlidingRhs {
+  Vec2 qdd_rad_s2 = Vec2::Zero();                   // joint accelerations
+  Vec2 tip_m = Vec2::Zero(), tip_vel_m_s = Vec2::Zero();
+  double normal_n = 0;                              // normal load P of the tip on the wall, N
+  double tangential_n = 0;                          // tangential force of the wall on the tip, N
+  Vec2 friction_nm = Vec2::Zero();                  // joint friction torque τ_f, N·m
+};
+// Evaluates it under torque tau_nm with the contact episode's restitution e.
+SlidingRhs sliding_rhs(const PlantModel& m, const Vec2& q_rad, const Vec2& qd_rad_s, const Vec2& tau_nm,
+                       double restitution);
 
 }  // namespace foresight::plant

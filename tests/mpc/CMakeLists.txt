@@ -1,5 +1,5 @@
 # Controller tests (unit facts and closed-loop facts against the measures) and the tuning tool.
-add_executable(mpc_tests predictor_test.cpp controllers_test.cpp closed_loop_test.cpp wall_estimator_test.cpp nlp_test.cpp)
+add_executable(mpc_tests predictor_test.cpp model_views_test.cpp controllers_test.cpp closed_loop_test.cpp wall_estimator_test.cpp nlp_test.cpp)
 target_link_libraries(mpc_tests PRIVATE foresight_test_fixtures GTest::gtest GTest::gtest_main foresight_warnings)
 gtest_discover_tests(mpc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 

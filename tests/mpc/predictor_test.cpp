@@ -76,18 +76,16 @@ TEST(CartesianPredictor, SensitivitiesMatchFiniteDifferences) {
   }
 }
 
-// The predictor's normal load is the plant's contact law (plant/contact.h), loading and unloading.
+// The predictor's normal load is the plant's contact law (plant/contact.h), loading and unloading,
+// in the rollout's Dual2 as in double.
 TEST(CartesianPredictor, NormalLoadIsThePlantContactLaw) {
-  WallModel w;
-  plant::ContactParams c;
-  c.wall_x_m = w.x_wall_m;
-  c.tip_radius_m = w.radius_m;
-  c.stiffness_n_m = w.stiffness_n_m;
-  c.unload_band_m_s = w.unload_band_m_s;
+  const WallModel w;
   for (double d : {-1e-4, 0.0, 1e-5, 2e-4}) {
     for (double vd : {0.01, 0.0, -0.0005, -0.0015, -0.01}) {
       const double x = w.x_wall_m - w.radius_m + d;
-      EXPECT_NEAR(normal_load(w, x, vd), plant::normal_force(c, d, vd, w.restitution), 1e-9) << d << " " << vd;
+      const double plant_n = plant::normal_force(w, plant::penetration(w, x), vd, w.restitution);
+      EXPECT_EQ(plant::tip_normal_load(w, x, vd), plant_n) << d << " " << vd;
+      EXPECT_EQ(value(plant::tip_normal_load(w, Dual2(x, 1.0, 0.0), Dual2(vd, 0.0, 1.0))), plant_n) << d << " " << vd;
     }
   }
 }

@@ -3,6 +3,7 @@ add_executable(plant_tests
   contact_test.cpp
   dynamics_test.cpp
   friction_test.cpp
+  model_test.cpp
   surface_test.cpp
   sensors_test.cpp
   sim_cli_test.cpp)

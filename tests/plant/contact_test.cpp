@@ -109,7 +109,7 @@ TEST(ContactLaw, PointMassReboundsWithSqrtE) {
 // arm's own velocity terms (∝ v², against the wall's ∝ v·ω) add a bias that grows linearly with the
 // impact speed, so the ratio measured at v and 2v is extrapolated to v → 0 (2 r(v) - r(2v)).
 double arm_ratio(const PlantModel& m, double v) {
-  const Vec2 q0 = testing::ik(m, Vec2{m.contact.wall_x_m - m.contact.tip_radius_m - 5e-4, -0.05});
+  const Vec2 q0 = testing::ik(m, Vec2{m.contact.x_wall_m - m.contact.radius_m - 5e-4, -0.05});
   const Vec2 qd0 = jacobian(m.arm, q0).inverse() * Vec2{v, 0.0};
   PlantData d;
   reset_to(m, &d, q0, qd0);
@@ -176,7 +176,7 @@ double elastic_energy_error(bool locate, double gap_m) {
   env->set_restitution(1.0);
   c.mutable_integrator()->set_locate_onset(locate);
   const PlantModel m = make_plant_model(c);
-  const Vec2 q0 = testing::ik(m, Vec2{m.contact.wall_x_m - m.contact.tip_radius_m - gap_m, -0.05});
+  const Vec2 q0 = testing::ik(m, Vec2{m.contact.x_wall_m - m.contact.radius_m - gap_m, -0.05});
   PlantData d;
   reset_to(m, &d, q0, jacobian(m.arm, q0).inverse() * Vec2{0.3, 0.0});
   const double e0 = mechanical_energy(m, d);

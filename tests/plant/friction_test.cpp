@@ -32,7 +32,7 @@ TEST(JointFriction, BelowStaticTorqueStaysExactlyStill) {
     c.set_contact_off(true);
     return c;
   }());
-  const double ts1 = m.static_nm[0], ts2 = m.static_nm[1];
+  const double ts1 = m.friction.static_nm[0], ts2 = m.friction.static_nm[1];
   for (const Vec2& tau : {Vec2{0.95 * ts1, 0.0}, Vec2{-0.95 * ts1, 0.9 * ts2}, Vec2{0.0, -0.95 * ts2}}) {
     PlantData d;
     reset_to(m, &d, kQ0, Vec2::Zero());
@@ -52,7 +52,7 @@ TEST(JointFriction, OscillatingTorqueBelowStaticStaysStill) {
   PlantData d;
   reset_to(m, &d, kQ0, Vec2::Zero());
   for (int k = 0; k < 2000; ++k) {
-    step_control_period(m, &d, Vec2{0.99 * m.static_nm[0] * std::sin(6.0 * 1e-3 * k), 0.0});
+    step_control_period(m, &d, Vec2{0.99 * m.friction.static_nm[0] * std::sin(6.0 * 1e-3 * k), 0.0});
     ASSERT_EQ(outputs(d).q_rad[0], kQ0[0]);
   }
 }
@@ -66,10 +66,10 @@ TEST(JointFriction, AboveStaticTorqueBreaksAwayAgainstKineticLevel) {
       PlantData d;
       reset_to(m, &d, kQ0, Vec2::Zero());
       Vec2 tau = Vec2::Zero();
-      tau[joint] = sign * 1.05 * m.static_nm[joint];
+      tau[joint] = sign * 1.05 * m.friction.static_nm[joint];
       const auto out = testing::run(m, &d, tau, 500);
       const double mii = mass_matrix(m.arm, kQ0)(joint, joint);
-      const double a = (tau[joint] - sign * m.kinetic_nm[joint]) / mii;
+      const double a = (tau[joint] - sign * m.friction.kinetic_nm[joint]) / mii;
       const double t = out.back().t_s;
       EXPECT_NEAR(out.back().q_rad[joint] - kQ0[joint], 0.5 * a * t * t, 1e-9 * std::abs(a)) << "joint " << joint;
       EXPECT_NEAR(out.back().qd_rad_s[joint], a * t, 1e-9 * std::abs(a)) << "joint " << joint;
@@ -83,7 +83,7 @@ TEST(JointFriction, AboveStaticTorqueBreaksAwayAgainstKineticLevel) {
 // with a single stick transition (no chatter at the integrator rate).
 TEST(JointFriction, SlidesToRestThenStaysStuckWithoutChatter) {
   const PlantModel m = model_with_locked(1);
-  const double v0 = 0.5, mii = mass_matrix(m.arm, kQ0)(0, 0), tk = m.kinetic_nm[0];
+  const double v0 = 0.5, mii = mass_matrix(m.arm, kQ0)(0, 0), tk = m.friction.kinetic_nm[0];
   struct Case {
     double tau;       // held torque (opposing the motion)
     bool reverses;    // whether it exceeds τs once stopped
@@ -132,7 +132,7 @@ TEST(JointFriction, ViscousTermGivesSteadySpeed) {
   reset_to(m, &d, kQ0, Vec2::Zero());
   // time constant M11 / f_v ~ 0.46 s; the arm turns ~4 rad in 6 s (M11 varies with q2 only)
   const auto out = testing::run(m, &d, Vec2{6.0, 0.0}, 6000);
-  EXPECT_NEAR(out.back().qd_rad_s[0], (6.0 - m.kinetic_nm[0]) / 2.0, 1e-4);
+  EXPECT_NEAR(out.back().qd_rad_s[0], (6.0 - m.friction.kinetic_nm[0]) / 2.0, 1e-4);
 }
 
 // Stribeck (eq 2.13): the same break-away at τs; far above the Stribeck speed the level is τk.
@@ -140,15 +140,15 @@ TEST(JointFriction, StribeckBreaksAwayAtStaticAndSlidesAtKinetic) {
   const PlantModel m = model_with_locked(1, config::STRIBECK);
   PlantData d;
   reset_to(m, &d, kQ0, Vec2::Zero());
-  auto out = testing::run(m, &d, Vec2{0.97 * m.static_nm[0], 0.0}, 300);
+  auto out = testing::run(m, &d, Vec2{0.97 * m.friction.static_nm[0], 0.0}, 300);
   EXPECT_EQ(out.back().q_rad[0], kQ0[0]);
   reset_to(m, &d, kQ0, Vec2::Zero());
-  const double tau = 1.05 * m.static_nm[0];
+  const double tau = 1.05 * m.friction.static_nm[0];
   out = testing::run(m, &d, Vec2{tau, 0.0}, 1000);
   const double mii = mass_matrix(m.arm, kQ0)(0, 0);
   // late acceleration (speeds ≫ 0.01 rad/s): (τ - τk) / M11
   const double acc = (out[999].qd_rad_s[0] - out[899].qd_rad_s[0]) / 0.1;
-  EXPECT_NEAR(acc, (tau - m.kinetic_nm[0]) / mii, 1e-6);
+  EXPECT_NEAR(acc, (tau - m.friction.kinetic_nm[0]) / mii, 1e-6);
   EXPECT_GT(out.back().q_rad[0], kQ0[0]);
 }
 
@@ -157,18 +157,18 @@ TEST(JointFriction, LugrePreslidingBelowStaticGrossSlidingAbove) {
   const PlantModel m = model_with_locked(1, config::LUGRE);
   PlantData d;
   reset_to(m, &d, kQ0, Vec2::Zero());
-  const double tau = 0.5 * m.static_nm[0];
+  const double tau = 0.5 * m.friction.static_nm[0];
   auto out = testing::run(m, &d, Vec2{tau, 0.0}, 1000);
   // presliding: of order τs/σ0 (the lightly damped bristle overshoots, and dq = dz / (1 - σ0 z/g))
-  EXPECT_LT(std::abs(out.back().q_rad[0] - kQ0[0]), 5.0 * m.static_nm[0] / m.lugre_sigma0_nm_rad);
+  EXPECT_LT(std::abs(out.back().q_rad[0] - kQ0[0]), 5.0 * m.friction.static_nm[0] / m.friction.lugre_sigma0_nm_rad);
   EXPECT_LT(std::abs(out[999].q_rad[0] - out[899].q_rad[0]), 1e-5) << "no gross sliding";
   EXPECT_LT(std::abs(out.back().qd_rad_s[0]), 1e-3);
   reset_to(m, &d, kQ0, Vec2::Zero());
-  out = testing::run(m, &d, Vec2{2.0 * m.static_nm[0], 0.0}, 500);
+  out = testing::run(m, &d, Vec2{2.0 * m.friction.static_nm[0], 0.0}, 500);
   EXPECT_GT(out.back().q_rad[0] - kQ0[0], 0.5);
   const double mii = mass_matrix(m.arm, kQ0)(0, 0);
   const double acc = (out[499].qd_rad_s[0] - out[399].qd_rad_s[0]) / 0.1;
-  EXPECT_NEAR(acc, (2.0 * m.static_nm[0] - m.kinetic_nm[0]) / mii, 0.02 * acc);
+  EXPECT_NEAR(acc, (2.0 * m.friction.static_nm[0] - m.friction.kinetic_nm[0]) / mii, 0.02 * acc);
 }
 
 }  // namespace

@@ -73,7 +73,7 @@ TEST(Sensors, ForceSensorSamplesAt400HzHoldsAndQuantizes) {
   c.mutable_force_sensor()->set_enabled(true);
   c.mutable_force_sensor()->set_noise_n(0.0);
   const PlantModel m = make_plant_model(c);
-  const Vec2 q0 = testing::ik(m, Vec2{m.contact.wall_x_m - m.contact.tip_radius_m + 10.0 / m.contact.stiffness_n_m, -0.05});
+  const Vec2 q0 = testing::ik(m, Vec2{m.contact.x_wall_m - m.contact.radius_m + 10.0 / m.contact.stiffness_n_m, -0.05});
   PlantData d;
   reset_to(m, &d, q0, Vec2::Zero());
   const Vec2 tau = jacobian(m.arm, q0).transpose() * Vec2{10.0, 0.0};
@@ -150,7 +150,7 @@ TEST(Sensors, PlatformModesRingAfterImpact) {
   c.mutable_environment()->set_mu_static(0);
   c.mutable_force_sensor()->set_platform_modes(true);
   const PlantModel m = make_plant_model(c);
-  const Vec2 q0 = testing::ik(m, Vec2{m.contact.wall_x_m - m.contact.tip_radius_m - 5e-4, -0.05});
+  const Vec2 q0 = testing::ik(m, Vec2{m.contact.x_wall_m - m.contact.radius_m - 5e-4, -0.05});
   PlantData d;
   reset_to(m, &d, q0, jacobian(m.arm, q0).inverse() * Vec2{0.1, 0.0});
   std::vector<double> after;

@@ -25,7 +25,7 @@ Pressed pressed() {
   c.mutable_environment()->set_mu_static(0.3);
   Pressed p{make_plant_model(c), Vec2::Zero()};
   const ContactParams& cp = p.m.contact;
-  p.q0 = testing::ik(p.m, Vec2{cp.wall_x_m - cp.tip_radius_m + kNormalN / cp.stiffness_n_m, -0.05});
+  p.q0 = testing::ik(p.m, Vec2{cp.x_wall_m - cp.radius_m + kNormalN / cp.stiffness_n_m, -0.05});
   return p;
 }
 
@@ -108,7 +108,7 @@ TEST(SurfaceFriction, RestingOnWallWithJointStictionDoesNotChatter) {
   config::PlantConfig c = testing::quiet_config();
   const PlantModel m = make_plant_model(c);
   const ContactParams& cp = m.contact;
-  const Vec2 q0 = testing::ik(m, Vec2{cp.wall_x_m - cp.tip_radius_m + kNormalN / cp.stiffness_n_m, -0.05});
+  const Vec2 q0 = testing::ik(m, Vec2{cp.x_wall_m - cp.radius_m + kNormalN / cp.stiffness_n_m, -0.05});
   PlantData d;
   reset_to(m, &d, q0, Vec2::Zero());
   const Vec2 tau = jacobian(m.arm, q0).transpose() * Vec2{kNormalN, 0.5};
@@ -129,7 +129,7 @@ TEST(SurfaceFriction, RestitutionSwitchDoesNotChatterWhileResting) {
   c.mutable_friction()->set_model(config::NONE);  // the wall's stiction keeps the tip from sliding
   const PlantModel m = make_plant_model(c);
   const ContactParams& cp = m.contact;
-  const Vec2 q0 = testing::ik(m, Vec2{cp.wall_x_m - cp.tip_radius_m + kNormalN / cp.stiffness_n_m, -0.05});
+  const Vec2 q0 = testing::ik(m, Vec2{cp.x_wall_m - cp.radius_m + kNormalN / cp.stiffness_n_m, -0.05});
   PlantData d;
   reset_to(m, &d, q0, jacobian(m.arm, q0).inverse() * Vec2{0.003, 0.0});  // a small knock
   const Vec2 tau = jacobian(m.arm, q0).transpose() * Vec2{kNormalN, 0.0};
