@@ -68,7 +68,7 @@ IdentifyResult run_identify(const config::IdentifyConfig& cfg) {
   planner::reset(em, &ed);
 
   IdentifyResult r;
-  r.truth << pm.arm.theta1_kgm2, pm.arm.theta2_kgm2, pm.arm.theta3_kgm2, pm.kinetic_nm[0], pm.kinetic_nm[1];
+  r.truth << pm.arm.theta1_kgm2, pm.arm.theta2_kgm2, pm.arm.theta3_kgm2, pm.friction.kinetic_nm[0], pm.friction.kinetic_nm[1];
   const uint64_t n = static_cast<uint64_t>(std::llround(cfg.duration_s() / period_s));
   const uint64_t log_every = std::max<uint64_t>(1, static_cast<uint64_t>(std::llround(cfg.log_period_s() / period_s)));
   r.history.reserve(static_cast<size_t>(n / log_every + 2));
