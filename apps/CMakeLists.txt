@@ -1,11 +1,14 @@
 # The `foresight` program: every subcommand and component process in one binary. apps/ is the top
 # folder: it may include every library; none includes it (tests/layering).
 
-# The registry of every component's configuration (`foresight config --print-default KIND`).
-add_library(foresight_config_kinds STATIC config_kinds.cpp)
-target_include_directories(foresight_config_kinds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(foresight_config_kinds PUBLIC foresight_arm foresight_planner foresight_estimator foresight_mpc
-  foresight_launcher foresight_recorder_config foresight_gateway_config PRIVATE foresight_warnings)
+# The one table of component kinds (entry point, configuration, Health key, real-time priority,
+# ports): the subcommands, `foresight config`, run's real-time plan and the Security grants.
+add_library(foresight_component_kinds STATIC component_kinds.cpp)
+target_include_directories(foresight_component_kinds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(foresight_component_kinds PUBLIC foresight_arm foresight_planner foresight_estimator foresight_mpc
+  foresight_launcher foresight_security foresight_recorder_config foresight_gateway_config foresight_plant_node
+  foresight_gateway_node foresight_planner_node foresight_mpc_node foresight_estimator_node foresight_recorder
+  PRIVATE foresight_warnings)
 
 # The identification experiment in one process (plant + stiffness controller + excitation + RLS):
 # an application composing the plant, planner, mpc and estimator libraries.
@@ -19,5 +22,5 @@ target_include_directories(foresight PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(foresight PRIVATE FORESIGHT_VERSION_STRING="${FORESIGHT_VERSION}-${FORESIGHT_GIT}")
 target_link_libraries(foresight PRIVATE foresight_warnings foresight_core foresight_dds foresight_launcher CLI11::CLI11
   foresight_planner_node foresight_mpc_node foresight_plant_node foresight_sim_cli foresight_estimator_node
-  foresight_config_kinds foresight_identify foresight_recorder_config foresight_recorder foresight_gateway_node
+  foresight_component_kinds foresight_identify foresight_recorder_config foresight_recorder foresight_gateway_node
   foresight_test_fixtures)  # compare --grid runs the in-process closed loop

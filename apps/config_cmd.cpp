@@ -6,7 +6,7 @@
 #include "cli.h"
 #include "commands.h"
 #include "config.h"
-#include "config_kinds.h"
+#include "component_kinds.h"
 #include "launch_config.h"
 #include "mpc/controller_config.h"
 #include "planner/planner_config.h"

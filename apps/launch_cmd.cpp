@@ -4,7 +4,7 @@
 
 #include "cli.h"
 #include "commands.h"
-#include "config_kinds.h"
+#include "component_kinds.h"
 #include "data_paths.h"
 #include "launch_config.h"
 #include "launcher.h"

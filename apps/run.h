@@ -38,7 +38,7 @@ struct RunOptions {
   bool with_estimators = true;         // run the force and RLS estimators (controllers read the filtered force)
   bool progress = true;                // progress bar on stderr
   bool realtime = false;               // steady-clock real time instead of lockstep
-  bool realtime_settings = true;       // with realtime: SCHED_FIFO, CPUs and mlockall per component (realtime_plan)
+  bool realtime_settings = true;       // with realtime: SCHED_FIFO, CPUs and mlockall per component (component_kinds.h realtime_plan)
   bool with_nlp = false;               // run the full-horizon NLP beside the loop (foresight nlp)
   bool configs_only = false;           // write the run folder (configurations, launch.textproto) and start nothing
   std::string plant_kind = "plant";    // plant: the sim plant; gateway: the emulator behind the gateway
@@ -81,12 +81,6 @@ struct RunResult {
   double steps_per_s_total = 0.0;      // steps of every arm per wall second
   uint64_t series_deadline_misses = 0; // every component's deadline misses, summed over the arms
 };
-
-// The real-time settings `foresight run --realtime` gives a component kind on this machine: the loop
-// (plant or emulator and gateway, planner, force estimator, controller) SCHED_FIFO below the
-// kernel's threaded interrupts (50) with memory locked; the robot's tick highest; everything out of
-// the loop (rls, recorder, nlp, the monitor) the normal scheduler. cpus: the machine's CPU count.
-config::RealtimeSettings realtime_plan(const std::string& kind, int cpus);
 
 // Runs the scenario; writes out_dir/{launch.textproto, *.textproto, measures.json, commands.csv,
 // series.csv, run_stats.json}; with several arms, each arm's configurations, commands.csv, series.csv

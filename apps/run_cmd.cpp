@@ -21,6 +21,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "component_kinds.h"
 #include "config.h"
 #include "cyclone.h"
 #include "data_paths.h"
@@ -303,7 +304,6 @@ RunResult run_scenario(const RunOptions& o) {
     config::LaunchFile launch = default_launch();
     *launch.mutable_dds() = dds;
     launch.set_timeout_s(std::max(120.0, 60.0 * duration) * n_arms);
-    const int cpus = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     const bool gateway = o.plant_kind == "gateway";
     if (o.plant_kind != "plant" && !gateway) throw std::invalid_argument("--plant must be plant or gateway (got '" + o.plant_kind + "')");
 
@@ -321,7 +321,7 @@ RunResult run_scenario(const RunOptions& o) {
         c->set_kind(kind);
         c->set_config(rel + file);
         if (n_arms > 1) c->set_name(arm_component_name(role, robot));
-        if (o.realtime && o.realtime_settings) *c->mutable_realtime() = realtime_plan(kind, cpus);
+        if (o.realtime && o.realtime_settings) *c->mutable_realtime() = realtime_plan(kind);
       };
       auto mine = [&](auto cfg) {  // the arm's copy of a configuration
         cfg.mutable_runtime()->set_robot_id(robot);
@@ -383,7 +383,7 @@ RunResult run_scenario(const RunOptions& o) {
       auto* c = launch.add_component();
       c->set_kind("recorder");
       c->set_config("recorder.textproto");
-      if (o.realtime && o.realtime_settings) *c->mutable_realtime() = realtime_plan("recorder", cpus);
+      if (o.realtime && o.realtime_settings) *c->mutable_realtime() = realtime_plan("recorder");
       for (const char* f : {"launch", "plant", "planner", "controller", "scenario"}) {
         const fs::path file = std::string(f) == "launch" ? dir / "launch.textproto" : dir / arm_dirs[0] / (std::string(f) + ".textproto");
         c->add_args("--meta");
@@ -724,19 +724,6 @@ RunResult run_scenario(const RunOptions& o) {
     }
   }
   return res;
-}
-
-config::RealtimeSettings realtime_plan(const std::string& kind, int cpus) {
-  config::RealtimeSettings s;
-  // The robot's clock first, then the plant seam, then what the step-k join waits for.
-  static const std::map<std::string, uint32_t> loop = {
-      {"emulator", 45}, {"plant", 40}, {"gateway", 40}, {"controller", 38}, {"force", 36}, {"planner", 34}};
-  const auto it = loop.find(kind);
-  if (it == loop.end()) return s;  // out of the loop: the normal scheduler, any CPU
-  s.set_fifo_priority(it->second);
-  s.set_mlockall(true);
-  (void)cpus;
-  return s;
 }
 
 namespace cmd {

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "commands.h"
+#include "component_kinds.h"
 #include "security.h"
 
 namespace foresight::cmd {
@@ -15,6 +16,7 @@ int security(int argc, char** argv) {
                "document (every topic encrypted and access-controlled) and signed permissions."};
   app.require_subcommand(1);
   security::InitOptions o;
+  o.grants = security_grants();  // from the component kinds' ports
   CLI::App* init = app.add_subcommand("init", "make DIR/ca_cert.pem, identities/<component>/, governance.p7s, permissions.p7s");
   init->add_option("dir", o.dir, "output folder (must not hold an authority yet)")->required();
   init->add_option("--identity", o.extra_identities, "a further identity (allowed Health only), repeatable");

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "cli.h"
+#include "foresight_bounds.h"  // the Reference horizon's bound, read from the IDL
 #include "plant/plant_config.h"
 
 namespace foresight {
@@ -75,7 +76,7 @@ void validate(const config::Scenario& s, const ConfigSource* src) {
 void validate(const config::PlannerConfig& p, const ConfigSource* src) {
   Checker c(p, src);
   check_runtime(c, "");
-  c.in_range("horizon_samples", 1, 1024).positive("sample_period_s");
+  c.in_range("horizon_samples", 1, kReferenceHorizonMax).positive("sample_period_s");
   c.all_finite().throw_if_any();
   if (p.scenario_file().empty()) validate(p.scenario(), src);
 }

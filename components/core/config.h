@@ -25,7 +25,7 @@ class ConfigError : public std::runtime_error {
 // The runtime every component shares (clock, period, duration, timeouts). Each component's own
 // default and checks live beside its library (plant/plant_config.h, planner/planner_config.h,
 // estimator/estimator_config.h, mpc/controller_config.h, launch_config.h, recorder_config.h,
-// gateway/gateway_config.h); the registry of every kind is the program's (apps/config_kinds.h).
+// gateway/gateway_config.h); the registry of every kind is the program's (apps/component_kinds.h).
 config::RuntimeConfig default_runtime();
 
 // Replaces a repeated double field by the two values (a, b): joint 1 and 2, or x and y.

@@ -5,15 +5,15 @@
 
 namespace foresight {
 
-SampleStore<foresight_msg_Reference>::SampleStore() : buf_(new foresight_msg_ReferenceSample[1024]()) {
+SampleStore<foresight_msg_Reference>::SampleStore() : buf_(new foresight_msg_ReferenceSample[kReferenceHorizonMax]()) {
   std::memset(&v_, 0, sizeof v_);
   v_.horizon._buffer = buf_.get();
-  v_.horizon._maximum = 1024;
+  v_.horizon._maximum = kReferenceHorizonMax;
   v_.horizon._release = false;
 }
 
 void SampleStore<foresight_msg_Reference>::assign(const foresight_msg_Reference& s) {
-  const uint32_t n = std::min<uint32_t>(s.horizon._length, 1024);
+  const uint32_t n = std::min<uint32_t>(s.horizon._length, kReferenceHorizonMax);
   v_.robot_id = s.robot_id;
   v_.seq = s.seq;
   v_.stamp_ns = s.stamp_ns;
@@ -24,22 +24,21 @@ void SampleStore<foresight_msg_Reference>::assign(const foresight_msg_Reference&
 }
 
 namespace {
-constexpr uint32_t kNlpMax = 400;
 template <typename Seq>
 void copy_seq(const Seq& from, Seq* to) {
-  const uint32_t n = std::min<uint32_t>(from._length, kNlpMax);
+  const uint32_t n = std::min<uint32_t>(from._length, kNlpSolutionMax);
   if (n) std::memcpy(to->_buffer, from._buffer, n * sizeof(double));
   to->_length = n;
 }
 }  // namespace
 
-SampleStore<foresight_msg_NlpSolution>::SampleStore() : buf_(new double[5 * kNlpMax]()) {
+SampleStore<foresight_msg_NlpSolution>::SampleStore() : buf_(new double[5 * kNlpSolutionMax]()) {
   std::memset(&v_, 0, sizeof v_);
   decltype(&v_.tau1_nm) seqs[] = {&v_.tau1_nm, &v_.tau2_nm, &v_.tip_x_m, &v_.tip_y_m, &v_.force_n};
   int i = 0;
   for (auto* s : seqs) {
-    s->_buffer = buf_.get() + kNlpMax * i++;
-    s->_maximum = kNlpMax;
+    s->_buffer = buf_.get() + kNlpSolutionMax * i++;
+    s->_maximum = kNlpSolutionMax;
     s->_release = false;
   }
 }

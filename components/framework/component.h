@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "foresight.h"  // the topic types generated from idl/foresight.idl (plain C structs)
+#include "foresight_bounds.h"  // their sequences' bounds, read from the IDL
 #include "topic_list.h"
 
 namespace foresight {
@@ -44,7 +45,7 @@ class SampleStore {
   T v_;
 };
 
-// Reference: its horizon of future samples (at most 1024) is copied.
+// Reference: its horizon of future samples (at most kReferenceHorizonMax) is copied.
 template <>
 class SampleStore<foresight_msg_Reference> {
  public:
@@ -59,7 +60,7 @@ class SampleStore<foresight_msg_Reference> {
   std::unique_ptr<foresight_msg_ReferenceSample[]> buf_;
 };
 
-// NlpSolution: its five sequences (at most 400 each) are copied.
+// NlpSolution: its five sequences (at most kNlpSolutionMax each) are copied.
 template <>
 class SampleStore<foresight_msg_NlpSolution> {
  public:

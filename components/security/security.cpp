@@ -183,27 +183,7 @@ std::string permissions_xml(const std::vector<Grant>& grants, uint32_t domain_ma
   return x.str();
 }
 
-const std::vector<std::string> kEveryTopic = {"joint_state",       "joint_torque_command", "raw_wrench",
-                                              "filtered_wrench",   "reference",            "controller_status",
-                                              "plant_truth",       "parameter_estimate",   "nlp_solution"};
-
 }  // namespace
-
-std::vector<Grant> default_grants() {
-  return {
-      {"plant", {"joint_state", "raw_wrench", "plant_truth"}, {"joint_torque_command"}},
-      {"gateway", {"joint_state", "raw_wrench"}, {"joint_torque_command"}},
-      {"planner", {"reference"}, {"joint_state"}},
-      {"force", {"filtered_wrench"}, {"raw_wrench", "reference", "joint_state"}},
-      {"rls", {"parameter_estimate"}, {"joint_state", "joint_torque_command", "filtered_wrench"}},
-      {"controller",
-       {"joint_torque_command", "controller_status"},
-       {"joint_state", "reference", "raw_wrench", "filtered_wrench", "parameter_estimate", "nlp_solution"}},
-      {"nlp", {"nlp_solution"}, {"joint_state", "reference", "filtered_wrench", "parameter_estimate"}},
-      {"monitor", {}, kEveryTopic},
-      {"recorder", {}, kEveryTopic},
-  };
-}
 
 size_t init(const InitOptions& o) {
   if (o.dir.empty()) throw std::runtime_error("security init: no folder given");
@@ -212,7 +192,8 @@ size_t init(const InitOptions& o) {
     throw std::runtime_error("security init: " + (dir / "ca_cert.pem").string() +
                              " exists: an authority is already there (remove the folder to make a new one)");
   if (o.validity_days <= 0) throw std::runtime_error("security init: validity must be > 0 days");
-  std::vector<Grant> grants = default_grants();
+  if (o.grants.empty()) throw std::runtime_error("security init: no grants given");
+  std::vector<Grant> grants = o.grants;
   std::set<std::string> names;
   for (const auto& g : grants) names.insert(g.identity);
   for (const auto& n : o.extra_identities) {

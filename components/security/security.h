@@ -19,13 +19,11 @@ struct Grant {
   std::vector<std::string> publish, subscribe;
 };
 
-// The policy: one grant per component kind. Only the controller writes joint torque commands, only
-// the plant or gateway joint state; the recorder and run's monitor read everything.
-std::vector<Grant> default_grants();
-
 // What `foresight security init` makes.
 struct InitOptions {
   std::string dir;                            // output folder (created; must not hold an authority yet)
+  std::vector<Grant> grants;                  // the policy, one grant per identity (the program derives it
+                                              // from its component kinds' ports: apps/component_kinds.h)
   std::vector<std::string> extra_identities;  // further identities, allowed Health only
   uint32_t domain_max = 230;                  // the grants cover domains 0..domain_max (Cyclone: at most 230)
   int validity_days = 3650;                   // certificates and grants, days from now

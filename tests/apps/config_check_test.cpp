@@ -1,5 +1,5 @@
 // Refusing bad input before anything starts (issue 14): the checks `foresight run`, `launch` and
-// `config --check` share (apps/config_kinds.h check_file, planner/planner_config.h load_scenario),
+// `config --check` share (apps/component_kinds.h check_file, planner/planner_config.h load_scenario),
 // and a fixed-seed randomized sweep of mutated files that are each accepted or refused naming the file.
 #include <gtest/gtest.h>
 
@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "config.h"
-#include "config_kinds.h"
+#include "component_kinds.h"
 #include "launch_config.h"
 #include "mpc/controller_config.h"
 #include "planner/planner_config.h"
@@ -144,6 +144,29 @@ TEST(ConfigCheck, NanInfAndNegativeControllerGainsAndTolerancesAreRefused) {
     const std::string m = refusal([&] { validate(k, &src); });
     EXPECT_NE(m.find("--controller-set:1:"), std::string::npos) << text << ": " << m;
   }
+}
+
+TEST(ConfigCheck, GatewayAndEmulatorFilesAreCheckedLikeEveryOther) {
+  // A NaN in a gateway file is refused at its line and column (config --check used to pass it).
+  const fs::path g = write("gateway.textproto", "robot_address: \"127.0.0.1:15000\"\nwall_x_m: nan\n");
+  const std::string a = refusal([&] { check_file("gateway", g.string()); });
+  EXPECT_NE(a.find(g.string() + ":2:1: field 'wall_x_m' must be finite"), std::string::npos) << a;
+  const fs::path port = write("gateway_port.textproto", "robot_address: \"127.0.0.1\"\n");
+  EXPECT_NE(refusal([&] { check_file("gateway", port.string()); }).find(port.string() + ":1:1: field 'robot_address'"),
+            std::string::npos);
+  // The emulator's own fields, and its plant's.
+  const fs::path e = write("emulator.textproto", "listen_port: 15000\nfaults {\n  lost: 1.5\n}\n");
+  const std::string b = refusal([&] { check_file("emulator", e.string()); });
+  EXPECT_NE(b.find(e.string() + ":3:3: field 'faults.lost'"), std::string::npos) << b;
+  const fs::path ep = write("emulator_plant.textproto", "plant {\n  runtime {\n    duration_s: -1\n  }\n}\n");
+  const std::string c = refusal([&] { check_file("emulator", ep.string()); });
+  EXPECT_NE(c.find(ep.string()), std::string::npos) << c;
+  EXPECT_NE(c.find("duration_s"), std::string::npos) << c;
+  // And a launch file's gateway and emulator files before anything starts.
+  const fs::path l = write("launch_gw.textproto", "component { kind: \"emulator\" config: \"emulator.textproto\" }\n"
+                                                  "component { kind: \"gateway\" config: \"gateway.textproto\" }\n");
+  const std::string d = refusal([&] { check_file("launch", l.string()); });
+  EXPECT_NE(d.find(e.string() + ":3:3: field 'faults.lost'"), std::string::npos) << d;  // the first refused
 }
 
 TEST(LaunchCheck, DuplicateComponentNamesAreRefusedWithBothNumbers) {
