@@ -168,4 +168,20 @@ config::Scenario planner_scenario(const config::PlannerConfig& p, const std::str
   }
 }
 
+config::PlantConfig plant_config_for(const config::Scenario& s, const PlantVariant& v, config::PlantConfig pc) {
+  *pc.mutable_environment() = s.environment();
+  auto* env = pc.mutable_environment();
+  env->set_wall_x_m(s.environment().wall_x_m() + v.wall_offset_m);
+  env->set_stiffness_n_m(s.environment().stiffness_n_m() * v.stiffness_scale);
+  env->set_mu_kinetic(s.environment().mu_kinetic() * v.friction_scale);
+  env->set_mu_static(s.environment().mu_static() * v.friction_scale);
+  if (v.restitution >= 0) env->set_restitution(v.restitution);
+  for (int i = 0; i < 2; ++i) pc.mutable_friction()->set_static_nm(i, s.static_friction_ratio() * pc.friction().kinetic_nm(i));
+  pc.clear_start_tip_m();
+  pc.add_start_tip_m(s.start_m(0));
+  pc.add_start_tip_m(s.start_m(1));
+  pc.clear_q0_rad();
+  return pc;
+}
+
 }  // namespace foresight

@@ -4,6 +4,7 @@
 
 #include "config.h"
 #include "config.pb.h"
+#include "plant/plant_config.h"
 
 namespace foresight {
 
@@ -35,5 +36,20 @@ config::Scenario load_scenario(const std::string& path, const config::ArmConfig&
 // scenario file is refused with the configuration's file:line:col of scenario_file.
 config::Scenario planner_scenario(const config::PlannerConfig& p, const std::string& config_path,
                                   const ConfigSource* src, const config::ArmConfig& arm);
+
+// How the true world of a run differs from the scenario the controller is given: the cases of
+// `foresight run --wall-offset / --stiffness-scale` and of the in-process closed loop's tests.
+struct PlantVariant {
+  double wall_offset_m = 0.0;    // true wall this far beyond the scenario's (the controller's belief), m
+  double stiffness_scale = 1.0;  // true contact stiffness = scale × the scenario's
+  double friction_scale = 1.0;   // true surface friction μk, μs = scale × the scenario's
+  double restitution = -1.0;     // true restitution e (< 0: the scenario's)
+};
+
+// The sim plant a scenario runs against: `base` (arm, joint friction, sensors, actuators, runtime)
+// with the scenario's environment made true by `v`, static joint friction the scenario's ratio of
+// the kinetic levels, and the arm at rest at the scenario's start (start_tip_m; q0_rad cleared).
+config::PlantConfig plant_config_for(const config::Scenario& s, const PlantVariant& v = {},
+                                     config::PlantConfig base = default_plant());
 
 }  // namespace foresight

@@ -243,13 +243,24 @@ int recorder(int argc, char** argv) {
     const auto p = plants.find(robot);
     return p != plants.end() && p->second.finished && is_plant_stream(s.info) && a.any && a.last < p->second.last_seq;
   };
-  auto complete = [&]() {
-    if (!finished) return false;
-    for (const auto& s : streams)
-      for (const auto& [r, a] : s.robots)
-        if (behind(s, r, a)) return false;
+  // Each arm's end of the run (run_end.h): its plant's FINISHED, its plant streams recorded up to
+  // that plant's last step, and every other component of the arm ended; the recording is complete
+  // when every arm's run is over.
+  auto arm_end = [&](uint32_t robot, const PlantEnd& pe) {
+    const LifeState plant = pe.failed ? LifeState::kFailed : pe.finished ? LifeState::kFinished : LifeState::kRunning;
+    bool through_last = true;
+    for (const auto& s : streams) {
+      const auto a = s.robots.find(robot);
+      if (a != s.robots.end() && behind(s, robot, a->second)) through_last = false;
+    }
+    std::vector<LifeState> awaited;
     for (const auto& [c, st] : others)
-      if (st < static_cast<uint8_t>(LifeState::kFinished)) return false;
+      if (c.first == robot) awaited.push_back(static_cast<LifeState>(st));
+    return run_end(plant, through_last, awaited);
+  };
+  auto complete = [&]() {
+    for (const auto& [r, pe] : plants)
+      if (arm_end(r, pe) != RunEnd::kOver) return false;
     return true;
   };
 

@@ -1,5 +1,6 @@
 include(GoogleTest)
 add_subdirectory(core)
+add_subdirectory(components)
 add_subdirectory(e2e)
 add_subdirectory(bench)
 

@@ -195,14 +195,16 @@ int run_component(Component& c, const config::RuntimeConfig& rt, const config::D
                      static_cast<unsigned long long>(in->newest_seq()));
       }
     }
+    // The end of the run (run_end.h): every step the plant published answered, or the plant failed.
     const LifeState plant = node.state_of("plant");
-    if (plant == LifeState::kFailed) {
+    const uint64_t plant_last = node.last_seq_of("plant");
+    const RunEnd end = run_end(plant, engine.done_through(plant_last));
+    if (end == RunEnd::kPlantFailed) {
       end_note = "plant failed";
       break;
     }
+    if (end == RunEnd::kOver) break;
     if (plant != LifeState::kFinished) continue;
-    const uint64_t plant_last = node.last_seq_of("plant");
-    if (engine.done_through(plant_last)) break;
     if (!lockstep && taken == 0) break;  // real time: nothing more is coming
     // Lockstep: an input that never comes (its producer died) must not hold the run forever.
     const int64_t now = steady_now_ns();

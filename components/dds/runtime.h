@@ -13,11 +13,9 @@
 #include "component.h"
 #include "config.pb.h"
 #include "dds.h"
+#include "run_end.h"  // LifeState
 
 namespace foresight {
-
-// Component life cycle states carried by Health.state.
-enum class LifeState : uint8_t { kStarting = 0, kReady = 1, kRunning = 2, kFinished = 3, kFailed = 4 };
 
 // Installs SIGINT/SIGTERM handlers that request a stop (idempotent).
 void install_stop_handlers();

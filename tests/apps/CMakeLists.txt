@@ -1,6 +1,6 @@
-# Tests of apps/: the table of component kinds and the identification experiment (thesis §6.2.2).
-add_executable(apps_tests component_kinds_test.cpp identify_test.cpp)
-target_link_libraries(apps_tests PRIVATE foresight_component_kinds foresight_identify GTest::gtest_main foresight_warnings)
+# Tests of apps/: the table of component kinds, run's plan and the identification experiment (thesis §6.2.2).
+add_executable(apps_tests component_kinds_test.cpp run_plan_test.cpp identify_test.cpp)
+target_link_libraries(apps_tests PRIVATE foresight_component_kinds foresight_run_plan foresight_identify GTest::gtest_main foresight_warnings)
 include(GoogleTest)
 gtest_discover_tests(apps_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 

@@ -34,14 +34,7 @@ struct LoopResult {
 // (0: the whole scenario).
 LoopResult run(Controller* ctrl, double duration_s = 0.0) {
   const config::Scenario sc = thesis_scenario();
-  config::PlantConfig pc = default_plant();
-  *pc.mutable_environment() = sc.environment();
-  for (int i = 0; i < 2; ++i)
-    pc.mutable_friction()->set_static_nm(i, sc.static_friction_ratio() * pc.friction().kinetic_nm(i));
-  pc.clear_start_tip_m();
-  pc.add_start_tip_m(sc.start_m(0));
-  pc.add_start_tip_m(sc.start_m(1));
-  pc.clear_q0_rad();
+  const config::PlantConfig pc = plant_config_for(sc);  // the scenario's wall is the truth
   const plant::PlantModel pm = plant::make_plant_model(pc);
   plant::PlantData pd;
   plant::reset(pm, &pd);
