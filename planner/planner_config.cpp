@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "cli.h"
+#include "foresight_bounds.h"  // the Reference horizon's bound, read from the IDL
 #include "plant/plant_config.h"
 
 namespace foresight {
@@ -83,7 +84,7 @@ void validate(const config::Scenario& s, const ConfigSource* src) {
 void validate(const config::PlannerConfig& p, const ConfigSource* src) {
   Checker c(p, src);
   check_runtime(c, "");
-  c.in_range("horizon_samples", 1, 1024).positive("sample_period_s");
+  c.in_range("horizon_samples", 1, kReferenceHorizonMax).positive("sample_period_s");
   c.in_range("approach.force_ratio", 1.0, 100.0).in_range("approach.sensing_lag_s", 0.0, 1.0)
       .in_range("approach.decel_m_s2", 0.01, 1000.0);
   check_arm(c, "approach.arm");
@@ -176,6 +177,22 @@ config::Scenario planner_scenario(const config::PlannerConfig& p, const std::str
     const std::string at = src ? src->where(p, "scenario_file") : (config_path.empty() ? "<planner>" : config_path);
     throw ConfigError(at + ": field 'scenario_file' is refused:\n" + e.what());
   }
+}
+
+config::PlantConfig plant_config_for(const config::Scenario& s, const PlantVariant& v, config::PlantConfig pc) {
+  *pc.mutable_environment() = s.environment();
+  auto* env = pc.mutable_environment();
+  env->set_wall_x_m(s.environment().wall_x_m() + v.wall_offset_m);
+  env->set_stiffness_n_m(s.environment().stiffness_n_m() * v.stiffness_scale);
+  env->set_mu_kinetic(s.environment().mu_kinetic() * v.friction_scale);
+  env->set_mu_static(s.environment().mu_static() * v.friction_scale);
+  if (v.restitution >= 0) env->set_restitution(v.restitution);
+  for (int i = 0; i < 2; ++i) pc.mutable_friction()->set_static_nm(i, s.static_friction_ratio() * pc.friction().kinetic_nm(i));
+  pc.clear_start_tip_m();
+  pc.add_start_tip_m(s.start_m(0));
+  pc.add_start_tip_m(s.start_m(1));
+  pc.clear_q0_rad();
+  return pc;
 }
 
 }  // namespace foresight
