@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <ctime>
+#include <exception>
 #include <optional>
 
 #include "driver.h"
@@ -31,6 +32,15 @@ int run_plant(PlantInterface& plant, const config::RuntimeConfig& rt, const conf
     node.publish_health(LifeState::kFailed, "components not ready:" + missing);
     std::fprintf(stderr, "%s: components not ready after %.1f s:%s\n", o.name.c_str(), rt.start_timeout_s(),
                  missing.c_str());
+    return 1;
+  }
+  // The seam's activate step: a plant that cannot run (a gateway whose robot does not answer) fails
+  // the run now, with its reason on Health, before any step.
+  try {
+    plant.activate();
+  } catch (const std::exception& e) {
+    node.publish_health(LifeState::kFailed, e.what());
+    std::fprintf(stderr, "%s: %s\n", o.name.c_str(), e.what());
     return 1;
   }
   node.publish_health(LifeState::kRunning);

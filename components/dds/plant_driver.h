@@ -17,8 +17,9 @@ struct PlantDriverOptions {
   std::vector<std::string> wait_for;   // components awaited (READY) before step 0
 };
 
-// Runs `plant` for runtime.duration_s. Returns the exit code: 0 when the run ended, 1 if a
-// component was not ready, a lockstep command never came, or the plant failed; 130 on a stop.
+// Runs `plant` for runtime.duration_s: READY, the wait for o.wait_for, the plant's activate(), then
+// steps 0..N. Returns the exit code: 0 when the run ended, 1 if a component was not ready, the plant
+// could not activate, a lockstep command never came, or the plant failed; 130 on a stop.
 int run_plant(PlantInterface& plant, const config::RuntimeConfig& rt, const config::DdsConfig& dds,
               const PlantDriverOptions& o);
 

@@ -1,6 +1,7 @@
 #include "memory.h"
 
 #include <cmath>
+#include <exception>
 
 namespace foresight {
 
@@ -75,6 +76,12 @@ void MemLoop::pump() {
 
 bool MemLoop::run(uint64_t steps, std::string* why) {
   for (auto& e : engines_) e->component().start();
+  try {
+    plant_.activate();  // the seam's activate step, as the plant driver's
+  } catch (const std::exception& e) {
+    if (why) *why = e.what();
+    return false;
+  }
   PlantReading reading;
   double tau[2] = {0.0, 0.0};
   const int64_t period_ns = static_cast<int64_t>(period_s_ * 1e9 + 0.5);

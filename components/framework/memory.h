@@ -42,8 +42,9 @@ class MemLoop {
   // Adds a component (not owned); its ports join the bus.
   void add(Component& c, int64_t (*now_ns)() = nullptr);
   MemBus& bus() { return bus_; }
-  // Runs steps 0..steps (the plant's final state is published, not integrated). Returns false if a
-  // command did not come for a step (its inputs never completed) or the plant failed; `why` says.
+  // Activates the plant, then runs steps 0..steps (the plant's final state is published, not
+  // integrated). Returns false if the plant could not activate, a command did not come for a step
+  // (its inputs never completed) or the plant failed; `why` says.
   bool run(uint64_t steps, std::string* why = nullptr);
   // Steps published.
   uint64_t steps_done() const { return done_; }

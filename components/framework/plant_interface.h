@@ -32,6 +32,12 @@ class PlantInterface {
   virtual ~PlantInterface() = default;
   // Back to the initial state (sim) or re-arms the link (gateway).
   virtual void reset() = 0;
+  // The seam's configure/activate step, called once by the driver (the plant driver, the in-memory
+  // loop) before step 0, once the components it waits for are ready: makes the plant ready to run
+  // from its initial state, or throws std::runtime_error saying why it cannot (the run then fails
+  // with that reason). By default reset(): the sim goes to its initial state; the gateway opens and
+  // checks its link (reset frames until the robot answers, within runtime.start_timeout_s).
+  virtual void activate() { reset(); }
   // The state of the current step.
   virtual void read(PlantReading* r) = 0;
   // Applies the command of the current step, N·m; the sim integrates one control period.
