@@ -8,16 +8,16 @@ namespace foresight::mpc {
 double joint_rollout_cost(const JointProblem& p, const Vec2& tau, bool* contact) {
   Vec2 q = p.q0_rad, qd = p.qd0_rad_s;
   const double dt = p.step_s;
-  // The arm's position terms (plant/arm.h), evaluated once per predictor step.
-  plant::ArmTerms<double> kin = plant::arm_kinematics(p.arm, q);
-  const Mat2 j0 = plant::jacobian(kin), minv0 = plant::inverse_mass_matrix(kin);
+  // The arm's position terms (plant/arm.h), evaluated once per predictor step (frozen: at q0).
+  const plant::ArmTerms<double> kin0 = plant::arm_kinematics(p.arm, q);
+  plant::ArmTerms<double> kin = kin0;
   double cost = 0.0;
   bool any = false;
   const auto& w = p.q1;
   for (int k = 0;; ++k) {
     if (k > 0) plant::arm_kinematics(p.arm, q[0], q[1], &kin);
-    const Mat2 j = p.freeze ? j0 : plant::jacobian(kin);
-    const Mat2 minv = p.freeze ? minv0 : plant::inverse_mass_matrix(kin);
+    const plant::ArmTerms<double>& km = p.freeze ? kin0 : kin;  // J and M of the dynamics
+    const Mat2 j = plant::jacobian(km);
     const Vec2 x = plant::tip_position(kin);
     const Vec2 v = j * qd;
     const double pn = plant::tip_normal_load(p.wall, x[0], v[0]);
@@ -30,8 +30,10 @@ double joint_rollout_cost(const JointProblem& p, const Vec2& tau, bool* contact)
     if (k == p.steps) break;
     // Wall reaction on the tip: −P along x, kinetic friction against the tangential speed.
     const double ft = plant::banded_surface_friction(p.wall, pn, v[1], p.friction_band_m_s);
-    const Vec2 qdd = minv * (j.transpose() * Vec2(-pn, ft) + tau);  // eq 5.45
-    qd += dt * qdd;
+    const Vec2 r = j.transpose() * Vec2(-pn, ft) + tau;  // eq 5.45
+    double qdd[2];
+    plant::solve_inertia(km, r.data(), qdd);
+    qd += dt * Vec2(qdd[0], qdd[1]);
     q += dt * qd;
   }
   if (contact) *contact = any;

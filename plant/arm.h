@@ -31,8 +31,8 @@ ArmParams arm_params(const config::ArmConfig& a);
 ArmParams arm_params(const config::ArmConfig& a, double theta1, double theta2, double theta3);
 
 // Everything one evaluation of the arm at a joint state computes (the model's data, as MuJoCo's
-// mjData): arm_kinematics fills the position terms (geometry and inertia), arm_terms the velocity
-// terms as well.
+// mjData): arm_kinematics fills the position terms (geometry and inertia), arm_terms every term.
+// A field the called functions do not fill keeps its value.
 template <class S>
 struct ArmTerms {
   S s1{}, c1{}, s2{}, c2{}, s12{}, c12{};  // sin, cos of q1, q2 and q1 + q2
@@ -40,23 +40,23 @@ struct ArmTerms {
   S J[2][2]{};       // planar Jacobian d(x, y)/dq, m/rad
   S M[2][2]{};       // joint-space inertia M(q), kg·m²
   S M_det{};         // det M, kg²·m⁴
-  S M_inv[2][2]{};   // M(q)⁻¹, 1/(kg·m²)
+  S M_inv[2][2]{};   // M(q)⁻¹, 1/(kg·m²) (arm_terms, arm_inverse_inertia)
   S tip_vel[2]{};    // J q̇, m/s (arm_terms only)
   S N[2]{};          // Coriolis and centrifugal torques N(q, q̇), N·m (arm_terms only)
   S Jdot_qd[2]{};    // J̇ q̇, m/s² (arm_terms only)
 };
 
-// Geometry at q = (q1, q2) rad: sin, cos of q1 and q1 + q2, the tip and J (docs/design.md §3).
+// The pieces below take the trigonometric values they need (sin_cos: s1, c1, s12, c12; inertia: c2;
+// coriolis: s2) so that an evaluation computes each once, side by side (which lets the compiler
+// pair sin and cos of one angle into one call).
+
+// Geometry from s1, c1 (of q1) and s12, c12 (of q1 + q2): the tip and J (docs/design.md §3).
 template <class S>
-void arm_geometry(const ArmParams& p, const S& q1, const S& q2, ArmTerms<S>* t) {
-  using std::cos;
-  using std::sin;
-  t->s1 = sin(q1);
-  t->c1 = cos(q1);
-  const S q12 = q1 + q2;
-  t->s12 = sin(q12);
-  t->c12 = cos(q12);
-  const S &s1 = t->s1, &c1 = t->c1, &s12 = t->s12, &c12 = t->c12;
+void arm_geometry_from(const ArmParams& p, const S& s1, const S& c1, const S& s12, const S& c12, ArmTerms<S>* t) {
+  t->s1 = s1;
+  t->c1 = c1;
+  t->s12 = s12;
+  t->c12 = c12;
   t->tip[0] = p.l1_m * c1 + p.l2_m * c12;
   t->tip[1] = p.l1_m * s1 + p.l2_m * s12;
   t->J[0][0] = -p.l1_m * s1 - p.l2_m * s12;
@@ -65,12 +65,10 @@ void arm_geometry(const ArmParams& p, const S& q1, const S& q2, ArmTerms<S>* t) 
   t->J[1][1] = p.l2_m * c12;
 }
 
-// Inertia at the elbow angle q2 rad: cos q2, M(q) (eq 6.1 with θ1 corrected), det M and M⁻¹.
+// Inertia from c2 = cos q2: M(q) (eq 6.1 with θ1 corrected) and det M.
 template <class S>
-void arm_inertia(const ArmParams& p, const S& q2, ArmTerms<S>* t) {
-  using std::cos;
-  t->c2 = cos(q2);
-  const S& c2 = t->c2;
+void arm_inertia_from(const ArmParams& p, const S& c2, ArmTerms<S>* t) {
+  t->c2 = c2;
   const S m00 = p.theta1_kgm2 + 2.0 * p.theta3_kgm2 * c2, m01 = p.theta2_kgm2 + p.theta3_kgm2 * c2;
   const S m11(p.theta2_kgm2);
   t->M[0][0] = m00;
@@ -78,31 +76,34 @@ void arm_inertia(const ArmParams& p, const S& q2, ArmTerms<S>* t) {
   t->M[1][0] = m01;
   t->M[1][1] = m11;
   t->M_det = m00 * m11 - m01 * m01;
-  t->M_inv[0][0] = m11 / t->M_det;
-  t->M_inv[0][1] = -m01 / t->M_det;
-  t->M_inv[1][0] = -m01 / t->M_det;
-  t->M_inv[1][1] = m00 / t->M_det;
 }
 
-// Coriolis and centrifugal torques at (q2, q̇1, q̇2): sin q2 and N = (−θ3 s2 (2 q̇1 q̇2 + q̇2²),
+// M⁻¹ (cofactors over det M), after the inertia.
+template <class S>
+void arm_inverse_inertia(ArmTerms<S>* t) {
+  t->M_inv[0][0] = t->M[1][1] / t->M_det;
+  t->M_inv[0][1] = -t->M[0][1] / t->M_det;
+  t->M_inv[1][0] = -t->M[0][1] / t->M_det;
+  t->M_inv[1][1] = t->M[0][0] / t->M_det;
+}
+
+// Coriolis and centrifugal torques from s2 = sin q2 at (q̇1, q̇2): N = (−θ3 s2 (2 q̇1 q̇2 + q̇2²),
 // θ3 s2 q̇1²) (eq 6.1 corrected).
 template <class S>
-void arm_coriolis(const ArmParams& p, const S& q2, const S& qd1, const S& qd2, ArmTerms<S>* t) {
-  using std::sin;
-  t->s2 = sin(q2);
-  const S& s2 = t->s2;
+void arm_coriolis_from(const ArmParams& p, const S& s2, const S& qd1, const S& qd2, ArmTerms<S>* t) {
+  t->s2 = s2;
   t->N[0] = -p.theta3_kgm2 * s2 * (2.0 * qd1 * qd2 + qd2 * qd2);
   t->N[1] = p.theta3_kgm2 * s2 * qd1 * qd1;
 }
 
-// Tip velocity J q̇ at q̇ = (q̇1, q̇2), after arm_geometry.
+// Tip velocity J q̇ at q̇ = (q̇1, q̇2), after the geometry.
 template <class S>
 void arm_velocity(const S& qd1, const S& qd2, ArmTerms<S>* t) {
   t->tip_vel[0] = t->J[0][0] * qd1 + t->J[0][1] * qd2;
   t->tip_vel[1] = t->J[1][0] * qd1 + t->J[1][1] * qd2;
 }
 
-// J̇ q̇ at q̇ = (q̇1, q̇2), after arm_geometry.
+// J̇ q̇ at q̇ = (q̇1, q̇2), after the geometry.
 template <class S>
 void arm_jacobian_dot(const ArmParams& p, const S& qd1, const S& qd2, ArmTerms<S>* t) {
   const S w1 = qd1, w12 = qd1 + qd2;
@@ -110,37 +111,72 @@ void arm_jacobian_dot(const ArmParams& p, const S& qd1, const S& qd2, ArmTerms<S
   t->Jdot_qd[1] = -p.l1_m * t->s1 * w1 * w1 - p.l2_m * t->s12 * w12 * w12;
 }
 
-// Position terms at q: geometry and inertia.
+// Geometry at q = (q1, q2) rad: the tip and J.
+template <class S>
+void arm_geometry(const ArmParams& p, const S& q1, const S& q2, ArmTerms<S>* t) {
+  using std::cos;
+  using std::sin;
+  const S s1 = sin(q1), c1 = cos(q1);
+  const S q12 = q1 + q2;
+  const S s12 = sin(q12), c12 = cos(q12);
+  arm_geometry_from(p, s1, c1, s12, c12, t);
+}
+
+// Inertia at the elbow angle q2 rad: M and det M (M⁻¹: arm_inverse_inertia, or solve_inertia).
+template <class S>
+void arm_inertia(const ArmParams& p, const S& q2, ArmTerms<S>* t) {
+  using std::cos;
+  arm_inertia_from(p, S(cos(q2)), t);
+}
+
+// Coriolis and centrifugal torques at (q2, q̇1, q̇2).
+template <class S>
+void arm_coriolis(const ArmParams& p, const S& q2, const S& qd1, const S& qd2, ArmTerms<S>* t) {
+  using std::sin;
+  arm_coriolis_from(p, S(sin(q2)), qd1, qd2, t);
+}
+
+// Position terms at q: geometry and inertia (M, det M; not M⁻¹).
 template <class S>
 void arm_kinematics(const ArmParams& p, const S& q1, const S& q2, ArmTerms<S>* t) {
   arm_geometry(p, q1, q2, t);
   arm_inertia(p, q2, t);
 }
 
-// Every term at (q, q̇) = (q1, q2, q̇1, q̇2).
+// Every term at (q, q̇) = (q1, q2, q̇1, q̇2), M⁻¹ and J̇ q̇ included.
 template <class S>
 void arm_terms(const ArmParams& p, const S& q1, const S& q2, const S& qd1, const S& qd2, ArmTerms<S>* t) {
-  arm_kinematics(p, q1, q2, t);
-  arm_coriolis(p, q2, qd1, qd2, t);
+  using std::cos;
+  using std::sin;
+  const S s1 = sin(q1), c1 = cos(q1), s2 = sin(q2), c2 = cos(q2);
+  const S q12 = q1 + q2;
+  const S s12 = sin(q12), c12 = cos(q12);
+  arm_geometry_from(p, s1, c1, s12, c12, t);
+  arm_inertia_from(p, c2, t);
+  arm_inverse_inertia(t);
+  arm_coriolis_from(p, s2, qd1, qd2, t);
   arm_velocity(qd1, qd2, t);
   arm_jacobian_dot(p, qd1, qd2, t);
 }
 
-// a = M⁻¹ r (joint accelerations for the net torque r), from the terms' M⁻¹.
+// a = M⁻¹ r (joint accelerations for the net torque r) by Cramer's rule on M and det M.
 template <class S>
 void solve_inertia(const ArmTerms<S>& t, const S r[2], S a[2]) {
-  a[0] = t.M_inv[0][0] * r[0] + t.M_inv[0][1] * r[1];
-  a[1] = t.M_inv[1][0] * r[0] + t.M_inv[1][1] * r[1];
+  a[0] = (t.M[1][1] * r[0] - t.M[0][1] * r[1]) / t.M_det;
+  a[1] = (t.M[0][0] * r[1] - t.M[1][0] * r[0]) / t.M_det;
 }
 
-// Operational-space inverse inertia M_x⁻¹ = J M⁻¹ Jᵀ at the terms' q, 1/kg (eq 5.58).
+// Operational-space inverse inertia M_x⁻¹ = J M⁻¹ Jᵀ at the terms' q (J adj(M) Jᵀ / det M), 1/kg
+// (eq 5.58).
 template <class S>
 void op_space_inverse_inertia(const ArmTerms<S>& t, S out[2][2]) {
-  S jm[2][2];  // J M⁻¹
+  const S adj[2][2] = {{t.M[1][1], -t.M[0][1]}, {-t.M[1][0], t.M[0][0]}};
+  S ja[2][2];  // J adj(M)
   for (int r = 0; r < 2; ++r)
-    for (int c = 0; c < 2; ++c) jm[r][c] = t.J[r][0] * t.M_inv[0][c] + t.J[r][1] * t.M_inv[1][c];
+    for (int c = 0; c < 2; ++c) ja[r][c] = t.J[r][0] * adj[0][c] + t.J[r][1] * adj[1][c];
+  const S inv_det = 1.0 / t.M_det;
   for (int r = 0; r < 2; ++r)
-    for (int c = 0; c < 2; ++c) out[r][c] = jm[r][0] * t.J[c][0] + jm[r][1] * t.J[c][1];
+    for (int c = 0; c < 2; ++c) out[r][c] = (ja[r][0] * t.J[c][0] + ja[r][1] * t.J[c][1]) * inv_det;
 }
 
 // The terms of a double evaluation as Eigen objects (for the double consumers).
