@@ -1,6 +1,7 @@
 #include "nlp.h"
 
 #include <Eigen/Cholesky>
+#include <Eigen/LU>
 #include <coin/IpIpoptApplication.hpp>
 #include <coin/IpJournalist.hpp>
 #include <coin/IpSolveStatistics.hpp>
@@ -18,7 +19,6 @@
 #include "plant/arm.h"
 #include "plant/contact.h"
 #include "plant/dual.h"
-#include "stiffness.h"
 
 namespace foresight::mpc {
 
@@ -32,15 +32,15 @@ using plant::value;
 
 // What one evaluation of the model reads besides the state: the model, the wall its contact law
 // sees (the belief with eq 2.26's smoothed onset, the regularization a C1 objective needs) and the
-// joint torque held over the horizon.
+// constant joint torque held over the horizon.
 struct Ctx {
   const NlpModel& m;
   plant::ContactParams wall;
-  Vec2 tau_held_nm;  // −τ̂f(q̇0): the compensated joint friction, held
+  Vec2 tau_held_nm;
 };
 
-Ctx context(const NlpModel& m, const Vec2& tau_friction_nm) {
-  Ctx c{m, m.wall, -tau_friction_nm};
+Ctx context(const NlpModel& m, const Vec2& tau_held_nm) {
+  Ctx c{m, m.wall, tau_held_nm};
   if (m.smooth_width_m > 0) {
     c.wall.law = config::SMOOTH;
     c.wall.smooth_width_m = m.smooth_width_m;
@@ -63,9 +63,10 @@ void outputs(const Ctx& c, const S* w, S* y) {
   y[4] = plant::tip_normal_load(c.wall, t.tip[0], t.tip_vel[0]);
 }
 
-// Joint acceleration of the model: M(q) q̈ = τ + τ_held − N(q, q̇) + Jᵀ f_tip, f_tip = (−P, F_t) the
-// wall's reaction on the tip (normal load, and a smooth Coulomb surface friction against the
-// sliding speed), every term from the plant's model (plant/arm.h, plant/contact.h).
+// Joint acceleration of the model: M(q) q̈ = τ + τ_held − τ_f(q̇) − N(q, q̇) + Jᵀ f_tip, τ_f the
+// joint friction regularized (plant::smooth_joint_friction), f_tip = (−P, F_t) the wall's reaction
+// on the tip (the restitution law's normal load, and the Coulomb surface friction regularized
+// against the sliding speed), every term from the plant's model (plant/arm.h, contact.h, friction.h).
 template <typename S>
 void accel(const Ctx& c, const S* w, const S* u, S* a) {
   const NlpModel& m = c.m;
@@ -77,8 +78,11 @@ void accel(const Ctx& c, const S* w, const S* u, S* a) {
   const S pn = plant::tip_normal_load(c.wall, t.tip[0], t.tip_vel[0]);
   const S fx = -pn;
   const S fy = plant::smooth_surface_friction(c.wall, pn, t.tip_vel[1], m.surface_band_m_s);
-  const S r[2] = {u[0] + c.tau_held_nm[0] - t.N[0] + (t.J[0][0] * fx + t.J[1][0] * fy),
-                  u[1] + c.tau_held_nm[1] - t.N[1] + (t.J[0][1] * fx + t.J[1][1] * fy)};
+  S tf[2] = {S(0.0), S(0.0)};
+  if (m.joint_friction)
+    for (int i = 0; i < 2; ++i) tf[i] = plant::smooth_joint_friction(m.friction, i, w[2 + i], m.friction_band_rad_s);
+  const S r[2] = {u[0] + c.tau_held_nm[0] - tf[0] - t.N[0] + (t.J[0][0] * fx + t.J[1][0] * fy),
+                  u[1] + c.tau_held_nm[1] - tf[1] - t.N[1] + (t.J[0][1] * fx + t.J[1][1] * fy)};
   plant::solve_inertia(t, r, a);
 }
 
@@ -112,12 +116,12 @@ S stage_cost(const Ctx& ctx, const NlpProblem& p, int i, const S* w) {
 
 }  // namespace
 
-void nlp_dynamics(const NlpModel& m, const Vec2& tau_f, const double w[4], const double tau[2], double wdot[4],
+void nlp_dynamics(const NlpModel& m, const Vec2& tau_held_nm, const double w[4], const double tau[2], double wdot[4],
                   double* dfdw, double* dfdtau) {
   Dn<6> wd[4], ud[2], a[2];
   for (int i = 0; i < 4; ++i) wd[i] = Dn<6>::var(w[i], i);
   for (int i = 0; i < 2; ++i) ud[i] = Dn<6>::var(tau[i], 4 + i);
-  accel(context(m, tau_f), wd, ud, a);
+  accel(context(m, tau_held_nm), wd, ud, a);
   const Dn<6> f[4] = {wd[2], wd[3], a[0], a[1]};
   for (int r = 0; r < 4; ++r) {
     wdot[r] = f[r].v;
@@ -148,11 +152,18 @@ NlpModel nlp_model(const config::ControllerConfig& c) {
   if (c.model().theta_size() != 5) throw std::invalid_argument("model.theta needs 5 values");
   if (c.torque_limit_nm_size() != 2) throw std::invalid_argument("torque_limit_nm needs 2 values");
   m.arm = model_params(c);
-  m.kinetic_nm = Vec2(c.model().theta(3), c.model().theta(4));
-  m.friction_band_rad_s = c.empi().friction_band_rad_s() > 0 ? c.empi().friction_band_rad_s() : 0.01;
+  if (n.static_friction_ratio() > 0) m.static_friction_ratio = n.static_friction_ratio();
+  if (m.static_friction_ratio < 1.0)
+    throw std::invalid_argument("nlp.static_friction_ratio must be >= 1 (got " + std::to_string(m.static_friction_ratio) + ")");
+  m.friction.model = config::STRIBECK;
+  m.friction.kinetic_nm = Vec2(c.model().theta(3), c.model().theta(4));
+  m.friction.static_nm = m.static_friction_ratio * m.friction.kinetic_nm;
+  if (n.stribeck_speed_rad_s() > 0) m.friction.stribeck_speed_rad_s = n.stribeck_speed_rad_s();
+  if (n.friction_band_rad_s() > 0) m.friction_band_rad_s = n.friction_band_rad_s();
+  if (n.surface_band_m_s() > 0) m.surface_band_m_s = n.surface_band_m_s();
   m.wall = wall_model(c.model_environment());
   const auto& e = c.model_environment();
-  m.smooth_width_m = e.smooth_width_m() > 0 ? e.smooth_width_m() : 2.0e-4;
+  m.smooth_width_m = n.smooth_width_m() > 0 ? n.smooth_width_m() : e.smooth_width_m() > 0 ? e.smooth_width_m() : 2.0e-4;
   m.smooth_exponent = e.smooth_exponent() > 0 ? e.smooth_exponent() : 2.0;
   m.limit_nm = Vec2(c.torque_limit_nm(0), c.torque_limit_nm(1));
   for (int i = 0; i < 5 && i < n.q1_size(); ++i) m.q1[static_cast<size_t>(i)] = n.q1(i);
@@ -170,8 +181,7 @@ NlpModel nlp_model(const config::ControllerConfig& c) {
 void fill_nlp_problem(const NlpModel& m, const ControllerInput& in, double ref_offset_s, NlpProblem* p) {
   p->q0_rad = in.q_rad;
   p->qd0_rad_s = in.qd_rad_s;
-  // Joint friction compensated as in the other controllers (eq 6.2, at the measured speed).
-  p->tau_friction_nm = friction_compensation(m.kinetic_nm[0], m.kinetic_nm[1], in.qd_rad_s, m.friction_band_rad_s);
+  p->tau_held_nm.setZero();
   const size_t n = static_cast<size_t>(m.steps);
   for (auto* v : {&p->rx, &p->ry, &p->rvx, &p->rvy, &p->rf}) v->resize(n);
   for (size_t i = 0; i < n; ++i) {
@@ -184,6 +194,17 @@ void fill_nlp_problem(const NlpModel& m, const ControllerInput& in, double ref_o
   }
 }
 
+Vec2 disturbance_torque(const NlpModel& m, const Vec2& q, const Vec2& dist_m_s2) {
+  const plant::ArmTerms<double> t = plant::arm_kinematics(m.arm, q);
+  const Mat2 j = plant::jacobian(t);
+  if (std::abs(j.determinant()) < 1e-9) return Vec2::Zero();
+  return plant::mass_matrix(t) * j.inverse() * dist_m_s2;
+}
+
+void set_disturbance(const NlpModel& m, const Vec2& dist_m_s2, NlpProblem* p) {
+  p->tau_held_nm = disturbance_torque(m, p->q0_rad, dist_m_s2);
+}
+
 NlpProblem nlp_problem(const NlpModel& m, const ControllerInput& in, double ref_offset_s) {
   NlpProblem p;
   fill_nlp_problem(m, in, ref_offset_s, &p);
@@ -192,7 +213,7 @@ NlpProblem nlp_problem(const NlpModel& m, const ControllerInput& in, double ref_
 
 double nlp_objective(const NlpModel& m, const NlpProblem& p, const double* tau, double* grad, NlpTrajectory* traj) {
   const int n = m.steps;
-  const Ctx ctx = context(m, p.tau_friction_nm);
+  const Ctx ctx = context(m, p.tau_held_nm);
   if (traj) {
     traj->tip_m.assign(static_cast<size_t>(n), Vec2::Zero());
     traj->tip_vel_m_s.assign(static_cast<size_t>(n), Vec2::Zero());
@@ -268,7 +289,7 @@ double nlp_objective(const NlpModel& m, const NlpProblem& p, const double* tau, 
 
 void nlp_gauss_newton(const NlpModel& m, const NlpProblem& p, const double* tau, Eigen::MatrixXd* h) {
   const int n = m.steps, nv = 2 * n;
-  const Ctx ctx = context(m, p.tau_friction_nm);
+  const Ctx ctx = context(m, p.tau_held_nm);
   // H = 2 Σ_k (∂y_k/∂T)ᵀ Q1 (∂y_k/∂T) + 2 Q2 (eq 5.35's residuals), in O(N²) rather than as a sum of
   // dense products. With the step Jacobians A_k = ∂w_{k+1}/∂w_k, B_k = ∂w_{k+1}/∂τ_k, the output
   // Jacobian C_k = ∂y_k/∂w_k and Q̃_k = 2 C_kᵀ Q1 C_k: the forward sensitivities S_{k+1} = A_k S_k +
@@ -573,7 +594,8 @@ NlpSolver::~NlpSolver() = default;
 
 void NlpSolver::update_model(const plant::ArmParams& arm, const Vec2& kinetic_nm, const WallModel& wall) {
   model_.arm = arm;
-  model_.kinetic_nm = kinetic_nm;
+  model_.friction.kinetic_nm = kinetic_nm;
+  model_.friction.static_nm = model_.static_friction_ratio * kinetic_nm;
   model_.wall = wall;
 }
 

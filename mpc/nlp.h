@@ -1,8 +1,12 @@
 // The full-horizon NLP of eq 5.34-5.36, solved with Ipopt OUT of the loop: every joint torque
 // τ_0..τ_{N-1} of the horizon is free, the torque limits are Ipopt variable bounds, the objective is
-// eq 5.35 over the joint-space rigid-body prediction (semi-implicit Euler, eq 5.31 with the velocity
-// first) with the smoothed contact law of eq 2.26 and a smooth surface friction, so that the
-// objective is C1 and its gradient (exact, by the adjoint of the discrete rollout) exists everywhere.
+// eq 5.35 over the joint-space prediction (semi-implicit Euler, eq 5.31 with the velocity first) of
+// the plant's own model (plant/arm.h, plant/contact.h, plant/friction.h: the arm, the wall's
+// restitution law, surface friction, joint Coulomb friction with its Stribeck excess) with the
+// controller's parameters, regularized where a smooth objective needs it (eq 2.26's smoothed onset,
+// tanh for the signs of the friction laws; docs/controllers.md, "The NLP's model and the plant's"),
+// so that the objective is C1 and its gradient (exact, by the adjoint of the discrete rollout)
+// exists everywhere; a constant disturbance torque (the disturbance estimate) rides along.
 // Pure: no DDS, no files, no clock. Unlike the in-loop controllers, a solve ALLOCATES: Ipopt builds
 // its iterate vectors and KKT matrix and MUMPS its numeric workspace at every solve (re-optimizing
 // one TNLP keeps only the algorithm objects and MUMPS' symbolic analysis), the gradient and the
@@ -21,6 +25,7 @@
 
 #include "config.pb.h"
 #include "controller.h"
+#include "plant/friction.h"
 #include "predictor.h"
 
 namespace foresight::mpc {
@@ -32,10 +37,14 @@ enum class NlpHessian : uint8_t { kLimitedMemory = 0, kGaussNewton = 1 };
 // Immutable parameters of the NLP: model, wall, limits, weights, horizon and solver settings.
 struct NlpModel {
   plant::ArmParams arm;                 // identified θ1..θ3 and the link lengths (model_params)
-  Vec2 kinetic_nm = Vec2::Zero();       // θ4, θ5: joint Coulomb levels the command compensates, N·m
-  double friction_band_rad_s = 0.01;    // compensation blends linearly inside this speed (friction_compensation)
+  // Joint friction (the plant's law, plant/friction.h): τk = θ4, θ5, τs = static_friction_ratio·τk
+  // as the Stribeck excess at rest (v_s = friction.stribeck_speed_rad_s), sgn q̇ as tanh(q̇ / band).
+  plant::JointFrictionParams friction;
+  double static_friction_ratio = 1.1;   // τs / τk (kept when the θ are replaced), ≥ 1
+  double friction_band_rad_s = 0.02;    // joint friction's regularization width, rad/s
+  bool joint_friction = true;           // the friction in the dynamics (false: none; a caller holds its own)
   WallModel wall;                       // the controller's belief about the wall
-  double smooth_width_m = 2.0e-4;       // eq 2.26 ε: penetration over which the stiffness builds up, m
+  double smooth_width_m = 5.0e-5;       // eq 2.26 ε: penetration over which the stiffness builds up, m
   double smooth_exponent = 2.0;         // eq 2.26 δ
   double surface_band_m_s = 0.005;      // surface friction μ·P·tanh(v_t / band): band, m/s
   Vec2 limit_nm = Vec2(90.0, 10.0);     // |τ_i| ≤ limit_i, N·m
@@ -59,7 +68,9 @@ NlpModel nlp_model(const config::ControllerConfig& c);
 struct NlpProblem {
   Vec2 q0_rad = Vec2::Zero();
   Vec2 qd0_rad_s = Vec2::Zero();
-  Vec2 tau_friction_nm = Vec2::Zero();  // compensated joint friction τ̂f(q̇0), held over the horizon
+  // Constant joint torque over the horizon beside the model's: the disturbance estimate's
+  // M(q0) J(q0)⁻¹ d̂ (set_disturbance), N·m.
+  Vec2 tau_held_nm = Vec2::Zero();
   // Reference at step k = 1..N (index k - 1): position m, velocity m/s, normal force N.
   std::vector<double> rx, ry, rvx, rvy, rf;
 };
@@ -69,6 +80,12 @@ struct NlpProblem {
 NlpProblem nlp_problem(const NlpModel& m, const ControllerInput& in, double ref_offset_s = 0.0);
 // The same, into *p (its vectors keep their storage once sized: no allocation after the first).
 void fill_nlp_problem(const NlpModel& m, const ControllerInput& in, double ref_offset_s, NlpProblem* p);
+// Sets p->tau_held_nm to the joint torque of a constant Cartesian disturbance acceleration
+// dist_m_s2 (m/s², the estimate `empi` keeps): M(q0) J(q0)⁻¹ d̂, frozen at p->q0_rad as empi
+// freezes M_x (0 at a kinematic singularity).
+void set_disturbance(const NlpModel& m, const Vec2& dist_m_s2, NlpProblem* p);
+// That torque at the joint angles q_rad, N·m.
+Vec2 disturbance_torque(const NlpModel& m, const Vec2& q_rad, const Vec2& dist_m_s2);
 
 // Predicted outputs y_k = (x, y, ẋ, ẏ, f_n), k = 1..N, of one rollout.
 struct NlpTrajectory {
@@ -87,9 +104,10 @@ double nlp_objective(const NlpModel& m, const NlpProblem& p, const double* tau, 
 void nlp_gauss_newton(const NlpModel& m, const NlpProblem& p, const double* tau, Eigen::MatrixXd* h);
 
 // The model in continuous time (the acceleration behind eq 5.31's step): ẇ = f(w, τ) for the joint
-// state w = (q1, q2, q̇1, q̇2) with the compensated friction tau_f held; if not null, ∂f/∂w (4 × 4)
-// and ∂f/∂τ (4 × 2, the G(w) of eq 6.17), row-major. Exact (forward mode).
-void nlp_dynamics(const NlpModel& m, const Vec2& tau_f, const double w[4], const double tau[2], double wdot[4],
+// state w = (q1, q2, q̇1, q̇2), M q̈ = τ + τ_held − τ_f(q̇) − N + Jᵀ f_tip, with the constant torque
+// tau_held_nm (NlpProblem::tau_held_nm); if not null, ∂f/∂w (4 × 4) and ∂f/∂τ (4 × 2, the G(w) of
+// eq 6.17), row-major. Exact (forward mode).
+void nlp_dynamics(const NlpModel& m, const Vec2& tau_held_nm, const double w[4], const double tau[2], double wdot[4],
                   double* dfdw = nullptr, double* dfdtau = nullptr);
 
 // Outputs y = (x, y, ẋ, ẏ, f_n) of eq 5.25 at the joint state w; if not null, ∂y/∂w (5 × 4,
@@ -140,8 +158,9 @@ class NlpSolver {
   NlpResult solve_from(const NlpProblem& p, const std::vector<double>& tau0);
   // Forgets the warm start.
   void reset();
-  // Replaces the estimates a controller re-learns (model θ, joint Coulomb levels, wall) for the
-  // next solves; horizon, bounds and weights stay.
+  // Replaces the estimates a controller re-learns (model θ, joint Coulomb levels τk, the static
+  // levels following at static_friction_ratio, wall) for the next solves; horizon, bounds and
+  // weights stay.
   void update_model(const plant::ArmParams& arm, const Vec2& kinetic_nm, const WallModel& wall);
   const NlpModel& model() const { return model_; }
 

@@ -16,6 +16,7 @@ NlpControllerParams nlp_controller_params(const config::ControllerConfig& c) {
   p.estimate_wall = !c.nlp().fixed_wall();
   p.cap_reference = !c.nlp().uncapped_reference();
   if (c.empi().contact_preload_n() > 0) p.preload_n = c.empi().contact_preload_n();
+  p.disturbance_gain = std::max(0.0, c.nlp().disturbance_gain());
   return p;
 }
 
@@ -34,7 +35,10 @@ void NlpController::reset() {
   solver_.reset();
   wall_ = model0_.wall;
   arm_ = model0_.arm;
-  kinetic_nm_ = model0_.kinetic_nm;
+  kinetic_nm_ = model0_.friction.kinetic_nm;
+  dist_m_s2_.setZero();
+  v_pred_.setZero();
+  have_pred_ = false;
   wall_est_.reset(wall_.x_wall_m);
   solver_.update_model(arm_, kinetic_nm_, wall_);
   have_plan_ = false;
@@ -73,11 +77,18 @@ void NlpController::step(const ControllerInput& in, ControllerOutput* out) {
   const Vec2 x0 = plant::tip_position(at);
   const Vec2 v0 = plant::tip_velocity(at);
   if (params_.estimate_wall) update_wall(in, x0, v0);
+  if (params_.disturbance_gain > 0 && have_pred_) {
+    // As empi: the velocity innovation over the last period → a constant disturbance acceleration.
+    dist_m_s2_ += params_.disturbance_gain * (v0 - v_pred_) / params_.period_s;
+    const double cap = params_.disturbance_cap_m_s2;
+    dist_m_s2_ = dist_m_s2_.cwiseMax(Vec2(-cap, -cap)).cwiseMin(Vec2(cap, cap));
+  }
   ++since_solve_;
   uint32_t iterations = 0;
   if (!have_plan_ || since_solve_ >= params_.resolve_steps) {
     solver_.update_model(arm_, kinetic_nm_, wall_);
     fill_nlp_problem(solver_.model(), in, 0.0, &problem_);
+    set_disturbance(solver_.model(), dist_m_s2_, &problem_);
     if (params_.cap_reference) {
       for (size_t i = 0; i < problem_.rx.size(); ++i) {
         RefSample r;
@@ -115,6 +126,19 @@ void NlpController::step(const ControllerInput& in, ControllerOutput* out) {
     tau = plan_.tau_nm[static_cast<size_t>(k)];
   }
   if (clamp_torque(solver_.model().limit_nm, &tau)) ++clamped_;
+  if (params_.disturbance_gain > 0) {
+    // The tip velocity the model predicts one control period ahead under this torque (one
+    // semi-implicit Euler step from the measured state), for the next step's innovation.
+    const NlpModel& m = solver_.model();
+    const double w[4] = {in.q_rad[0], in.q_rad[1], in.qd_rad_s[0], in.qd_rad_s[1]};
+    const double u[2] = {tau[0], tau[1]};
+    double wd[4];
+    nlp_dynamics(m, disturbance_torque(m, in.q_rad, dist_m_s2_), w, u, wd);
+    const Vec2 qd1 = in.qd_rad_s + params_.period_s * Vec2(wd[2], wd[3]);
+    const Vec2 q1 = in.q_rad + params_.period_s * qd1;
+    v_pred_ = plant::tip_velocity(plant::arm_terms(m.arm, q1, qd1));
+    have_pred_ = true;
+  }
   out->tau_nm = tau;
   out->cost = have_plan_ ? plan_.cost : 0.0;
   out->iterations = iterations;

@@ -5,7 +5,8 @@
 // between (each τ_k held for one NLP step); the schedule is counted in control steps, never timed,
 // so a run is deterministic. The wall's position and stiffness are re-estimated from the force
 // estimator's onset and the measured force with the same estimator `empi` uses
-// (mpc/wall_estimator.h). step() allocates on the steps it solves (Ipopt's iterates, MUMPS'
+// (mpc/wall_estimator.h), and a constant disturbance acceleration d̂ from the velocity innovation
+// with `empi`'s observer law; every solve starts from both. step() allocates on the steps it solves (Ipopt's iterates, MUMPS'
 // workspace, the result's vectors), not on the steps in between.
 #pragma once
 
@@ -25,6 +26,8 @@ struct NlpControllerParams {
   bool estimate_wall = true;      // re-estimate wall position and stiffness (WallEstimator)
   bool cap_reference = true;      // x_d ≤ x_wall − R + f_d / K (capped_reference, as empi)
   double preload_n = 1.0;         // a capped reference that runs into the wall asks at least this force, N
+  double disturbance_gain = 0.0;  // the disturbance observer's gain (empi's law; 0: off)
+  double disturbance_cap_m_s2 = 20.0;  // |d̂| bound per axis, m/s² (as empi)
 };
 
 // The NLP controller; not copyable (owns an Ipopt application).
@@ -49,6 +52,8 @@ class NlpController final : public Controller {
   uint64_t max_iteration_solves() const { return max_iteration_solves_; }
   // Current wall belief (position of the plane, m; stiffness, N/m).
   const WallModel& wall() const { return wall_; }
+  // Current disturbance estimate d̂ (a constant Cartesian acceleration the model lacks), m/s².
+  const Vec2& disturbance_m_s2() const { return dist_m_s2_; }
   // The latest solution (its torque plan and prediction).
   const NlpResult& last_solution() const { return plan_; }
 
@@ -66,6 +71,9 @@ class NlpController final : public Controller {
   NlpResult plan_;
   bool have_plan_ = false;
   int since_solve_ = 0;            // control steps since the plan's solve
+  Vec2 dist_m_s2_ = Vec2::Zero();  // disturbance estimate d̂, m/s²
+  Vec2 v_pred_ = Vec2::Zero();     // tip velocity the model predicted for now at the last step, m/s
+  bool have_pred_ = false;         // v_pred_ holds a prediction (false only before the first step)
   uint64_t solves_ = 0, failures_ = 0, max_iteration_solves_ = 0, clamped_ = 0;
 };
 
@@ -73,8 +81,8 @@ class NlpController final : public Controller {
 std::unique_ptr<Controller> make_nlp_controller(const config::ControllerConfig& c);
 
 // Its settings from a configuration (nlp.resolve_steps, nlp.fixed_wall, nlp.uncapped_reference,
-// empi.contact_preload_n, runtime.control_period_s); resolve_steps 0 means one NLP step of control
-// periods.
+// nlp.disturbance_gain, empi.contact_preload_n, runtime.control_period_s); resolve_steps 0 means one
+// NLP step of control periods.
 NlpControllerParams nlp_controller_params(const config::ControllerConfig& c);
 
 

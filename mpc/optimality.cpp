@@ -40,9 +40,10 @@ OptimalityGap OptimalityGapSolver::evaluate(const OptimalityStep& s) {
   WallModel wall = model_.wall;
   if (s.wall_x_m > 0) wall.x_wall_m = s.wall_x_m;
   if (s.stiffness_n_m > 0) wall.stiffness_n_m = s.stiffness_n_m;
-  solver_.update_model(model_.arm, model_.kinetic_nm, wall);
+  solver_.update_model(model_.arm, model_.friction.kinetic_nm, wall);
   const NlpModel& m = solver_.model();
   fill_nlp_problem(m, s.in, s.ref_offset_s, &problem_);
+  set_disturbance(m, s.disturbance_m_s2, &problem_);
   OptimalityGap g;
   g.phase = classify_phase(s.in.in_contact, reference_at(s.in, s.ref_offset_s));
   g.controller_cost = held_torque_cost(m, problem_, s.command_tau_nm);

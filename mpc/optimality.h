@@ -41,6 +41,7 @@ struct OptimalityStep {
   double ref_offset_s = 0.0;          // the preview is this much older than the state, s
   double wall_x_m = 0.0;              // the controller's wall belief then (0: the model's), m
   double stiffness_n_m = 0.0;         // …and its stiffness (0: the model's), N/m
+  Vec2 disturbance_m_s2 = Vec2::Zero();  // …and its disturbance estimate (the NLP starts from it), m/s²
 };
 
 // What the comparison found (costs of eq 5.35 over the same horizon, model and reference).

@@ -27,7 +27,7 @@ void reference(const ShootingProblem& p, double u, double r[5]) {
 Vec2 stationary_torque(const ShootingModel& m, const ShootingProblem& p, const double* w, const double* lam) {
   double f[4], g[8];
   const double zero[2] = {0.0, 0.0};
-  nlp_dynamics(m.nlp, p.tau_friction_nm, w, zero, f, nullptr, g);
+  nlp_dynamics(m.nlp, -p.tau_friction_nm, w, zero, f, nullptr, g);
   Vec2 tau;
   for (int c = 0; c < 2; ++c) {
     double s = 0.0;
@@ -44,7 +44,7 @@ Vec8 rhs(const ShootingModel& m, const ShootingProblem& p, double u, const Vec8&
   const double* lam = z.data() + 4;
   const Vec2 tau = stationary_torque(m, p, w, lam);
   double f[4], a[16], y[5], c[20], r[5];
-  nlp_dynamics(m.nlp, p.tau_friction_nm, w, tau.data(), f, a, nullptr);
+  nlp_dynamics(m.nlp, -p.tau_friction_nm, w, tau.data(), f, a, nullptr);
   nlp_outputs(m.nlp, w, y, c);
   reference(p, u, r);
   Vec8 dz;
@@ -120,6 +120,8 @@ bool shoot(const ShootingModel& m, const ShootingProblem& p, const Vec4& lambda0
 ShootingModel thesis_shooting_model(const config::ControllerConfig& c) {
   ShootingModel m;
   m.nlp = nlp_model(c);
+  m.nlp.joint_friction = false;
+  m.compensation_band_rad_s = c.empi().friction_band_rad_s() > 0 ? c.empi().friction_band_rad_s() : 0.01;
   m.nlp.q1 = {1e5, 1e5, 0.2, 0.2, 100.0};  // eq 6.27
   m.nlp.q2 = Vec2(0.03, 0.03);
   m.horizon_s = 0.05;
@@ -130,8 +132,8 @@ ShootingModel thesis_shooting_model(const config::ControllerConfig& c) {
 ShootingProblem shooting_problem(const ShootingModel& m, const ControllerInput& in) {
   ShootingProblem p;
   p.w0 << in.q_rad, in.qd_rad_s;
-  p.tau_friction_nm = friction_compensation(m.nlp.kinetic_nm[0], m.nlp.kinetic_nm[1], in.qd_rad_s,
-                                            m.nlp.friction_band_rad_s);
+  p.tau_friction_nm = friction_compensation(m.nlp.friction.kinetic_nm[0], m.nlp.friction.kinetic_nm[1], in.qd_rad_s,
+                                            m.compensation_band_rad_s);
   const size_t n = static_cast<size_t>(m.steps + 1);
   for (auto* v : {&p.rx, &p.ry, &p.rvx, &p.rvy, &p.rf}) v->assign(n, 0.0);
   for (size_t k = 0; k < n; ++k) {

@@ -25,7 +25,8 @@ using Vec4 = Eigen::Matrix<double, 4, 1>;
 // Immutable parameters of the shooting method. The arm, wall and smoothed contact law are those of
 // the NLP (mpc/nlp.h); q1 (on x, y, ẋ, ẏ, f_n) and q2 (> 0) weigh the integral cost of eq 5.27.
 struct ShootingModel {
-  NlpModel nlp;                       // arm, wall, contact smoothing, weights (q1, q2 > 0)
+  NlpModel nlp;                       // arm, wall, contact smoothing, weights (q1, q2 > 0); its joint friction off
+  double compensation_band_rad_s = 0.01;  // the held compensation blends linearly inside this speed (friction_compensation)
   double horizon_s = 0.05;            // T_h (eq 6.27: 0.05 s)
   int steps = 50;                     // RK4 steps over the horizon
   uint32_t max_iterations = 20;       // Newton corrections of λ0
@@ -37,13 +38,14 @@ struct ShootingModel {
 };
 
 // The thesis's tuning of §6.3.1 (eq 6.27: Q1 = diag(1e5, 1e5, 0.2, 0.2, 100), Q2 = 0.03 I,
-// T_h = 0.05 s) on the NLP model of a configuration.
+// T_h = 0.05 s) on the NLP model of a configuration, with the thesis's joint friction: the kinetic
+// compensation at the measured speed, held (empi.friction_band_rad_s), not the NLP's in-model law.
 ShootingModel thesis_shooting_model(const config::ControllerConfig& c);
 
 // One problem: the measured state and the reference at the RK4 grid t_k = k·T_h/steps, k = 0..steps.
 struct ShootingProblem {
   Vec4 w0 = Vec4::Zero();               // (q1, q2, q̇1, q̇2)
-  Vec2 tau_friction_nm = Vec2::Zero();  // compensated joint friction, held
+  Vec2 tau_friction_nm = Vec2::Zero();  // compensated joint friction τ̂f(q̇0), held (the thesis's model)
   std::vector<double> rx, ry, rvx, rvy, rf;
 };
 

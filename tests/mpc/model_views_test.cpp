@@ -59,6 +59,14 @@ config::PlantConfig frictionless_plant() {
   return cfg;
 }
 
+// The plant with Stribeck joint friction (τs = 1.1 τk decaying over 0.01 rad/s), the law the NLP
+// regularizes.
+config::PlantConfig stribeck_plant() {
+  config::PlantConfig cfg = default_plant();
+  cfg.mutable_friction()->set_model(config::STRIBECK);
+  return cfg;
+}
+
 // The tip acceleration the Cartesian predictor integrates: c + M_x⁻¹ f_tip, f_tip the plant's wall
 // reaction (−P, F_t) at that state.
 Vec2 plant_tip_accel(const Case& c, const Vec2& cmd) {
@@ -154,27 +162,33 @@ TEST(ModelViews, JointPredictorSeesThePlantsArmAndContact) {
   }
 }
 
-// The NLP's model with the plant's parameters where it has them and its regularizations off (no
-// smoothed onset, friction bands far below the speeds of the cases).
+// The NLP's model with the plant's parameters where it has them (arm, wall, joint friction) and its
+// regularizations off (no smoothed onset, friction bands far below the speeds of the cases).
 NlpModel nlp_like(const plant::PlantModel& pm) {
   NlpModel m = nlp_model(default_controller("empi"));
   m.arm = pm.arm;
   m.wall = pm.contact;
+  m.friction = pm.friction;
   m.smooth_width_m = 0.0;
   m.surface_band_m_s = 1e-9;
+  m.friction_band_rad_s = 1e-9;
   return m;
 }
 
 TEST(ModelViews, NlpSeesThePlantsAccelerationsOutputsAndDerivatives) {
-  Cases cases(frictionless_plant());
+  Cases cases(stribeck_plant());
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-5.0, 5.0);
   for (int n = 0; n < 300; ++n) {
     const Case c = cases.next();
     const NlpModel m = nlp_like(c.plant);
     const double w[4] = {c.q[0], c.q[1], c.qd[0], c.qd[1]};
     const double tau[2] = {c.tau[0], c.tau[1]};
+    // The disturbance estimate's torque rides along: the plant sees it as more torque.
+    const Vec2 held = disturbance_torque(m, c.q, Vec2(u(rng), u(rng)));
     double wdot[4], dfdw[16], dfdtau[8];
-    nlp_dynamics(m, Vec2::Zero(), w, tau, wdot, dfdw, dfdtau);
-    const plant::SlidingRhs r = plant::sliding_rhs(c.plant, c.q, c.qd, c.tau, c.plant.contact.restitution);
+    nlp_dynamics(m, held, w, tau, wdot, dfdw, dfdtau);
+    const plant::SlidingRhs r = plant::sliding_rhs(c.plant, c.q, c.qd, c.tau + held, c.plant.contact.restitution);
     EXPECT_EQ(wdot[0], c.qd[0]);
     EXPECT_EQ(wdot[1], c.qd[1]);
     EXPECT_LT((Vec2(wdot[2], wdot[3]) - r.qdd_rad_s2).norm(), 1e-12 * (1.0 + r.qdd_rad_s2.norm()));
@@ -198,7 +212,8 @@ TEST(ModelViews, NlpSeesThePlantsAccelerationsOutputsAndDerivatives) {
         tm[k - 4] -= h;
       }
       const double e = c.plant.contact.restitution;
-      const plant::SlidingRhs rp = plant::sliding_rhs(c.plant, qp, qdp, tp, e), rm = plant::sliding_rhs(c.plant, qm, qdm, tm, e);
+      const plant::SlidingRhs rp = plant::sliding_rhs(c.plant, qp, qdp, tp + held, e),
+                              rm = plant::sliding_rhs(c.plant, qm, qdm, tm + held, e);
       for (int i = 0; i < 2; ++i) {
         const double fd = (rp.qdd_rad_s2[i] - rm.qdd_rad_s2[i]) / (2 * h);
         const double ad = k < 4 ? dfdw[4 * (2 + i) + k] : dfdtau[2 * (2 + i) + (k - 4)];
@@ -215,7 +230,7 @@ TEST(ModelViews, NlpSeesThePlantsAccelerationsOutputsAndDerivatives) {
 // What the optimality gap evaluates (nlp_objective's rollout) is the plant's acceleration integrated
 // by the NLP's step (semi-implicit Euler).
 TEST(ModelViews, NlpRolloutStepsThePlantsAcceleration) {
-  Cases cases(frictionless_plant());
+  Cases cases(stribeck_plant());
   for (int n = 0; n < 100; ++n) {
     const Case c = cases.next();
     NlpModel m = nlp_like(c.plant);

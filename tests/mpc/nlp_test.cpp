@@ -47,6 +47,13 @@ NlpProblem free_problem(const NlpModel& m) {
 NlpProblem contact_problem(const NlpModel& m) {
   return problem_at(m, Vec2(0.39025, -0.02), Vec2(0.002, 0.075), Vec2(0.3903, -0.02), Vec2(0.0, 0.075), 10.0);
 }
+// Pressed 0.2 mm into the wall nearly at rest (the joints inside the friction's regularization
+// band, where its tanh and Stribeck excess bend), 10 N requested, with a disturbance estimate.
+NlpProblem hold_problem(const NlpModel& m) {
+  NlpProblem p = problem_at(m, Vec2(0.3902, -0.05), Vec2(1e-4, 5e-4), Vec2(0.3902, -0.05), Vec2::Zero(), 10.0);
+  set_disturbance(m, Vec2(0.4, -0.3), &p);
+  return p;
+}
 
 // A seeded random sequence inside the bounds (a fraction of each limit).
 std::vector<double> random_torques(const NlpModel& m, uint64_t seed, double fraction) {
@@ -76,37 +83,49 @@ double gradient_error(const NlpModel& m, const NlpProblem& p, std::vector<double
   return std::sqrt(num / den);
 }
 
-std::vector<double> pressing_torques(const NlpModel& m, const NlpProblem& pc);
+std::vector<double> pressing_torques(const NlpModel& m, const NlpProblem& pc, double fraction = 0.002);
 
-TEST(Nlp, GradientMatchesFiniteDifferencesInFreeMotionAndInContact) {
+TEST(Nlp, GradientMatchesFiniteDifferencesInFreeMotionInContactAndNearRest) {
   const NlpModel m = default_model();
   ASSERT_EQ(m.steps, 20);
-  const NlpProblem pf = free_problem(m), pc = contact_problem(m);
-  // In contact: the torque that holds about 12 N on the wall (Jᵀ f + τ̂f) plus a small random part,
-  // so that the tip stays pressed over the horizon.
+  const NlpProblem pf = free_problem(m), pc = contact_problem(m), ph = hold_problem(m);
+  // In contact: the torque that holds about 12 N on the wall (Jᵀ f + the model's friction) plus a
+  // small random part, so that the tip stays pressed over the horizon.
   const std::vector<double> tf = random_torques(m, 1, 0.05);
-  const std::vector<double> tc = pressing_torques(m, pc);
+  const std::vector<double> tc = pressing_torques(m, pc), th = pressing_torques(m, ph, 0.01);
   NlpTrajectory tr;
   nlp_objective(m, pc, tc.data(), nullptr, &tr);
   ASSERT_GT(*std::min_element(tr.force_n.begin(), tr.force_n.end()), 1.0) << "the contact case left the wall";
+  nlp_objective(m, ph, th.data(), nullptr, &tr);
+  ASSERT_GT(*std::min_element(tr.force_n.begin(), tr.force_n.end()), 1.0) << "the hold case left the wall";
+  // Near rest the joints stay inside the friction's regularization band for some of the horizon.
+  double slowest = 1e9;
+  for (const Vec2& qd : tr.qd_rad_s) slowest = std::min(slowest, qd.cwiseAbs().minCoeff());
+  ASSERT_LT(slowest, m.friction_band_rad_s) << "the hold case never comes near rest";
   nlp_objective(m, pf, tf.data(), nullptr, &tr);
   ASSERT_EQ(*std::max_element(tr.force_n.begin(), tr.force_n.end()), 0.0) << "the free case touched the wall";
   EXPECT_LT(gradient_error(m, pf, tf, 1e-4), 1e-5);
   EXPECT_LT(gradient_error(m, pc, tc, 1e-4), 1e-5);
+  EXPECT_LT(gradient_error(m, ph, th, 1e-4), 1e-5);
 }
 
-// The torque sequence that holds about 12 N on the wall in the contact problem, plus a small random
-// part (the tip stays pressed over the horizon).
-std::vector<double> pressing_torques(const NlpModel& m, const NlpProblem& pc) {
-  std::vector<double> tc = random_torques(m, 2, 0.002);
-  const Vec2 hold = plant::jacobian(m.arm, pc.q0_rad).transpose() * Vec2(12.0, 0.0) + pc.tau_friction_nm;
+// The torque sequence that holds about 12 N on the wall in a contact problem (Jᵀ f and the model's
+// joint friction at the start, less the disturbance torque), plus a random part of `fraction` of
+// the limits.
+std::vector<double> pressing_torques(const NlpModel& m, const NlpProblem& pc, double fraction) {
+  std::vector<double> tc = random_torques(m, 2, fraction);
+  Vec2 hold = plant::jacobian(m.arm, pc.q0_rad).transpose() * Vec2(12.0, 0.0) - pc.tau_held_nm;
+  for (int i = 0; i < 2; ++i) hold[i] += plant::smooth_joint_friction(m.friction, i, pc.qd0_rad_s[i], m.friction_band_rad_s);
   for (size_t i = 0; i < tc.size(); ++i) tc[i] += hold[static_cast<int>(i % 2)];
   return tc;
 }
 
+// Ipopt's own derivative checker on the NLP's model (the plant's, regularized: joint friction with
+// its Stribeck excess, the restitution law, surface friction, a disturbance torque), in free motion,
+// sliding in contact and holding near rest.
 TEST(Nlp, IpoptDerivativeCheckerFindsNoErrorInTheGradient) {
   const NlpModel m = default_model();
-  const NlpProblem pf = free_problem(m), pc = contact_problem(m);
+  const NlpProblem pf = free_problem(m), pc = contact_problem(m), ph = hold_problem(m);
   // Ipopt differences one-sided with a relative step of 1e-8: on this objective (curvature up to
   // ~1e5 per (N·m)², the last torques of the horizon in contact) that alone is ~5e-4 of truncation
   // error, so the checker's tolerance is 5e-3 (the central differences above hold the gradient to
@@ -115,6 +134,8 @@ TEST(Nlp, IpoptDerivativeCheckerFindsNoErrorInTheGradient) {
   EXPECT_EQ(f.errors, 0) << f.log;
   const NlpDerivativeCheck c = nlp_derivative_check(m, pc, pressing_torques(m, pc), 5e-3);
   EXPECT_EQ(c.errors, 0) << c.log;
+  const NlpDerivativeCheck h = nlp_derivative_check(m, ph, pressing_torques(m, ph, 0.01), 5e-3);
+  EXPECT_EQ(h.errors, 0) << h.log;
   // The checker does compare: at a relative tolerance below what central differences can resolve,
   // it flags entries.
   EXPECT_GT(nlp_derivative_check(m, pc, pressing_torques(m, pc), 1e-13).errors, 0);
@@ -327,12 +348,21 @@ TEST(Nlp, ModelFromTheConfiguration) {
   EXPECT_DOUBLE_EQ(m.q1[1], 1e6);
   EXPECT_EQ(m.max_iterations, 100u);
   EXPECT_EQ(m.hessian, NlpHessian::kGaussNewton);
+  // The plant's joint friction law with the identified kinetic levels and the static ratio.
+  EXPECT_EQ(m.friction.model, config::STRIBECK);
+  EXPECT_DOUBLE_EQ(m.friction.kinetic_nm[0], c.model().theta(3));
+  EXPECT_DOUBLE_EQ(m.friction.static_nm[1], 1.1 * c.model().theta(4));
+  EXPECT_DOUBLE_EQ(m.friction_band_rad_s, 0.02);
+  EXPECT_TRUE(m.joint_friction);
   c.mutable_nlp()->set_hessian("limited-memory");
   EXPECT_EQ(nlp_model(c).hessian, NlpHessian::kLimitedMemory);
   c.mutable_nlp()->set_hessian("newton");
   EXPECT_THROW(nlp_model(c), std::invalid_argument);
   c.mutable_nlp()->set_hessian("");
   c.mutable_nlp()->set_step_s(0.0);
+  EXPECT_THROW(nlp_model(c), std::invalid_argument);
+  c.mutable_nlp()->set_step_s(0.002);
+  c.mutable_nlp()->set_static_friction_ratio(0.9);  // static friction below the kinetic
   EXPECT_THROW(nlp_model(c), std::invalid_argument);
 }
 

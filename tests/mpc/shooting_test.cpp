@@ -70,7 +70,7 @@ ModelLoop run_model(const ShootingModel& m, double t0_s, double t1_s, double per
     const double h = period_s / sub;
     auto f = [&](const Vec4& x) {
       Vec4 d;
-      nlp_dynamics(m.nlp, p.tau_friction_nm, x.data(), r.tau0_nm.data(), d.data());
+      nlp_dynamics(m.nlp, -p.tau_friction_nm, x.data(), r.tau0_nm.data(), d.data());
       return d;
     };
     for (int i = 0; i < sub; ++i) {
