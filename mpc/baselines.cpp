@@ -14,7 +14,7 @@ SwitchingController::SwitchingController(const config::ControllerConfig& c, Law 
       arm_(model_params(c)),
       tk_nm_{c.model().theta(3), c.model().theta(4)},
       limit_nm_(c.torque_limit_nm(0), c.torque_limit_nm(1)),
-      period_s_(c.runtime().control_period_s() > 0 ? c.runtime().control_period_s() : 0.001),
+      period_s_(c.runtime().control_period_s()),
       wall_x_m_(c.model_environment().wall_x_m()),
       stiffness_n_m_(c.model_environment().stiffness_n_m()) {
   const auto& im = c.impedance();

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <string>
+#include <utility>
 
 #include "mpc/controller.h"
 #include "plant/plant_config.h"
@@ -45,6 +46,26 @@ config::ControllerConfig default_controller(const std::string& kind) {
   em->set_max_iterations(40);
   em->set_tolerance(1e-6);
   em->set_friction_band_rad_s(0.01);
+  // Every other setting at the value the law uses: none of them stands for another value. Those
+  // only `empi` reads (the thesis's law and `pi` have none of its additions) are `empi`'s own
+  // where they are not a switch; the switches (gains, speeds, costs) are off here.
+  em->set_predicted_band_rad_s(0.01);  // as friction_band_rad_s
+  em->set_static_friction_ratio(1.0);
+  em->set_stick_band_rad_s(0.002);
+  em->set_surface_band_m_s(0.002);
+  em->set_contact_preload_n(1.0);      // `empi` and `nlp`
+  em->set_contact_force_n(1.0);
+  em->set_contact_release_s(0.05);
+  em->set_force_rise_s(0.03);
+  em->set_force_lag_s(0.012);          // the force filter's lag (docs/estimators.md), as stiffness_delay_s
+  em->set_wall_reset_sigma_m(6e-4);
+  em->set_seek_ramp_m(1e-4);
+  em->set_approach_decel_m_s2(10.0);
+  // The wall estimator (mpc/wall_estimator.h; `empi` and `nlp`).
+  em->set_stiffness_delay_s(0.012);
+  em->set_stiffness_forgetting(0.999);
+  em->set_wall_sigma_m(1e-4);
+  em->set_stiffness_sigma(1.0);
   if (kind == "empi") {  // the improved law (mpc/empi.h); tuning from the closed-loop fixture
     em->set_max_iterations(6);
     em->set_tolerance(1e-4);
@@ -84,6 +105,8 @@ config::ControllerConfig default_controller(const std::string& kind) {
   nl->set_max_iterations(100);
   nl->set_solve_period_s(0.05);
   nl->set_hessian("gauss-newton");
+  nl->set_resolve_steps(2);  // one NLP step (nlp.step_s) of control periods
+  nl->set_warm_mu_init(1e-6);
   return c;
 }
 
@@ -116,8 +139,7 @@ void validate(const config::ControllerConfig& k, const ConfigSource* src) {
   c.count("bfgs.q1", 5, 5).non_negative("bfgs.q1").positive("bfgs.horizon_s").positive("bfgs.step_s");
   c.count("nlp.q1", 5, 5).non_negative("nlp.q1").count("nlp.q2", 2, 2).non_negative("nlp.q2").positive("nlp.horizon_s")
       .positive("nlp.step_s").positive("nlp.solve_period_s").in_range("nlp.max_iterations", 1, 100000)
-      .one_of("nlp.hessian", {"", "gauss-newton", "limited-memory"}).non_negative("nlp.warm_mu_init")
-      .finite("nlp.warm_mu_init");
+      .one_of("nlp.hessian", {"", "gauss-newton", "limited-memory"});
   if (k.nlp().step_s() > 0 && k.nlp().resolve_steps() > std::llround(k.nlp().horizon_s() / k.nlp().step_s()))
     c.fail("nlp.resolve_steps", "must be at most the horizon's steps (nlp.horizon_s / nlp.step_s)");
   if (k.nlp().step_s() > 0 && k.nlp().horizon_s() / k.nlp().step_s() > 400.5)
@@ -129,21 +151,43 @@ void validate(const config::ControllerConfig& k, const ConfigSource* src) {
       .non_negative("hybrid.kp_n_m").non_negative("hybrid.kd_n_s_m").non_negative("hybrid.force_kp")
       .non_negative("hybrid.force_ki")
       .non_negative("empi.gamma_x").non_negative("empi.gamma_v").non_negative("empi.gamma_f")
-      .non_negative("empi.tolerance").non_negative("empi.disturbance_gain")
-      .non_negative("empi.friction_band_rad_s").non_negative("empi.contact_preload_n").non_negative("empi.force_ki")
+      .non_negative("empi.disturbance_gain").non_negative("empi.contact_preload_n").non_negative("empi.force_ki")
       .non_negative("empi.stiffness_gate_floor_m").non_negative("empi.seek_speed_m_s").non_negative("empi.seek_margin_m")
-      .non_negative("empi.seek_ramp_m")
-      .non_negative("empi.approach_speed_m_s").non_negative("empi.approach_margin_m")
-      .non_negative("empi.approach_decel_m_s2").non_negative("empi.dither_nm")
-      .non_negative("empi.dither_band_rad_s")
-      .non_negative("empi.predicted_band_rad_s").non_negative("empi.static_friction_ratio")
-      .non_negative("empi.stick_band_rad_s").non_negative("empi.surface_band_m_s")
-      .non_negative("empi.stiffness_delay_s").in_range("empi.stiffness_forgetting", 0.0, 1.0)
-      .non_negative("empi.wall_sigma_m").non_negative("empi.stiffness_sigma")
+      .non_negative("empi.approach_speed_m_s").non_negative("empi.approach_margin_m").non_negative("empi.dither_nm")
+      .non_negative("empi.dither_band_rad_s").in_range("empi.stiffness_forgetting", 0.0, 1.0)
       .non_negative("empi.contact_preload_depth_m").non_negative("empi.gap_cost_n").non_negative("empi.torque_step_nm")
-      .non_negative("empi.wall_reset_sigma_m")
-      .count("bfgs.q2", 0, 2).non_negative("bfgs.q2").non_negative("bfgs.tolerance")
-      .in_range("bfgs.max_iterations", 0, 100000);
+      .non_negative("empi.force_lag_s")
+      .count("bfgs.q2", 0, 2).non_negative("bfgs.q2").in_range("bfgs.max_iterations", 1, 100000);
+  // Settings the laws divide by or need above zero, where 0 once stood for a default value: a
+  // configuration printed before every default was written out has 0 there. Refused, with what to
+  // write instead.
+  const auto& e = k.empi();
+  const std::pair<const char*, double> once_default[] = {
+      {"empi.tolerance", e.tolerance()},
+      {"empi.friction_band_rad_s", e.friction_band_rad_s()},
+      {"empi.predicted_band_rad_s", e.predicted_band_rad_s()},
+      {"empi.static_friction_ratio", e.static_friction_ratio()},
+      {"empi.stick_band_rad_s", e.stick_band_rad_s()},
+      {"empi.surface_band_m_s", e.surface_band_m_s()},
+      {"empi.contact_force_n", e.contact_force_n()},
+      {"empi.contact_release_s", e.contact_release_s()},
+      {"empi.wall_reset_sigma_m", e.wall_reset_sigma_m()},
+      {"empi.seek_ramp_m", e.seek_ramp_m()},
+      {"empi.approach_decel_m_s2", e.approach_decel_m_s2()},
+      {"empi.stiffness_delay_s", e.stiffness_delay_s()},
+      {"empi.stiffness_forgetting", e.stiffness_forgetting()},
+      {"empi.wall_sigma_m", e.wall_sigma_m()},
+      {"empi.stiffness_sigma", e.stiffness_sigma()},
+      {"bfgs.tolerance", k.bfgs().tolerance()},
+      {"nlp.warm_mu_init", k.nlp().warm_mu_init()},
+  };
+  for (const auto& [path, v] : once_default) {
+    if (v == 0)
+      c.fail(path, "must be > 0 (got 0; 0 no longer stands for a default: write the value, as "
+                   "`foresight config --print-default controller` prints it)");
+    else
+      c.positive(path);
+  }
   c.all_finite();
   c.throw_if_any();
 }

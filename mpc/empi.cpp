@@ -61,11 +61,11 @@ WallEstimatorParams wall_estimator_params(const config::ControllerConfig& c, con
   WallEstimatorParams p;
   p.prior_stiffness_n_m = w.stiffness_n_m;
   p.radius_m = w.radius_m;
-  if (c.empi().stiffness_delay_s() > 0) p.delay_s = c.empi().stiffness_delay_s();
-  if (c.runtime().control_period_s() > 0) p.period_s = c.runtime().control_period_s();
-  if (c.empi().stiffness_forgetting() > 0) p.forgetting = c.empi().stiffness_forgetting();
-  if (c.empi().wall_sigma_m() > 0) p.wall_sigma_m = c.empi().wall_sigma_m();
-  if (c.empi().stiffness_sigma() > 0) p.stiffness_sigma = c.empi().stiffness_sigma();
+  p.delay_s = c.empi().stiffness_delay_s();
+  p.period_s = c.runtime().control_period_s();
+  p.forgetting = c.empi().stiffness_forgetting();
+  p.wall_sigma_m = c.empi().wall_sigma_m();
+  p.stiffness_sigma = c.empi().stiffness_sigma();
   p.steady_floor_m = std::max(0.0, c.empi().stiffness_gate_floor_m());
   return p;
 }
@@ -94,64 +94,66 @@ RefSample capped_reference(const WallModel& w, RefSample r, double preload_n, do
   return r;
 }
 
+EmpiParams empi_params(const config::ControllerConfig& c, EmpiMode mode) {
+  const auto& e = c.empi();
+  const bool improved = mode == EmpiMode::kImproved;  // the settings only `empi` has are off otherwise
+  EmpiParams p;
+  p.mode = mode;
+  p.arm = model_params(c);
+  p.tk_nm[0] = c.model().theta(3);
+  p.tk_nm[1] = c.model().theta(4);
+  p.limit_nm = Vec2(c.torque_limit_nm(0), c.torque_limit_nm(1));
+  p.wall = wall_model(c.model_environment());
+  p.q2 = Vec2(e.q2(0), e.q2(1));
+  p.gamma_x = e.gamma_x();
+  p.gamma_v = e.gamma_v();
+  p.gamma_f = e.gamma_f();
+  p.max_iterations = e.max_iterations();
+  p.tolerance = e.tolerance();
+  p.period_s = c.runtime().control_period_s();
+  p.friction_band_rad_s = e.friction_band_rad_s();
+  p.predicted_band_rad_s = e.predicted_band_rad_s();
+  p.static_ratio = e.static_friction_ratio();
+  p.joint_friction = improved && e.joint_friction();
+  p.disturbance_gain = improved ? e.disturbance_gain() : 0.0;
+  p.preload_n = improved ? e.contact_preload_n() : 0.0;
+  p.preload_depth_m = improved ? e.contact_preload_depth_m() : 0.0;
+  p.force_ki = improved ? e.force_ki() : 0.0;
+  p.gap_cost_n = improved ? e.gap_cost_n() : 0.0;
+  p.wall_reset_sigma_m = e.wall_reset_sigma_m();
+  p.seek_speed_m_s = improved ? std::max(0.0, e.seek_speed_m_s()) : 0.0;
+  p.seek_margin_m = std::max(0.0, e.seek_margin_m());
+  p.seek_ramp_m = e.seek_ramp_m();
+  p.approach_speed_m_s = improved ? std::max(0.0, e.approach_speed_m_s()) : 0.0;
+  p.approach_margin_m = std::max(0.0, e.approach_margin_m());
+  p.approach_decel_m_s2 = e.approach_decel_m_s2();
+  if (improved && e.dither_nm_size() == 2) p.dither_nm = Vec2(e.dither_nm(0), e.dither_nm(1)).cwiseAbs();
+  p.dither_band_rad_s = std::max(0.0, e.dither_band_rad_s());
+  p.torque_step_nm = e.torque_step_nm();
+  p.contact_force_n = e.contact_force_n();
+  p.release_decay = std::exp(-p.period_s / e.contact_release_s());
+  // force_rise_s ≤ 0: no prefilter.
+  const double rise = improved ? e.force_rise_s() : -1;
+  p.rise_w = rise > 0 ? 1.0 / rise : 0.0;
+  p.lag_steps = std::clamp(static_cast<int>(std::lround(e.force_lag_s() / p.period_s)), 0, kEmpiLagRing - 1);
+  p.wall_estimator = wall_estimator_params(c, p.wall);
+  p.step_s = e.step_s();
+  p.steps = std::clamp(static_cast<int>(std::lround(e.horizon_s() / p.step_s)), 1, kMaxHorizonSteps);
+  for (int i = 0; i < 5; ++i) p.q1[static_cast<size_t>(i)] = e.q1(i);
+  p.stick_band_rad_s = e.stick_band_rad_s();
+  p.surface_band_m_s = e.surface_band_m_s();
+  p.reevaluate = mode == EmpiMode::kPredictiveImpedance;
+  p.period_steps = std::clamp(static_cast<int>(std::lround(p.period_s / p.step_s)), 1, p.steps);
+  return p;
+}
+
 EmpiController::EmpiController(const config::ControllerConfig& c, Mode mode)
-    : mode_(mode),
-      arm_(model_params(c)),
-      tk_nm_{c.model().theta(3), c.model().theta(4)},
-      limit_nm_(c.torque_limit_nm(0), c.torque_limit_nm(1)),
-      wall0_(wall_model(c.model_environment())),
-      q2_(c.empi().q2(0), c.empi().q2(1)),
-      gamma_x_(c.empi().gamma_x()),
-      gamma_v_(c.empi().gamma_v()),
-      gamma_f_(c.empi().gamma_f()),
-      max_iterations_(std::max<uint32_t>(1, c.empi().max_iterations())),
-      tolerance_(c.empi().tolerance() > 0 ? c.empi().tolerance() : 1e-6),
-      disturbance_gain_(mode == Mode::kImproved ? c.empi().disturbance_gain() : 0.0),
-      friction_band_rad_s_(c.empi().friction_band_rad_s() > 0 ? c.empi().friction_band_rad_s() : 0.01),
-      period_s_(c.runtime().control_period_s() > 0 ? c.runtime().control_period_s() : 0.001),
-      preload_n_(mode == Mode::kImproved ? c.empi().contact_preload_n() : 0.0),
-      preload_depth_m_(mode == Mode::kImproved ? c.empi().contact_preload_depth_m() : 0.0),
-      force_ki_(mode == Mode::kImproved ? c.empi().force_ki() : 0.0),
-      predicted_band_rad_s_(c.empi().predicted_band_rad_s() > 0 ? c.empi().predicted_band_rad_s()
-                                                                 : friction_band_rad_s_),
-      static_ratio_(c.empi().static_friction_ratio() > 0 ? c.empi().static_friction_ratio() : 1.0),
-      joint_friction_(mode == Mode::kImproved && c.empi().joint_friction()),
-      gap_cost_n_(mode == Mode::kImproved ? c.empi().gap_cost_n() : 0.0),
-      wall_reset_sigma_m_(c.empi().wall_reset_sigma_m() > 0 ? c.empi().wall_reset_sigma_m() : 6e-4),
-      seek_speed_m_s_(mode == Mode::kImproved ? std::max(0.0, c.empi().seek_speed_m_s()) : 0.0),
-      seek_margin_m_(std::max(0.0, c.empi().seek_margin_m())),
-      seek_ramp_m_(c.empi().seek_ramp_m() > 0 ? c.empi().seek_ramp_m() : 1e-4),
-      approach_speed_m_s_(mode == Mode::kImproved ? std::max(0.0, c.empi().approach_speed_m_s()) : 0.0),
-      approach_margin_m_(std::max(0.0, c.empi().approach_margin_m())),
-      approach_decel_m_s2_(c.empi().approach_decel_m_s2() > 0 ? c.empi().approach_decel_m_s2() : 10.0),
-      dither_band_rad_s_(std::max(0.0, c.empi().dither_band_rad_s())),
-      torque_step_nm_(c.empi().torque_step_nm()),
-      contact_force_n_(c.empi().contact_force_n() > 0 ? c.empi().contact_force_n() : 1.0),
-      release_decay_(std::exp(-period_s_ / (c.empi().contact_release_s() > 0 ? c.empi().contact_release_s() : 0.05))),
-      wall_est_(wall_estimator_params(c, wall0_)) {
-  {
-    const double rise = mode == Mode::kImproved ? (c.empi().force_rise_s() == 0 ? 0.03 : c.empi().force_rise_s()) : -1;
-    rise_w_ = rise > 0 ? 1.0 / rise : 0.0;
-    const double lag = c.empi().force_lag_s() > 0 ? c.empi().force_lag_s()
-                       : c.empi().stiffness_delay_s() > 0 ? c.empi().stiffness_delay_s() : 0.0;
-    lag_steps_ = std::clamp(static_cast<int>(std::lround(lag / period_s_)), 0, kLagRing - 1);
-  }
-  if (mode == Mode::kImproved && c.empi().dither_nm_size() == 2)
-    dither_nm_ = Vec2(c.empi().dither_nm(0), c.empi().dither_nm(1)).cwiseAbs();
-  prob_.joint_friction = joint_friction_;
-  if (c.empi().stick_band_rad_s() > 0) prob_.stick_band_rad_s = c.empi().stick_band_rad_s();
-  if (c.empi().surface_band_m_s() > 0) prob_.surface_band_m_s = c.empi().surface_band_m_s();
-  prob_.step_s = c.empi().step_s();
-  prob_.steps = std::clamp(static_cast<int>(std::lround(c.empi().horizon_s() / prob_.step_s)), 1, kMaxHorizonSteps);
-  for (int i = 0; i < 5; ++i) prob_.q1[i] = c.empi().q1(i);
-  prob_.reevaluate = mode == Mode::kPredictiveImpedance;
-  prob_.arm = arm_;
-  period_steps_ = std::clamp(static_cast<int>(std::lround(period_s_ / prob_.step_s)), 1, prob_.steps);
+    : p_(empi_params(c, mode)), arm_(p_.arm), tk_nm_{p_.tk_nm[0], p_.tk_nm[1]}, s_(p_.wall_estimator) {
   reset();
 }
 
 const char* EmpiController::name() const {
-  switch (mode_) {
+  switch (p_.mode) {
     case Mode::kThesis: return "empi-thesis";
     case Mode::kPredictiveImpedance: return "pi";
     default: return "empi";
@@ -159,30 +161,39 @@ const char* EmpiController::name() const {
 }
 
 void EmpiController::reset() {
-  prob_.wall = wall0_;
-  wall_est_.reset(wall0_.x_wall_m);
-  prob_.dist_m_s2.setZero();
-  force_bias_n_ = 0.0;
-  chi_ = 0.0;
-  fd_filt_n_ = 0.0;
-  fd_rate_n_s_ = 0.0;
-  fd_hist_.fill(0.0);
-  fd_head_ = 0;
-  p_prev_ = Vec2(1.0, 0.0);
-  c_prev_.setZero();
-  v_pred_.setZero();
-  have_pred_ = false;
-  clamped_ = 0;
-  wall_found_m_ = wall0_.x_wall_m;
-  gov_x_m_ = std::numeric_limits<double>::quiet_NaN();
-  dither_sign_ = 1.0;
-  tau_prev_.setZero();
-  have_tau_prev_ = false;
+  PredictorProblem& pr = s_.prob;
+  pr.steps = p_.steps;
+  pr.step_s = p_.step_s;
+  pr.q1 = p_.q1;
+  pr.joint_friction = p_.joint_friction;
+  pr.stick_band_rad_s = p_.stick_band_rad_s;
+  pr.surface_band_m_s = p_.surface_band_m_s;
+  pr.reevaluate = p_.reevaluate;
+  pr.arm = arm_;
+  pr.wall = p_.wall;
+  s_.wall_est.reset(p_.wall.x_wall_m);
+  pr.dist_m_s2.setZero();
+  s_.force_bias_n = 0.0;
+  s_.chi = 0.0;
+  s_.fd_filt_n = 0.0;
+  s_.fd_rate_n_s = 0.0;
+  s_.fd_hist.fill(0.0);
+  s_.fd_head = 0;
+  s_.p_prev = Vec2(1.0, 0.0);
+  s_.c_prev.setZero();
+  s_.v_pred.setZero();
+  s_.have_pred = false;
+  s_.clamped = 0;
+  s_.wall_found_m = p_.wall.x_wall_m;
+  s_.gov_x_m = std::numeric_limits<double>::quiet_NaN();
+  s_.dither_sign = 1.0;
+  s_.tau_prev.setZero();
+  s_.have_tau_prev = false;
 }
 
 double EmpiController::approach_bound(double x_m, double touch_m) const {
-  const double gap = std::max(0.0, touch_m - approach_margin_m_ - x_m);
-  return std::sqrt(approach_speed_m_s_ * approach_speed_m_s_ + 2.0 * approach_decel_m_s2_ * gap);
+  const double gap = std::max(0.0, touch_m - p_.approach_margin_m - x_m);
+  return std::sqrt(p_.approach_speed_m_s * p_.approach_speed_m_s + 2.0 * p_.approach_decel_m_s2 * gap);
 }
 
 void EmpiController::set_parameters(const double theta[5]) {
@@ -191,12 +202,12 @@ void EmpiController::set_parameters(const double theta[5]) {
   arm_.theta3_kgm2 = theta[2];
   tk_nm_[0] = theta[3];
   tk_nm_[1] = theta[4];
-  prob_.arm = arm_;
+  s_.prob.arm = arm_;
 }
 
 double EmpiController::q2_cost(const Vec2& tau) const {
   // eq 5.38: the mean-level torque counted over the h_p steps of the horizon.
-  return prob_.steps * (q2_[0] * tau[0] * tau[0] + q2_[1] * tau[1] * tau[1]);
+  return s_.prob.steps * (p_.q2[0] * tau[0] * tau[0] + p_.q2[1] * tau[1] * tau[1]);
 }
 
 void EmpiController::prefilter_step(double fd, double dt, double* f, double* rate) const {
@@ -210,57 +221,57 @@ void EmpiController::prefilter_step(double fd, double dt, double* f, double* rat
     *rate = 0.0;
     return;
   }
-  const double w = rise_w_;
+  const double w = p_.rise_w;
   *rate += dt * (w * w * (fd - *f) - 2.0 * w * *rate);
   *f += dt * *rate;
 }
 
 void EmpiController::fill_reference(const ControllerInput& in, double seek_speed_m_s, double touch_m) {
-  const WallModel& w = prob_.wall;
-  double fbar = fd_filt_n_, fbar_rate = fd_rate_n_s_;  // the prefilter run on along the horizon
-  double xg = gov_x_m_;                                // the governor run on along the horizon
-  for (int k = 1; k <= prob_.steps; ++k) {
-    RefSample r = reference_at(in, k * prob_.step_s);
-    if (approach_speed_m_s_ > 0 && std::isfinite(xg)) {
+  const WallModel& w = s_.prob.wall;
+  double fbar = s_.fd_filt_n, fbar_rate = s_.fd_rate_n_s;  // the prefilter run on along the horizon
+  double xg = s_.gov_x_m;                                // the governor run on along the horizon
+  for (int k = 1; k <= s_.prob.steps; ++k) {
+    RefSample r = reference_at(in, k * s_.prob.step_s);
+    if (p_.approach_speed_m_s > 0 && std::isfinite(xg)) {
       const double vb = approach_bound(xg, touch_m);
-      xg = std::min(r.pos_m[0], xg + vb * prob_.step_s);
+      xg = std::min(r.pos_m[0], xg + vb * s_.prob.step_s);
       if (xg < r.pos_m[0]) {
         r.pos_m[0] = xg;
         r.vel_m_s[0] = std::min(r.vel_m_s[0], vb);
       }
     }
-    if (rise_w_ > 0) {
-      prefilter_step(r.force_n, prob_.step_s, &fbar, &fbar_rate);
+    if (p_.rise_w > 0) {
+      prefilter_step(r.force_n, s_.prob.step_s, &fbar, &fbar_rate);
       r.force_n = fbar;
     }
     // The touch must be deeper than a few encoder counts whatever the wall's stiffness: the
-    // preload is at least K̂ times `preload_depth_m_`.
-    if (mode_ == Mode::kImproved) {
+    // preload is at least K̂ times `contact_preload_depth_m`.
+    if (p_.mode == Mode::kImproved) {
       const double uncapped_x_m = r.pos_m[0];
-      r = capped_reference(w, r, std::max(preload_n_, w.stiffness_n_m * preload_depth_m_), force_bias_n_);
+      r = capped_reference(w, r, std::max(p_.preload_n, w.stiffness_n_m * p_.preload_depth_m), s_.force_bias_n);
       // Seeking: the capped reference moves on into the (unfound) wall at the seek speed.
       if (seek_speed_m_s > 0 && r.pos_m[0] < uncapped_x_m) r.vel_m_s[0] = std::max(r.vel_m_s[0], seek_speed_m_s);
     }
     const int i = k - 1;
-    prob_.rx[i] = r.pos_m[0];
-    prob_.ry[i] = r.pos_m[1];
-    prob_.rvx[i] = r.vel_m_s[0];
-    prob_.rvy[i] = r.vel_m_s[1];
-    prob_.rf[i] = r.force_n;
+    s_.prob.rx[i] = r.pos_m[0];
+    s_.prob.ry[i] = r.pos_m[1];
+    s_.prob.rvx[i] = r.vel_m_s[0];
+    s_.prob.rvy[i] = r.vel_m_s[1];
+    s_.prob.rf[i] = r.force_n;
   }
 }
 
 void EmpiController::update_wall(const ControllerInput& in, const Vec2& x0, const Vec2& v0) {
-  WallModel& w = prob_.wall;
+  WallModel& w = s_.prob.wall;
   if (!in.force_valid) return;
   const double fn = in.force_n[0];
   // Stiffness and wall together from (tip x, measured force); nothing here reads the force
   // estimator's contact decision: the estimator's own force floor (1 N) decides which pairs it
   // learns from, and the estimates move only as the data move them.
-  const bool moved = wall_est_.update(x0[0], v0[0], fn, true);
+  const bool moved = s_.wall_est.update(x0[0], v0[0], fn, true);
   if (moved) {
-    w.stiffness_n_m = wall_est_.stiffness_n_m();
-    w.x_wall_m = wall_est_.wall_x_m();
+    w.stiffness_n_m = s_.wall_est.stiffness_n_m();
+    w.x_wall_m = s_.wall_est.wall_x_m();
   }
   if (fn > 1.0) {
     // A measured force says the ball was at least f/K_max deep a filter lag ago, K_max = 20 K̂ (the
@@ -271,19 +282,19 @@ void EmpiController::update_wall(const ControllerInput& in, const Vec2& x0, cons
     // restarted with the position uncertain (wall_reset_sigma_m, at least the f/K̂ of depth it
     // may be), so that the data move the wall rather than K̂. Continuous in the data: the bound
     // moves only as the force and the tip do.
-    const double bound = wall_est_.max_recent_x_m(lag_steps_ + 1) + w.radius_m - fn / (wall_est_.max_ratio() * w.stiffness_n_m);
+    const double bound = s_.wall_est.max_recent_x_m(p_.lag_steps + 1) + w.radius_m - fn / (s_.wall_est.max_ratio() * w.stiffness_n_m);
     // Only a belief more than 4 N short of the measurement moves: below that, a stiffer wall
     // than believed explains the force as well, and the fit is left to find K̂ (on seeds 1-20 a
     // 0.5-2 N margin made K ×4 and K ×10 bounce).
     // A force read far from the believed wall (more than 3 wall_reset_sigma_m, 1.8 mm, before
     // it: a filter transient, a push in free space) is not taken for the wall.
-    if (w.x_wall_m > bound + 4.0 / w.stiffness_n_m && w.x_wall_m - bound < 3.0 * wall_reset_sigma_m_) {
+    if (w.x_wall_m > bound + 4.0 / w.stiffness_n_m && w.x_wall_m - bound < 3.0 * p_.wall_reset_sigma_m) {
       w.x_wall_m = bound;
-      wall_est_.restart(w.x_wall_m, std::max(wall_reset_sigma_m_, fn / w.stiffness_n_m));
+      s_.wall_est.restart(w.x_wall_m, std::max(p_.wall_reset_sigma_m, fn / w.stiffness_n_m));
     }
   } else if (!moved && fn < 0.5 && x0[0] + w.radius_m > w.x_wall_m) {
     w.x_wall_m = x0[0] + w.radius_m;  // no force measured: the wall is at least where the ball is
-    wall_est_.restart(w.x_wall_m);
+    s_.wall_est.restart(w.x_wall_m);
   }
 }
 
@@ -291,34 +302,34 @@ Vec2 EmpiController::search_direction(const ControllerInput& in, const Vec2& x0,
   // eq 5.47 with the measured state and force (normal component: f_d is a normal force).
   const RefSample r = reference_at(in, 0.0);
   const double f = in.force_valid ? in.force_n[0] : 0.0;
-  const Vec2 e = gamma_x_ * (r.pos_m - x0) + gamma_v_ * (r.vel_m_s - v0) + gamma_f_ * Vec2(r.force_n - f, 0.0);
+  const Vec2 e = p_.gamma_x * (r.pos_m - x0) + p_.gamma_v * (r.vel_m_s - v0) + p_.gamma_f * Vec2(r.force_n - f, 0.0);
   const double n = e.norm();
-  if (n < 1e-12) return p_prev_;
-  p_prev_ = e / n;
-  return p_prev_;
+  if (n < 1e-12) return s_.p_prev;
+  s_.p_prev = e / n;
+  return s_.p_prev;
 }
 
 double EmpiController::search_scalar(const Vec2& p, const Vec2& tau0, const Mat2& b, uint32_t* evals) {
   const Vec2 bp = b * p;
   double lo, hi;
-  torque_interval(tau0, bp, box_lo_nm_, box_hi_nm_, &lo, &hi);
+  torque_interval(tau0, bp, s_.box_lo_nm, s_.box_hi_nm, &lo, &hi);
   if (lo > hi) {  // no λ keeps both joints inside: the one that violates least (clamped later)
     lo = hi = 0.5 * (lo + hi);
   }
   auto cost = [&](double lam) {
-    return rollout_cost(prob_, lam * p, nullptr) + q2_cost(tau0 + lam * bp);
+    return rollout_cost(s_.prob, lam * p, nullptr) + q2_cost(tau0 + lam * bp);
   };
-  const ScalarMin m = brent_minimize(cost, lo, hi, tolerance_, max_iterations_);
+  const ScalarMin m = brent_minimize(cost, lo, hi, p_.tolerance, p_.max_iterations);
   *evals += m.evaluations;
   return m.x;
 }
 
 Vec2 EmpiController::search_plane(const Vec2& tau0, const Mat2& b, const Mat2& binv, uint32_t* evals) {
   // Decision u = B c, the torque beyond τ0 (so that the torque limits are a box); c = B⁻¹ u.
-  const Vec2 ulo = box_lo_nm_ - tau0, uhi = box_hi_nm_ - tau0;
-  Vec2 u = (b * c_prev_).cwiseMax(ulo).cwiseMin(uhi);
+  const Vec2 ulo = s_.box_lo_nm - tau0, uhi = s_.box_hi_nm - tau0;
+  Vec2 u = (b * s_.c_prev).cwiseMax(ulo).cwiseMin(uhi);
   auto total = [&](const Vec2& uu, RolloutInfo* info) {
-    return rollout_cost(prob_, binv * uu, info) + q2_cost(tau0 + uu);
+    return rollout_cost(s_.prob, binv * uu, info) + q2_cost(tau0 + uu);
   };
   // Projected Gauss-Newton from *uu (cost *ff) for at most `iters` iterations; returns false if the
   // first step found no descent.
@@ -327,13 +338,13 @@ Vec2 EmpiController::search_plane(const Vec2& tau0, const Mat2& b, const Mat2& b
       Mat2 hc;
       Vec2 gc;
       RolloutInfo gi;
-      rollout_gauss_newton(prob_, binv * *uu, &hc, &gc, &gi);
+      rollout_gauss_newton(s_.prob, binv * *uu, &hc, &gc, &gi);
       *evals += 1;
       Mat2 h = binv.transpose() * hc * binv;
       Vec2 g = binv.transpose() * gc;
       for (int i = 0; i < 2; ++i) {
-        h(i, i) += prob_.steps * q2_[i] + 1e-12 * (1.0 + h(i, i));
-        g[i] += prob_.steps * q2_[i] * (tau0[i] + (*uu)[i]);
+        h(i, i) += s_.prob.steps * p_.q2[i] + 1e-12 * (1.0 + h(i, i));
+        g[i] += s_.prob.steps * p_.q2[i] * (tau0[i] + (*uu)[i]);
       }
       Vec2 d = box_qp(h, g, ulo - *uu, uhi - *uu);
       // Backtrack while the true cost does not fall (mode switches make the model local).
@@ -352,26 +363,26 @@ Vec2 EmpiController::search_plane(const Vec2& tau0, const Mat2& b, const Mat2& b
       if (!accepted) return it > 0;
       *uu += d;
       *ff = fn;
-      if (!gi.contact && !ni.contact && !prob_.joint_friction) break;  // quadratic: the step was exact
-      if (d.norm() < tolerance_) break;
+      if (!gi.contact && !ni.contact && !s_.prob.joint_friction) break;  // quadratic: the step was exact
+      if (d.norm() < p_.tolerance) break;
     }
     return true;
   };
   double f = total(u, nullptr);
   *evals += 1;
-  if (!descend(&u, &f, max_iterations_) && u.squaredNorm() > 0) {
+  if (!descend(&u, &f, p_.max_iterations) && u.squaredNorm() > 0) {
     // No descent from the warm start: it may be a stale local minimum (the plant stuck where the
     // last command left it). Start once more from zero command beyond τ0, keep the better.
     Vec2 u0 = Vec2::Zero().cwiseMax(ulo).cwiseMin(uhi);
     double f0 = total(u0, nullptr);
     *evals += 1;
-    descend(&u0, &f0, max_iterations_);
+    descend(&u0, &f0, p_.max_iterations);
     if (f0 < f) {
       u = u0;
       f = f0;
     }
   }
-  if (mode_ == Mode::kImproved) {
+  if (p_.mode == Mode::kImproved) {
     // A tip that the predictor keeps (nearly) stuck on the wall over the whole horizon has almost
     // no gradient along the wall: the local search cannot see the push that sets it sliding.
     // Search the tangential command over its whole torque-limited range (Brent), then refine.
@@ -381,7 +392,7 @@ Vec2 EmpiController::search_plane(const Vec2& tau0, const Mat2& b, const Mat2& b
     if (si.surface_stuck) {
       const Vec2 dir = b * Vec2(0.0, 1.0);  // torque per unit of tangential command acceleration
       double lo, hi;
-      torque_interval(tau0 + u, dir, box_lo_nm_, box_hi_nm_, &lo, &hi);  // keeps τ0 + u + s·dir in the box
+      torque_interval(tau0 + u, dir, s_.box_lo_nm, s_.box_hi_nm, &lo, &hi);  // keeps τ0 + u + s·dir in the box
       lo = std::max(lo, -50.0);
       hi = std::min(hi, 50.0);
       if (lo < hi) {
@@ -399,7 +410,7 @@ Vec2 EmpiController::search_plane(const Vec2& tau0, const Mat2& b, const Mat2& b
       }
     }
   }
-  if (prob_.joint_friction) {
+  if (s_.prob.joint_friction) {
     // A joint held by stiction over the whole horizon has no gradient: the search cannot see that
     // more torque would set it moving. Search that joint's torque over its whole range (Brent).
     RolloutInfo fi;
@@ -434,94 +445,94 @@ void EmpiController::step(const ControllerInput& in, ControllerOutput* out) {
   const Mat2 b = m * jinv;          // c ↦ joint torque: M J⁻¹
   const Mat2 binv = j * m.inverse();
   // Torque for zero command acceleration: friction (outside the Jacobian), Coriolis, −M J⁻¹ J̇q̇.
-  const Vec2 tau0 = friction_compensation(tk_nm_[0], tk_nm_[1], qd, friction_band_rad_s_) +
+  const Vec2 tau0 = friction_compensation(tk_nm_[0], tk_nm_[1], qd, p_.friction_band_rad_s) +
                     plant::coriolis(arm_, q, qd) - b * plant::jacobian_dot_qd(arm_, q, qd);
 
   const RefSample r0 = reference_at(in, 0.0);
-  // χ, the extent of contact: its target is the measured force over `contact_force_n_` (clipped to
+  // χ, the extent of contact: its target is the measured force over `contact_force_n` (clipped to
   // [0, 1]); it follows a rising target at once and a falling one with the release time constant,
   // so that a short separation does not take away what the contact has established. Continuous in
   // the data; the force estimator's contact decision is not read.
   const double fm = in.force_valid ? in.force_n[0] : 0.0;
-  if (mode_ == Mode::kImproved) chi_ = std::max(std::clamp(fm / contact_force_n_, 0.0, 1.0), release_decay_ * chi_);
-  if (mode_ == Mode::kImproved) update_wall(in, x0, v0);
+  if (p_.mode == Mode::kImproved) s_.chi = std::max(std::clamp(fm / p_.contact_force_n, 0.0, 1.0), p_.release_decay * s_.chi);
+  if (p_.mode == Mode::kImproved) update_wall(in, x0, v0);
   // The force request prefiltered (first order): a step asks the predictor for a force it can reach
   // without overshoot within its 20 ms horizon. Its past values are what the measured force, lagged
   // by the force filter, is compared with.
-  if (rise_w_ > 0) {
-    prefilter_step(r0.force_n, period_s_, &fd_filt_n_, &fd_rate_n_s_);
+  if (p_.rise_w > 0) {
+    prefilter_step(r0.force_n, p_.period_s, &s_.fd_filt_n, &s_.fd_rate_n_s);
   } else {
-    fd_filt_n_ = r0.force_n;
+    s_.fd_filt_n = r0.force_n;
   }
-  fd_hist_[static_cast<size_t>(fd_head_)] = fd_filt_n_;
-  const double fd_then = fd_hist_[static_cast<size_t>((fd_head_ - lag_steps_ + kLagRing) % kLagRing)];
-  fd_head_ = (fd_head_ + 1) % kLagRing;
-  if (force_ki_ > 0) {
+  s_.fd_hist[static_cast<size_t>(s_.fd_head)] = s_.fd_filt_n;
+  const double fd_then = s_.fd_hist[static_cast<size_t>((s_.fd_head - p_.lag_steps + kEmpiLagRing) % kEmpiLagRing)];
+  s_.fd_head = (s_.fd_head + 1) % kEmpiLagRing;
+  if (p_.force_ki > 0) {
     // Integral action on the force: what joint stiction and model error leave of the force error
     // moves the force target the predictor is asked to reach; its gain is χ force_ki (no force
     // measured, no integration), bounded; reset when no force is asked for.
     if (in.force_valid && r0.force_n > 0) {
-      force_bias_n_ += chi_ * force_ki_ * period_s_ * (fd_then - fm);
-      force_bias_n_ = std::clamp(force_bias_n_, -0.5 * r0.force_n, 0.5 * r0.force_n);
+      s_.force_bias_n += s_.chi * p_.force_ki * p_.period_s * (fd_then - fm);
+      s_.force_bias_n = std::clamp(s_.force_bias_n, -0.5 * r0.force_n, 0.5 * r0.force_n);
     } else if (r0.force_n <= 0) {
-      force_bias_n_ = 0.0;
+      s_.force_bias_n = 0.0;
     }
   }
-  if (disturbance_gain_ > 0 && have_pred_) {
+  if (p_.disturbance_gain > 0 && s_.have_pred) {
     // Velocity innovation over the last period → constant disturbance acceleration (integral action).
-    prob_.dist_m_s2 += disturbance_gain_ * (v0 - v_pred_) / period_s_;
+    s_.prob.dist_m_s2 += p_.disturbance_gain * (v0 - s_.v_pred) / p_.period_s;
     const double cap = 20.0;
-    prob_.dist_m_s2 = prob_.dist_m_s2.cwiseMax(Vec2(-cap, -cap)).cwiseMin(Vec2(cap, cap));
+    s_.prob.dist_m_s2 = s_.prob.dist_m_s2.cwiseMax(Vec2(-cap, -cap)).cwiseMin(Vec2(cap, cap));
   }
-  prob_.x0_m = x0;
-  prob_.v0_m_s = v0;
+  s_.prob.x0_m = x0;
+  s_.prob.v0_m_s = v0;
   // A predicted separation where force is asked for costs as the force K·gap would, bounded at
   // χ gap_cost_n: as much as the contact is established, so that leaving the wall is never the cheap
   // answer to a force overshoot, and nothing pulls the tip towards a wall it has not touched.
-  prob_.gap_cost_n = chi_ * gap_cost_n_;
-  prob_.mx_inv = binv * j.transpose();  // M_x⁻¹ = J M⁻¹ Jᵀ, frozen at q0 (§5.2.6)
-  prob_.q0_rad = q;
-  if (joint_friction_) {
-    prob_.j = j;
-    prob_.jinv = jinv;
-    prob_.m = m;
-    prob_.minv = m.inverse();
-    prob_.qd0_rad_s = qd;
-    prob_.tau_comp_nm = friction_compensation(tk_nm_[0], tk_nm_[1], qd, friction_band_rad_s_);
-    prob_.kinetic_nm = Vec2(tk_nm_[0], tk_nm_[1]);
-    prob_.static_nm = static_ratio_ * prob_.kinetic_nm;
+  s_.prob.gap_cost_n = s_.chi * p_.gap_cost_n;
+  s_.prob.mx_inv = binv * j.transpose();  // M_x⁻¹ = J M⁻¹ Jᵀ, frozen at q0 (§5.2.6)
+  s_.prob.q0_rad = q;
+  if (p_.joint_friction) {
+    s_.prob.j = j;
+    s_.prob.jinv = jinv;
+    s_.prob.m = m;
+    s_.prob.minv = m.inverse();
+    s_.prob.qd0_rad_s = qd;
+    s_.prob.tau_comp_nm = friction_compensation(tk_nm_[0], tk_nm_[1], qd, p_.friction_band_rad_s);
+    s_.prob.kinetic_nm = Vec2(tk_nm_[0], tk_nm_[1]);
+    s_.prob.static_nm = p_.static_ratio * s_.prob.kinetic_nm;
   }
   // Guarded move (seek): a ball past the farthest wall any measured force has shown, with no force
   // measured, has not found the wall where it was believed. The predictor is shown the wall as far
   // ahead as the seek speed goes over its horizon and the force filter's lag, and the reference
   // moves on at that speed: the ball approaches at a bounded speed (a wall 1-2 mm out is found
   // before the force is asked for; a stiff one is met at ~10 mm/s, not pushed into by a creeping
-  // preload). Continuous: zero within `seek_margin_m_` of that wall (the prior's few σ: the
-  // nominal touch is untouched), ramped in over `seek_ramp_m_`, faded by χ.
-  if (fm > 1.0) wall_found_m_ = std::max(wall_found_m_, prob_.wall.x_wall_m);
-  const double passed_m = prob_.wall.x_wall_m - wall_found_m_ - seek_margin_m_;
-  const double seek_speed = seek_speed_m_s_ * (1.0 - chi_) * std::clamp(passed_m / seek_ramp_m_, 0.0, 1.0);
-  const double wall_x_m = prob_.wall.x_wall_m;  // the estimate; the seek moves only what the predictor sees
-  prob_.wall.x_wall_m += seek_speed * (prob_.steps * prob_.step_s + lag_steps_ * period_s_);
-  const double touch_m = wall_x_m - prob_.wall.radius_m;  // the believed touch point
-  if (approach_speed_m_s_ > 0) {
+  // preload). Continuous: zero within `seek_margin_m` of that wall (the prior's few σ: the
+  // nominal touch is untouched), ramped in over `seek_ramp_m`, faded by χ.
+  if (fm > 1.0) s_.wall_found_m = std::max(s_.wall_found_m, s_.prob.wall.x_wall_m);
+  const double passed_m = s_.prob.wall.x_wall_m - s_.wall_found_m - p_.seek_margin_m;
+  const double seek_speed = p_.seek_speed_m_s * (1.0 - s_.chi) * std::clamp(passed_m / p_.seek_ramp_m, 0.0, 1.0);
+  const double wall_x_m = s_.prob.wall.x_wall_m;  // the estimate; the seek moves only what the predictor sees
+  s_.prob.wall.x_wall_m += seek_speed * (s_.prob.steps * s_.prob.step_s + p_.lag_steps * p_.period_s);
+  const double touch_m = wall_x_m - s_.prob.wall.radius_m;  // the believed touch point
+  if (p_.approach_speed_m_s > 0) {
     // The governor's own state moves on by one period (behind a retreating reference at once).
-    gov_x_m_ = std::isfinite(gov_x_m_) ? std::min(r0.pos_m[0], gov_x_m_ + approach_bound(gov_x_m_, touch_m) * period_s_)
+    s_.gov_x_m = std::isfinite(s_.gov_x_m) ? std::min(r0.pos_m[0], s_.gov_x_m + approach_bound(s_.gov_x_m, touch_m) * p_.period_s)
                                        : r0.pos_m[0];
   }
   fill_reference(in, seek_speed, touch_m);
 
-  // The torque box: the limits, and within torque_step_nm_ of the last command (input rate bound).
-  box_lo_nm_ = -limit_nm_;
-  box_hi_nm_ = limit_nm_;
-  if (torque_step_nm_ > 0 && have_tau_prev_) {
-    box_lo_nm_ = box_lo_nm_.cwiseMax(tau_prev_ - Vec2::Constant(torque_step_nm_));
-    box_hi_nm_ = box_hi_nm_.cwiseMin(tau_prev_ + Vec2::Constant(torque_step_nm_));
+  // The torque box: the limits, and within torque_step_nm of the last command (input rate bound).
+  s_.box_lo_nm = -p_.limit_nm;
+  s_.box_hi_nm = p_.limit_nm;
+  if (p_.torque_step_nm > 0 && s_.have_tau_prev) {
+    s_.box_lo_nm = s_.box_lo_nm.cwiseMax(s_.tau_prev - Vec2::Constant(p_.torque_step_nm));
+    s_.box_hi_nm = s_.box_hi_nm.cwiseMin(s_.tau_prev + Vec2::Constant(p_.torque_step_nm));
   }
   uint32_t evals = 0;
   Vec2 c;
   double lambda = 0.0;
-  if (mode_ == Mode::kImproved) {
+  if (p_.mode == Mode::kImproved) {
     c = search_plane(tau0, b, binv, &evals);
     lambda = c.norm();  // the size of the mean-level command acceleration
   } else {
@@ -532,60 +543,60 @@ void EmpiController::step(const ControllerInput& in, ControllerOutput* out) {
   if (!std::isfinite(c[0]) || !std::isfinite(c[1])) c.setZero();  // a failed search commands nothing
   // τ = τ̂f + Ĵᵀ(N̂x + M̂x c), computed in joint space (docs/design.md §4).
   Vec2 tau = tau0 + b * c;
-  if (mode_ == Mode::kImproved) {
+  if (p_.mode == Mode::kImproved) {
     // The predictor assumes the joint friction compensated; a joint at rest that the command is
     // about to set moving needs its friction compensated now, not once the encoder sees it move:
     // use the predicted joint speed one period ahead (the model's own acceleration).
     Vec2 ft;
-    const double pn = normal_load(prob_.wall, x0[0], v0[0]);
+    const double pn = normal_load(s_.prob.wall, x0[0], v0[0]);
     ft << -pn, 0.0;
-    const Vec2 qdd = jinv * (c + prob_.dist_m_s2 + prob_.mx_inv * ft - plant::jacobian_dot_qd(arm_, q, qd));
-    const Vec2 qd_next = qd + period_s_ * qdd;
-    tau += friction_compensation(tk_nm_[0], tk_nm_[1], qd_next, predicted_band_rad_s_) -
-           friction_compensation(tk_nm_[0], tk_nm_[1], qd, friction_band_rad_s_);
+    const Vec2 qdd = jinv * (c + s_.prob.dist_m_s2 + s_.prob.mx_inv * ft - plant::jacobian_dot_qd(arm_, q, qd));
+    const Vec2 qd_next = qd + p_.period_s * qdd;
+    tau += friction_compensation(tk_nm_[0], tk_nm_[1], qd_next, p_.predicted_band_rad_s) -
+           friction_compensation(tk_nm_[0], tk_nm_[1], qd, p_.friction_band_rad_s);
     if (!std::isfinite(tau[0]) || !std::isfinite(tau[1])) tau = tau0 + b * c;
   }
-  if (mode_ == Mode::kImproved) {
+  if (p_.mode == Mode::kImproved) {
     // Dither (EmpiConfig.dither_nm): ±a at half the control rate, zero-mean over two steps, as
     // much as the contact is established (χ), faded as the joint moves on its own (1 / (1 + u⁴),
     // u = q̇ / band: full while the joint would stick, gone while it slides). The predictor does not
     // see it: the actuators' bandwidth and the arm's inertia leave a sub-micrometre motion at the
     // tip, enough to keep joint 1 (4.4 Nm of Coulomb friction) from sticking.
     for (int i = 0; i < 2; ++i) {
-      if (dither_nm_[i] <= 0) continue;
-      const double u = dither_band_rad_s_ > 0 ? qd[i] / dither_band_rad_s_ : 0.0;
-      tau[i] += chi_ * dither_nm_[i] * dither_sign_ / (1.0 + u * u * u * u);
+      if (p_.dither_nm[i] <= 0) continue;
+      const double u = p_.dither_band_rad_s > 0 ? qd[i] / p_.dither_band_rad_s : 0.0;
+      tau[i] += s_.chi * p_.dither_nm[i] * s_.dither_sign / (1.0 + u * u * u * u);
     }
-    dither_sign_ = -dither_sign_;
+    s_.dither_sign = -s_.dither_sign;
   }
   {
     // What the search chose lies in the box; the friction feed-forward and the dither added after
     // it may not: cut to the box, counted.
-    const Vec2 boxed = tau.cwiseMax(box_lo_nm_).cwiseMin(box_hi_nm_);
+    const Vec2 boxed = tau.cwiseMax(s_.box_lo_nm).cwiseMin(s_.box_hi_nm);
     if (boxed != tau) {
       tau = boxed;
-      ++clamped_;
+      ++s_.clamped;
       c = binv * (tau - tau0);
     }
   }
-  tau_prev_ = tau;
-  have_tau_prev_ = true;
-  c_prev_ = c;
+  s_.tau_prev = tau;
+  s_.have_tau_prev = true;
+  s_.c_prev = c;
   RolloutInfo info;
-  const double cost = rollout_cost(prob_, c, &info, period_steps_) + q2_cost(tau);
+  const double cost = rollout_cost(s_.prob, c, &info, p_.period_steps) + q2_cost(tau);
   ++evals;
-  v_pred_ = info.v_first_m_s;
-  have_pred_ = true;
+  s_.v_pred = info.v_first_m_s;
+  s_.have_pred = true;
 
   out->tau_nm = tau;
   out->cost = cost;
   out->iterations = evals;
   out->rollouts = evals;  // every evaluation is one rollout of the predictor
   out->lambda = lambda;
-  prob_.wall.x_wall_m = wall_x_m;
-  out->wall_x_m = prob_.wall.x_wall_m;
-  out->stiffness_n_m = prob_.wall.stiffness_n_m;
-  out->clamped = clamped_;
+  s_.prob.wall.x_wall_m = wall_x_m;
+  out->wall_x_m = s_.prob.wall.x_wall_m;
+  out->stiffness_n_m = s_.prob.wall.stiffness_n_m;
+  out->clamped = s_.clamped;
 }
 
 }  // namespace foresight::mpc

@@ -33,8 +33,8 @@ JointSearchController::JointSearchController(const config::ControllerConfig& c)
       gamma_x_(c.empi().gamma_x()),
       gamma_v_(c.empi().gamma_v()),
       gamma_f_(c.empi().gamma_f()),
-      tolerance_(c.empi().tolerance() > 0 ? c.empi().tolerance() : 1e-6),
-      max_iterations_(std::max<uint32_t>(1, c.empi().max_iterations())) {
+      tolerance_(c.empi().tolerance()),
+      max_iterations_(c.empi().max_iterations()) {
   prob_.step_s = c.empi().step_s();
   prob_.steps = horizon_steps(c.empi().horizon_s(), prob_.step_s);
   for (int i = 0; i < 5; ++i) prob_.q1[i] = c.empi().q1(i);
@@ -97,8 +97,8 @@ BfgsController::BfgsController(const config::ControllerConfig& c)
       tk_nm_{c.model().theta(3), c.model().theta(4)},
       limit_nm_(c.torque_limit_nm(0), c.torque_limit_nm(1)),
       q2_(c.bfgs().q2_size() == 2 ? Vec2(c.bfgs().q2(0), c.bfgs().q2(1)) : Vec2::Zero()),
-      tolerance_(c.bfgs().tolerance() > 0 ? c.bfgs().tolerance() : 1e-6),
-      max_iterations_(std::max<uint32_t>(1, c.bfgs().max_iterations())) {
+      tolerance_(c.bfgs().tolerance()),
+      max_iterations_(c.bfgs().max_iterations()) {
   prob_.step_s = c.bfgs().step_s();
   prob_.steps = horizon_steps(c.bfgs().horizon_s(), prob_.step_s);
   for (int i = 0; i < 5; ++i) prob_.q1[i] = c.bfgs().q1(i);

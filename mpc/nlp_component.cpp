@@ -20,7 +20,7 @@ NlpComponent::NlpComponent(std::string name, const config::ControllerConfig& cfg
     : Component(std::move(name), cfg.runtime().robot_id()),
       model_(model),
       solver_(model_),
-      period_ns_(static_cast<int64_t>(std::llround((cfg.nlp().solve_period_s() > 0 ? cfg.nlp().solve_period_s() : 0.05) * 1e9))),
+      period_ns_(static_cast<int64_t>(std::llround(cfg.nlp().solve_period_s() * 1e9))),
       ref_(1024),
       tau1_(static_cast<size_t>(model.steps)),
       tau2_(tau1_.size()),

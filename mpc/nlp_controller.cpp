@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "empi.h"
 
@@ -9,13 +11,13 @@ namespace foresight::mpc {
 
 NlpControllerParams nlp_controller_params(const config::ControllerConfig& c) {
   NlpControllerParams p;
-  if (c.runtime().control_period_s() > 0) p.period_s = c.runtime().control_period_s();
-  const double step_s = c.nlp().step_s() > 0 ? c.nlp().step_s() : 0.002;
+  p.period_s = c.runtime().control_period_s();
+  // resolve_steps 0: one NLP step of control periods.
   p.resolve_steps = c.nlp().resolve_steps() > 0 ? static_cast<int>(c.nlp().resolve_steps())
-                                                : std::max(1, static_cast<int>(std::lround(step_s / p.period_s)));
+                                                : std::max(1, static_cast<int>(std::lround(c.nlp().step_s() / p.period_s)));
   p.estimate_wall = !c.nlp().fixed_wall();
   p.cap_reference = !c.nlp().uncapped_reference();
-  if (c.empi().contact_preload_n() > 0) p.preload_n = c.empi().contact_preload_n();
+  p.preload_n = c.empi().contact_preload_n();
   return p;
 }
 
@@ -24,8 +26,9 @@ NlpController::NlpController(const config::ControllerConfig& c)
 
 NlpController::NlpController(const NlpModel& m, const NlpControllerParams& p, const WallEstimatorParams& w)
     : model0_(m), params_(p), solver_(m), wall_est_(w) {
-  params_.resolve_steps = std::max(1, params_.resolve_steps);
-  if (!(params_.period_s > 0)) params_.period_s = 0.001;
+  if (params_.resolve_steps < 1 || !(params_.period_s > 0))
+    throw std::invalid_argument("NlpController: resolve_steps must be >= 1 and period_s > 0 (got " +
+                                std::to_string(params_.resolve_steps) + ", " + std::to_string(params_.period_s) + ")");
   fill_nlp_problem(model0_, ControllerInput{}, 0.0, &problem_);
   reset();
 }

@@ -5,8 +5,10 @@
 #include <cmath>
 #include <iterator>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "config.h"
 #include "mpc/controller.h"
 #include "mpc/controller_config.h"
 #include "mpc/empi.h"
@@ -218,6 +220,181 @@ TEST(EmpiLaw, RefusesTheRawForce) {
   for (const char* k : kKinds) {
     if (std::string(k) == "empi") continue;
     EXPECT_NO_THROW(check_inputs(default_controller(k), false)) << k;
+  }
+}
+
+// Settings that say what they are: the printed default of every EMPI kind is what the law uses.
+// The text `foresight config --print-default controller` prints, read back, gives the parameters
+// the law is built with; each is the value the law used before any default was written out
+// (when 0 stood for it), so the defaults changed no run.
+TEST(EmpiParams, ThePrintedDefaultIsTheValueInForce) {
+  for (const char* kind : {"empi", "empi-thesis", "pi"}) {
+    const config::ControllerConfig c = default_controller(kind);
+    EXPECT_NO_THROW(validate(c, nullptr)) << kind;
+    const std::string text = to_text(c);
+    EXPECT_NE(text.find("approach_decel_m_s2: 10\n"), std::string::npos) << kind << ":\n" << text;
+    config::ControllerConfig printed;
+    merge_text(kind, text, &printed);
+    const EmpiMode mode = std::string(kind) == "empi" ? EmpiMode::kImproved
+                          : std::string(kind) == "pi" ? EmpiMode::kPredictiveImpedance
+                                                      : EmpiMode::kThesis;
+    const EmpiParams p = empi_params(printed, mode);
+    const auto& e = printed.empi();
+    EXPECT_EQ(p.period_s, 0.001) << kind;
+    EXPECT_EQ(p.approach_decel_m_s2, 10.0) << kind;
+    EXPECT_EQ(p.approach_decel_m_s2, e.approach_decel_m_s2()) << kind;
+    EXPECT_EQ(p.friction_band_rad_s, 0.01) << kind;
+    EXPECT_EQ(p.contact_force_n, 1.0) << kind;
+    EXPECT_EQ(p.contact_force_n, e.contact_force_n()) << kind;
+    EXPECT_EQ(p.release_decay, std::exp(-0.001 / 0.05)) << kind;
+    EXPECT_EQ(e.contact_release_s(), 0.05) << kind;
+    EXPECT_EQ(e.force_lag_s(), 0.012) << kind;
+    EXPECT_EQ(p.lag_steps, 12) << kind;
+    EXPECT_EQ(p.seek_ramp_m, 1e-4) << kind;
+    EXPECT_EQ(p.wall_reset_sigma_m, 6e-4) << kind;
+    EXPECT_EQ(p.static_ratio, 1.0) << kind;
+    EXPECT_EQ(p.stick_band_rad_s, 0.002) << kind;
+    EXPECT_EQ(p.steps, 40) << kind;
+    EXPECT_EQ(p.period_steps, 2) << kind;
+    EXPECT_EQ(p.wall_estimator.delay_s, e.stiffness_delay_s()) << kind;
+    EXPECT_EQ(p.wall_estimator.delay_s, 0.012) << kind;
+    EXPECT_EQ(p.wall_estimator.period_s, 0.001) << kind;
+    EXPECT_EQ(p.wall_estimator.forgetting, e.stiffness_forgetting()) << kind;
+    EXPECT_EQ(p.wall_estimator.wall_sigma_m, e.wall_sigma_m()) << kind;
+    EXPECT_EQ(p.wall_estimator.stiffness_sigma, e.stiffness_sigma()) << kind;
+    EXPECT_EQ(p.tolerance, e.tolerance()) << kind;
+    EXPECT_EQ(p.predicted_band_rad_s, e.predicted_band_rad_s()) << kind;
+    EXPECT_EQ(p.surface_band_m_s, e.surface_band_m_s()) << kind;
+    if (mode == EmpiMode::kImproved) {
+      EXPECT_EQ(e.force_rise_s(), 0.03);
+      EXPECT_EQ(p.rise_w, 1.0 / 0.03);
+      EXPECT_EQ(p.tolerance, 1e-4);
+      EXPECT_EQ(p.predicted_band_rad_s, 0.001);
+      EXPECT_EQ(p.surface_band_m_s, 2e-4);
+      EXPECT_EQ(p.wall_estimator.forgetting, 1.0);
+      EXPECT_EQ(p.wall_estimator.wall_sigma_m, 2e-5);
+      EXPECT_EQ(p.wall_estimator.stiffness_sigma, 4.0);
+      EXPECT_EQ(p.preload_n, 1.0);
+      EXPECT_EQ(p.seek_speed_m_s, 0.011);
+    } else {
+      // The thesis's law and `pi` have none of empi's additions, whatever the configuration says.
+      EXPECT_EQ(p.rise_w, 0.0) << kind;
+      EXPECT_EQ(p.preload_n, 0.0) << kind;
+      EXPECT_EQ(p.seek_speed_m_s, 0.0) << kind;
+      EXPECT_EQ(p.tolerance, 1e-6) << kind;
+      EXPECT_EQ(p.predicted_band_rad_s, 0.01) << kind;
+      EXPECT_EQ(p.surface_band_m_s, 0.002) << kind;
+      // The estimator's settings as WallEstimatorParams has them (the `nlp` kind reads them too).
+      const WallEstimatorParams w;
+      EXPECT_EQ(p.wall_estimator.delay_s, w.delay_s) << kind;
+      EXPECT_EQ(p.wall_estimator.forgetting, w.forgetting) << kind;
+      EXPECT_EQ(p.wall_estimator.wall_sigma_m, w.wall_sigma_m) << kind;
+      EXPECT_EQ(p.wall_estimator.stiffness_sigma, w.stiffness_sigma) << kind;
+    }
+    EXPECT_EQ(p.reevaluate, mode == EmpiMode::kPredictiveImpedance) << kind;
+  }
+  // `--print-default controller` prints the default of the stiffness kind: its EMPI block too.
+  EXPECT_NE(to_text(default_controller()).find("approach_decel_m_s2: 10\n"), std::string::npos);
+}
+
+// Where 0 once stood for a default, 0 is refused with the field named (and so is a negative
+// value); where 0 is a setting it is accepted and does what its comment says.
+TEST(EmpiParams, TheCheckRefusesZeroWhereTheLawNeedsAValue) {
+  using Setter = void (config::EmpiConfig::*)(double);
+  const std::pair<const char*, Setter> needed[] = {
+      {"empi.tolerance", &config::EmpiConfig::set_tolerance},
+      {"empi.friction_band_rad_s", &config::EmpiConfig::set_friction_band_rad_s},
+      {"empi.predicted_band_rad_s", &config::EmpiConfig::set_predicted_band_rad_s},
+      {"empi.static_friction_ratio", &config::EmpiConfig::set_static_friction_ratio},
+      {"empi.stick_band_rad_s", &config::EmpiConfig::set_stick_band_rad_s},
+      {"empi.surface_band_m_s", &config::EmpiConfig::set_surface_band_m_s},
+      {"empi.contact_force_n", &config::EmpiConfig::set_contact_force_n},
+      {"empi.contact_release_s", &config::EmpiConfig::set_contact_release_s},
+      {"empi.wall_reset_sigma_m", &config::EmpiConfig::set_wall_reset_sigma_m},
+      {"empi.seek_ramp_m", &config::EmpiConfig::set_seek_ramp_m},
+      {"empi.approach_decel_m_s2", &config::EmpiConfig::set_approach_decel_m_s2},
+      {"empi.stiffness_delay_s", &config::EmpiConfig::set_stiffness_delay_s},
+      {"empi.stiffness_forgetting", &config::EmpiConfig::set_stiffness_forgetting},
+      {"empi.wall_sigma_m", &config::EmpiConfig::set_wall_sigma_m},
+      {"empi.stiffness_sigma", &config::EmpiConfig::set_stiffness_sigma},
+  };
+  for (const char* kind : {"empi", "pi"}) {
+    for (const auto& [path, set] : needed) {
+      for (double v : {0.0, -1.0}) {
+        config::ControllerConfig c = default_controller(kind);
+        (c.mutable_empi()->*set)(v);
+        try {
+          validate(c, nullptr);
+          ADD_FAILURE() << kind << ": " << path << " = " << v << " accepted";
+        } catch (const ConfigError& x) {
+          EXPECT_NE(std::string(x.what()).find(std::string("'") + path + "'"), std::string::npos) << x.what();
+          if (v == 0) {
+            EXPECT_NE(std::string(x.what()).find("no longer stands for a default"), std::string::npos) << x.what();
+          }
+        }
+      }
+    }
+  }
+  config::ControllerConfig b = default_controller("bfgs");
+  b.mutable_bfgs()->set_tolerance(0.0);
+  EXPECT_THROW(validate(b, nullptr), ConfigError);
+  config::ControllerConfig n = default_controller("nlp");
+  n.mutable_nlp()->set_warm_mu_init(0.0);
+  EXPECT_THROW(validate(n, nullptr), ConfigError);
+  // Settings where 0 is a setting: no prefilter, the force integral on the request now.
+  for (double rise : {0.0, -1.0}) {
+    config::ControllerConfig c = default_controller("empi");
+    c.mutable_empi()->set_force_rise_s(rise);
+    c.mutable_empi()->set_force_lag_s(0.0);
+    EXPECT_NO_THROW(validate(c, nullptr)) << rise;
+    const EmpiParams p = empi_params(c, EmpiMode::kImproved);
+    EXPECT_EQ(p.rise_w, 0.0) << rise;
+    EXPECT_EQ(p.lag_steps, 0) << rise;
+  }
+  config::ControllerConfig c = default_controller("empi");
+  c.mutable_empi()->set_force_lag_s(-0.001);
+  EXPECT_THROW(validate(c, nullptr), ConfigError);
+}
+
+// reset() gives back the start of a run: the same inputs after a reset command bit for bit what
+// they commanded the first time (every changing value is in the state reset() restores).
+TEST(EmpiLaw, ResetGivesBackTheStartOfARun) {
+  for (const char* kind : {"empi", "empi-thesis", "pi"}) {
+    const config::ControllerConfig c = default_controller(kind);
+    auto ctrl = make_controller(c);
+    const plant::ArmParams arm = model_params(c);
+    std::vector<RefSample> ref(161);
+    for (auto& r : ref) {
+      r.pos_m = Vec2(0.395, -0.05);
+      r.force_n = 10.0;
+    }
+    Vec2 q;
+    ASSERT_TRUE(plant::inverse_kinematics(arm, Vec2(0.3902, -0.05), &q));
+    ControllerInput in;
+    in.force_valid = true;
+    in.ref = ref.data();
+    in.ref_count = 161;
+    in.ref_period_s = 0.0005;
+    std::vector<ControllerOutput> first;
+    for (int pass = 0; pass < 2; ++pass) {
+      for (int k = 0; k < 150; ++k) {
+        in.q_rad = q + Vec2(1e-5 * k, -2e-5 * k);
+        in.qd_rad_s = Vec2(0.01, -0.02);
+        in.force_n = Vec2(10.0 * std::min(1.0, k / 50.0), 0.0);
+        ControllerOutput out;
+        ctrl->step(in, &out);
+        if (pass == 0) {
+          first.push_back(out);
+        } else {
+          ASSERT_EQ(out.tau_nm, first[static_cast<size_t>(k)].tau_nm) << kind << " step " << k;
+          ASSERT_EQ(out.cost, first[static_cast<size_t>(k)].cost) << kind << " step " << k;
+          ASSERT_EQ(out.wall_x_m, first[static_cast<size_t>(k)].wall_x_m) << kind << " step " << k;
+          ASSERT_EQ(out.stiffness_n_m, first[static_cast<size_t>(k)].stiffness_n_m) << kind << " step " << k;
+          ASSERT_EQ(out.clamped, first[static_cast<size_t>(k)].clamped) << kind << " step " << k;
+        }
+      }
+      ctrl->reset();
+    }
   }
 }
 
