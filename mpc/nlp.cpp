@@ -170,8 +170,8 @@ NlpModel nlp_model(const config::ControllerConfig& c) {
   if (n.q2_size() == 2) m.q2 = Vec2(n.q2(0), n.q2(1));
   m.step_s = n.step_s();
   m.steps = std::max(1, static_cast<int>(std::lround(n.horizon_s() / n.step_s())));
-  m.max_iterations = n.max_iterations() > 0 ? n.max_iterations() : 100;
-  if (n.warm_mu_init() > 0) m.warm_mu_init = n.warm_mu_init();
+  m.max_iterations = n.max_iterations();
+  m.warm_mu_init = n.warm_mu_init();
   if (n.hessian().empty() || n.hessian() == "gauss-newton") m.hessian = NlpHessian::kGaussNewton;
   else if (n.hessian() == "limited-memory") m.hessian = NlpHessian::kLimitedMemory;
   else throw std::invalid_argument("nlp.hessian must be gauss-newton or limited-memory (got '" + n.hessian() + "')");
