@@ -95,7 +95,8 @@ TEST(Supervise, KilledControllerIsReportedTorqueGoesSafeAndTheRestartedOneResume
     ASSERT_GT(replace_in(d / (std::string(f) + ".textproto"), "duration_s: 0.3", "duration_s: 12"), 0) << f;
   // The controller takes the RLS's live parameters: what a restarted one must get back.
   ASSERT_EQ(replace_in(d / "controller.textproto", "use_live_estimate: false", "use_live_estimate: true"), 1);
-  std::ofstream(d / "gateway.textproto", std::ios::app) << "reset_file: \"" << (d / "reset").string() << "\"\n";
+  // (The written file names every field: its empty reset_file is replaced; a second one is refused.)
+  ASSERT_EQ(replace_in(d / "gateway.textproto", "reset_file: \"\"", "reset_file: \"" + (d / "reset").string() + "\""), 1);
   ASSERT_TRUE(set_restart(d / "launch.textproto", "controller")) << slurp(d / "launch.textproto");
   const fs::path log = d / "launch.log";
   ASSERT_EQ(sh("cd " + d.string() + " && (" + kBin + " launch launch.textproto > " + log.string() +
