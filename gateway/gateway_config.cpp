@@ -62,7 +62,7 @@ config::GatewayConfig default_gateway() {
   g.set_tip_radius_m(env.tip_radius_m());
   g.set_max_penetration_m(0.01);
   g.set_frozen_fresh_samples(8);
-  g.set_sensor_margin_rad(std::numbers::pi);  // half a turn past a soft limit
+  g.set_sensor_margin_rad(2.0 * std::numbers::pi);  // a full turn past a soft limit
   g.set_sensor_fault_frames(3);
   return g;
 }
@@ -73,7 +73,7 @@ void validate(const config::GatewayConfig& g, const ConfigSource* src) {
   c.count("torque_limit_nm", 2, 2).positive("torque_limit_nm").non_negative("torque_rate_limit_nm_s")
       .count("joint_min_rad", 0, 2).count("joint_max_rad", 0, 2).positive("reply_timeout_s")
       .non_negative("watchdog_timeout_s").in_range("listen_port", 0, 65535).in_range("latch_periods", 1, 1000)
-      .in_range("hold_periods", 0, 999).in_range("sensor_margin_rad", 0.0, 2.0 * std::numbers::pi)
+      .in_range("hold_periods", 0, 999).in_range("sensor_margin_rad", 0.0, 4.0 * std::numbers::pi)
       .count("max_joint_speed_rad_s", 0, 2).positive("max_joint_speed_rad_s").in_range("sensor_fault_frames", 1, 1000)
       .count("workspace_min_m", 0, 2).count("workspace_max_m", 0, 2).non_negative("workspace_radius_m")
       .non_negative("tip_radius_m").non_negative("max_penetration_m").finite("wall_x_m")

@@ -17,7 +17,7 @@ namespace foresight {
 // torque limits N·m, 1e5 N·m/s rate limit, joint limits ±3.2 rad, the thesis arm, tip box
 // x [0, 0.48] y [-0.35, 0.35] m and radius 0.48 m, at most 10 mm into the default wall, frozen sensor
 // after 8 fresh force samples without a count changing; impossible readings beyond the joint limits
-// by π rad or faster than the derived speed bound, 3 in a row fail the link; no frame MAC).
+// by 2π rad (a full turn) or faster than the derived speed bound, 3 in a row fail the link; no frame MAC).
 config::GatewayConfig default_gateway();
 
 // Checks (ranges, NaN/inf refused, min below max, host:port, the watchdog's periods against each

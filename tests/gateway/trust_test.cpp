@@ -231,13 +231,13 @@ TEST(GatewayTrust, TheEmulatorRefusesCommandsFromAnotherSender) {
 TEST(GatewayTrust, TheBoundsAreDerivedFromTheConfiguration) {
   config::GatewayConfig g = default_gateway();
   const SensorBounds b = sensor_bounds(g);
-  // Joint limits ±3.2 rad widened by the margin, half a turn.
-  EXPECT_DOUBLE_EQ(b.q_min_rad[0], -3.2 - std::numbers::pi);
-  EXPECT_DOUBLE_EQ(b.q_max_rad[1], 3.2 + std::numbers::pi);
+  // Joint limits ±3.2 rad widened by the margin, a full turn.
+  EXPECT_DOUBLE_EQ(b.q_min_rad[0], -3.2 - 2.0 * std::numbers::pi);
+  EXPECT_DOUBLE_EQ(b.q_max_rad[1], 3.2 + 2.0 * std::numbers::pi);
   // The speed the actuators' work over the widened ranges could give the arm (the thesis arm:
-  // λ_min(M) ≈ 0.058 kg·m² at q2 = 0; 1268 J), doubled: a few hundred rad/s, far above any real motion.
+  // λ_min(M) ≈ 0.058 kg·m² at q2 = 0; 1897 J), doubled: a few hundred rad/s, far above any real motion.
   EXPECT_GT(b.qd_max_rad_s[0], 200.0);
-  EXPECT_LT(b.qd_max_rad_s[0], 500.0);
+  EXPECT_LT(b.qd_max_rad_s[0], 700.0);
   EXPECT_DOUBLE_EQ(b.qd_max_rad_s[0], b.qd_max_rad_s[1]);
   set2(g.mutable_max_joint_speed_rad_s(), 4.0, 6.0);
   g.set_sensor_margin_rad(0.1);
@@ -260,8 +260,8 @@ TEST(GatewayTrust, AnImpossibleReadingIsASensorFaultNotAState) {
   const Case cases[] = {
       {"beyond the joint limit", [](StateFrame* f) { f->encoder_counts[0] = counts_of(0, 21082.0); }},
       {"beyond the limit by more than the margin",
-       [](StateFrame* f) { f->encoder_counts[1] = counts_of(1, -3.2 - std::numbers::pi - 0.05); }},
-      {"a jump the arm cannot make", [](StateFrame* f) { f->encoder_counts[1] = counts_of(1, 0.6 + 0.6); }},
+       [](StateFrame* f) { f->encoder_counts[1] = counts_of(1, -3.2 - 2.0 * std::numbers::pi - 0.05); }},
+      {"a jump the arm cannot make", [](StateFrame* f) { f->encoder_counts[1] = counts_of(1, 0.6 + 1.0); }},
       {"a force count no 12-bit ADC gives", [](StateFrame* f) { f->force_adc_counts[1] = 3000; }},
   };
   for (const Case& c : cases) {
@@ -310,7 +310,7 @@ TEST(GatewayTrust, ImpossibleReadingsInARowFailTheLinkWithTorqueZero) {
   EXPECT_EQ(failed_at, 21) << gw.health().message;
   EXPECT_EQ(gw.counters().implausible, 3u);
   const std::string m = gw.health().message;
-  EXPECT_EQ(m.rfind("sensor fault: 3 impossible state frames in a row (joint 1 at 2.108e+04 rad, beyond 6.342)", 0), 0u) << m;
+  EXPECT_EQ(m.rfind("sensor fault: 3 impossible state frames in a row (joint 1 at 2.108e+04 rad, beyond 9.483)", 0), 0u) << m;
   EXPECT_TRUE(gw.health().failed);
   gw.read(&r);
   gw.write(tau);
