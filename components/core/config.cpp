@@ -193,9 +193,13 @@ void refuse_duplicates(const std::string& file, const std::string& text, const p
     if (open == "{" || open == "<") {
       stack.push_back({f && f->message_type() ? f->message_type() : nullptr, {}});
       next();
-    } else if (open == "[") {  // a list: skip to its end
-      while (tok.current().type != T::TYPE_END && tok.current().text != "]") next();
-      next();
+    } else if (open == "[") {  // a list (of values or of messages): skip to its matching end
+      int depth = 0;
+      do {
+        if (tok.current().text == "[") ++depth;
+        if (tok.current().text == "]") --depth;
+        next();
+      } while (depth > 0 && tok.current().type != T::TYPE_END);
     } else {  // one value: a sign and a token, or adjacent strings
       if (tok.current().text == "-") next();
       const bool str = tok.current().type == T::TYPE_STRING;

@@ -135,7 +135,7 @@ TEST(RunPlan, OptionsThatCannotRunAreRefusedSayingWhich) {
     plan_run(o, thesis_scenario(), domain(7));
     FAIL() << "accepted";
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("--plant-set:1:15: field 'environment.stiffness_n_m' must be > 0"),
+    EXPECT_NE(std::string(e.what()).find("--plant-set:1:15: field 'environment.stiffness_n_m' must be in [1, 1e+09]"),
               std::string::npos) << e.what();
   }
 }

@@ -64,7 +64,9 @@ TEST(Config, RefusesAFieldGivenTwiceAndAnUnknownEnumValue) {
     EXPECT_NE(m.find("friction.model"), std::string::npos) << m;
     EXPECT_NE(m.find("12"), std::string::npos) << m;
   }
-  // Repeated fields and the same name in two messages are not duplicates.
+  // Repeated fields, the same name in two messages and a list of messages are not duplicates.
+  config::LaunchFile l;
+  EXPECT_NO_THROW(merge_text("list.textproto", "component: [{ name: \"a\" args: [\"x\", \"y\"] }, { name: \"b\" }]\ntimeout_s: 5\n", &l));
   config::PlantConfig q = default_plant();
   EXPECT_NO_THROW(merge_text("ok.textproto", "friction { kinetic_nm: 1 kinetic_nm: 2 }\nenvironment { mu_kinetic: 0.1 }\n"
                              "force_sensor { noise_n: 0.1 }\n", &q));
