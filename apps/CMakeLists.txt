@@ -24,7 +24,7 @@ target_link_libraries(foresight_run_plan PUBLIC foresight_component_kinds PRIVAT
 # The program; `foresight run`'s parts 2 and 3 (the launch and monitor, the report) are run_monitor.cpp
 # and run_report.cpp.
 add_executable(foresight main.cpp compare_cmd.cpp config_cmd.cpp run_cmd.cpp run_monitor.cpp run_report.cpp
-  launch_cmd.cpp optimality_cmd.cpp security_cmd.cpp identify/identify_cmd.cpp)
+  launch_cmd.cpp launch_results.cpp group_cmd.cpp optimality_cmd.cpp security_cmd.cpp identify/identify_cmd.cpp)
 target_include_directories(foresight PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(foresight PRIVATE FORESIGHT_VERSION_STRING="${FORESIGHT_VERSION}-${FORESIGHT_GIT}")
 target_link_libraries(foresight PRIVATE foresight_warnings foresight_core foresight_dds foresight_launcher CLI11::CLI11

@@ -17,6 +17,7 @@ int compare(int argc, char** argv);     // every controller on a scenario, tabul
 int identify(int argc, char** argv);    // identification experiment, in-process (apps/identify/identify_cmd.cpp)
 int optimality(int argc, char** argv);  // the optimality gap of a recorded run's controller (apps/optimality_cmd.cpp)
 int security(int argc, char** argv);    // DDS Security files for a domain (apps/security_cmd.cpp)
+int group(int argc, char** argv);       // several components composed in one process (apps/group_cmd.cpp)
 // Recordings: recording/commands.h.
 
 }  // namespace foresight::cmd

@@ -1,6 +1,7 @@
 #include "component_kinds.h"
 
 #include <algorithm>
+#include <map>
 #include <set>
 
 #include "cli.h"
@@ -78,24 +79,25 @@ const std::vector<ComponentKind>& component_kinds() {
   // (50). Out of the loop (rls, nlp, recorder): the normal scheduler.
   static const std::vector<ComponentKind> kinds = {
       {"plant", "the sim plant process (arm, friction, contact, sensors, actuators)", cmd::plant, "plant", "plant",
-       true, 40, {"joint_state", "raw_wrench", "plant_truth"}, {"joint_torque_command"}},
+       true, 40, {"joint_state", "raw_wrench", "plant_truth"}, {"joint_torque_command"}, nullptr, cmd::make_plant},
       {"gateway", "the hardware gateway process: the robot over UDP as the plant, with safety rules", cmd::gateway,
-       "gateway", "plant", true, 40, {"joint_state", "raw_wrench"}, {"joint_torque_command"}},
+       "gateway", "plant", true, 40, {"joint_state", "raw_wrench"}, {"joint_torque_command"}, nullptr, cmd::make_gateway},
       {"emulator", "the hardware emulator: the plant model behind the gateway's UDP protocol, with faults",
-       cmd::emulator, "emulator", "emulator", false, 45, {}, {}},
+       cmd::emulator, "emulator", "emulator", false, 45, {}, {}, nullptr, nullptr},
       {"planner", "the reference trajectory process (scenario segments)", cmd::planner, "planner", "planner", true,
-       34, {"reference"}, {"joint_state"}},
+       34, {"reference"}, {"joint_state"}, cmd::make_planner},
       {"controller", "the controller process (stiffness, EMPI, ...)", cmd::controller, "controller", "controller",
        true, 38, {"joint_torque_command", "controller_status"},
-       {"joint_state", "reference", "raw_wrench", "filtered_wrench", "parameter_estimate"}},
+       {"joint_state", "reference", "raw_wrench", "filtered_wrench", "parameter_estimate"},
+       [](const std::string& c, const std::string& n) { return cmd::make_controller(c, n); }},
       {"nlp", "the full-horizon NLP process (eq 5.34-5.36, Ipopt), out of the loop: NlpSolution", cmd::nlp, "nlp",
-       "nlp", true, 0, {"nlp_solution"}, {"joint_state", "reference", "filtered_wrench"}},
+       "nlp", true, 0, {"nlp_solution"}, {"joint_state", "reference", "filtered_wrench"}, nullptr, nullptr},
       {"force", "the force estimator process (bias, Butterworth + notches, contact detection)", cmd::force, "force",
-       "force", true, 36, {"filtered_wrench"}, {"raw_wrench", "reference", "joint_state"}},
+       "force", true, 36, {"filtered_wrench"}, {"raw_wrench", "reference", "joint_state"}, cmd::make_force},
       {"rls", "the RLS parameter estimator process (θ1..θ5 of eq 6.12, transient-local)", cmd::rls, "rls", "rls",
-       true, 0, {"parameter_estimate"}, {"joint_state", "joint_torque_command", "filtered_wrench"}},
+       true, 0, {"parameter_estimate"}, {"joint_state", "joint_torque_command", "filtered_wrench"}, cmd::make_rls},
       {"recorder", "the recorder process: every topic to an MCAP file", cmd::recorder, "recorder", "recorder", true, 0,
-       {}, every_topic()},
+       {}, every_topic(), nullptr, nullptr},
   };
   return kinds;
 }
@@ -151,6 +153,24 @@ std::unique_ptr<pb::Message> default_for(const std::string& kind) { return confi
 void check_file(const std::string& kind, const std::string& path) { config_kind_of(kind).check(path); }
 
 void check_launch(const config::LaunchFile& l, const std::string& launch_dir) {
+  // A composed process (`process`): composable kinds only, and exactly one plant or gateway to drive it.
+  std::map<std::string, int> plants;
+  for (const auto& c : l.component()) {
+    if (c.process().empty()) continue;
+    const ComponentKind* k = find_component_kind(c.kind());
+    const std::string who = "'" + component_name(c) + "' (" + c.kind() + ")";
+    if (k == nullptr || (k->make == nullptr && k->make_plant == nullptr))
+      throw ConfigError("launch file: " + who + " runs in process '" + c.process() +
+                        "', but a " + c.kind() + " cannot be composed (plant, gateway, planner, force, controller and rls can)");
+    if (!l.dds().security_dir().empty())
+      throw ConfigError("launch file: " + who + " runs composed in process '" + c.process() +
+                        "', but DDS Security gives each component an identity and a process has one: no `process` in a secured launch");
+    plants[c.process()] += k->make_plant != nullptr ? 1 : 0;
+  }
+  for (const auto& [process, n] : plants)
+    if (n != 1)
+      throw ConfigError("launch file: process '" + process + "' holds " + std::to_string(n) +
+                        " plants or gateways; a composed process is driven by exactly one");
   for (const auto& c : l.component()) {
     // A kind the table does not know is the launcher's to refuse (it cannot start it); a launch file
     // is no component.

@@ -13,6 +13,8 @@
 #include <vector>
 
 #include "config.pb.h"
+#include "driver.h"
+#include "plant_driver.h"
 #include "security.h"
 
 namespace foresight {
@@ -39,6 +41,11 @@ struct ComponentKind {
   uint32_t fifo_priority;   // SCHED_FIFO priority under `run --realtime` (0: normal scheduler, out of the loop)
   std::vector<std::string> publish;    // topic short names it may write, over every configuration
   std::vector<std::string> subscribe;  // ... and read (Health, which every kind reads and writes, aside)
+  // Composable kinds (`foresight group`, a launch file's `process`): its parts from its
+  // configuration file and name; one of the two for a kind that can be composed, else null.
+  ComponentParts (*make)(const std::string& config_path, const std::string& name) = nullptr;
+  PlantParts (*make_plant)(const std::string& config_path, const std::string& name,
+                           const std::vector<std::string>& extra_wait) = nullptr;
 };
 
 // Every component kind, in `foresight --help` order.

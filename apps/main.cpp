@@ -22,6 +22,7 @@ const Tool kTools[] = {
     {"run", foresight::cmd::run, "run a scenario in lockstep, every component its own process; writes measures"},
     {"compare", foresight::cmd::compare, "run a scenario once per controller (and with the wall off); writes compare.md"},
     {"launch", foresight::cmd::launch, "start the components of a launch file as separate processes"},
+    {"group", foresight::cmd::group, "several components composed in one process (a launch file's `process`)"},
     {"security", foresight::cmd::security, "DDS Security: make a domain's authority, identities, governance and permissions"},
     {"config", foresight::cmd::config, "print default configurations, check configuration files"},
     {"sim", foresight::cmd::sim, "open-loop plant simulation: torques CSV in, state CSV out"},

@@ -41,6 +41,10 @@ struct RunOptions {
   bool realtime_settings = true;       // with realtime: SCHED_FIFO, CPUs and mlockall per component (component_kinds.h realtime_plan)
   bool with_nlp = false;               // run the full-horizon NLP beside the loop (foresight nlp)
   bool configs_only = false;           // write the run folder (configurations, launch.textproto) and start nothing
+  // Processes: "none" (every component its own), "loop" (plant or gateway, force and controller in
+  // one process per arm), "all" (the planner and rls in it too); the recorder, nlp and emulator
+  // always their own.
+  std::string compose = "none";
   std::string plant_kind = "plant";    // plant: the sim plant; gateway: the emulator behind the gateway
   std::string security_dir;            // DDS Security on with this `foresight security init` folder; empty: off
   uint32_t arms = 1;                   // independent arms on the domain, robot ids 1..arms, each its own processes

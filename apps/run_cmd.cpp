@@ -184,6 +184,10 @@ int run(int argc, char** argv) {
   bool no_record = false, quiet = false;
   app.add_flag("--no-record", no_record, "do not record the topics to DIR/run.mcap");
   app.add_flag("--quiet", quiet, "no progress bar");
+  app.add_option("--compose", o.compose,
+                 "none: every component its own process (the default); loop: plant or gateway, force and controller "
+                 "in one process (per arm); all: the planner and rls in it too. Every topic stays on DDS")
+      ->capture_default_str();
   app.add_flag("--configs-only", o.configs_only,
                "write DIR's configurations and launch.textproto and start nothing (`foresight launch` runs them)");
   CLI11_PARSE(app, argc, argv);

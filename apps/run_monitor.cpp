@@ -37,16 +37,16 @@ struct ArmWatch {
   std::ofstream cmds;
 };
 
-// Whether a launch file's component is the plant seam (the sim plant or the gateway): it waits for
+// Whether a component kind is the plant seam (the sim plant or the gateway): its process waits for
 // the monitor and writes its latency file.
-bool is_plant(const config::ComponentLaunch& c) {
-  const ComponentKind* k = find_component_kind(c.kind());
+bool is_plant(const std::string& kind) {
+  const ComponentKind* k = find_component_kind(kind);
   return k && std::string(k->health_key) == "plant";
 }
 
 // Whether it publishes Health (the emulator talks UDP only).
-bool has_health(const config::ComponentLaunch& c) {
-  const ComponentKind* k = find_component_kind(c.kind());
+bool has_health(const std::string& kind) {
+  const ComponentKind* k = find_component_kind(kind);
   return !k || k->has_health;
 }
 
@@ -99,6 +99,9 @@ RunWatch launch_and_watch(const RunPlan& plan, const RunOptions& o, const fs::pa
   for (uint32_t r = 1; r <= n_arms; ++r) {
     arms.push_back(std::make_unique<ArmWatch>(tip));
     ArmWatch& a = *arms.back();
+    // The plant's actuator limits: torque_limit_steps counts commands at them (as the recording's measures do).
+    if (plan.plant.actuators().limit_nm_size() == 2)
+      a.sb.set_torque_limits(plan.plant.actuators().limit_nm(0), plan.plant.actuators().limit_nm(1));
     a.seen.robot_id = r;
     a.dir = dir / plan.arm_dirs[r - 1];
     fs::remove(a.dir / "latency.json");
@@ -114,34 +117,31 @@ RunWatch launch_and_watch(const RunPlan& plan, const RunOptions& o, const fs::pa
   *started = true;
   // Until the run ends and says otherwise, the folder says it is not complete (even if killed).
   write_text(dir / "measures.json", "{\n  \"complete\": false,\n  \"reason\": \"the run was killed before it ended\"\n}\n");
-  auto start = [&](const config::ComponentLaunch& c) {
-    ChildSpec spec = child_for(launch, c, dir.string());
-    if (is_plant(c)) {
+  auto start = [&](ChildSpec spec) {
+    if (std::any_of(spec.kinds.begin(), spec.kinds.end(), is_plant))
       spec.argv.insert(spec.argv.end(), {"--wait-for", kMonitorIdentity});  // discovery of the monitor
-      const fs::path cfg_dir = fs::path(c.config()).parent_path();
-      spec.env[kLatencyFileEnv] = (dir / cfg_dir / "latency.json").string();
-    }
     group.start(spec);
   };
+  const std::vector<ChildSpec> processes = processes_for(launch, dir.string());
   if (n_arms == 1) {
-    for (const auto& c : launch.component()) start(c);
+    for (const auto& s : processes) start(s);
   } else {
     // Several arms start one after another, each once the previous one's processes are READY, so
     // that discovery meets a few new participants at a time: 81 processes started at once on 2
     // cores left writers blocked (dds_write timed out) on readers that had not yet discovered them.
-    for (const auto& c : launch.component())
-      if (component_name(c).find('@') == std::string::npos) start(c);  // the recorder
+    for (const auto& s : processes)
+      if (s.name.find('@') == std::string::npos) start(s);  // the recorder
     dds::WaitSet ready_ws(p);
     ready_ws.attach(mon.health_reader());
     StopWake ready_wake(&ready_ws);
     for (uint32_t r = 1; r <= n_arms && !stop_requested(); ++r) {
       const std::string tag = "@" + std::to_string(r);
       std::vector<std::string> roles;
-      for (const auto& c : launch.component()) {
-        const std::string name = component_name(c);
-        if (name.size() <= tag.size() || name.compare(name.size() - tag.size(), tag.size(), tag) != 0) continue;
-        start(c);
-        if (has_health(c)) roles.push_back(name.substr(0, name.size() - tag.size()));
+      for (const auto& s : processes) {
+        if (s.name.size() <= tag.size() || s.name.compare(s.name.size() - tag.size(), tag.size(), tag) != 0) continue;
+        start(s);
+        for (size_t i = 0; i < s.members.size(); ++i)
+          if (has_health(s.kinds[i])) roles.push_back(s.members[i].substr(0, s.members[i].size() - tag.size()));
       }
       const int64_t until = steady_now_ns() + static_cast<int64_t>(plan.plant.runtime().start_timeout_s() * 1e9);
       auto all_ready = [&] {

@@ -29,14 +29,27 @@ void check_run_options(const RunOptions& o) {
                                 ": the permissions grant the default DDS partition only (robot 1's); one arm a secured run");
   if (o.plant_kind != "plant" && o.plant_kind != "gateway")
     throw std::invalid_argument("--plant must be plant or gateway (got '" + o.plant_kind + "')");
+  if (o.compose != "none" && o.compose != "loop" && o.compose != "all")
+    throw std::invalid_argument("--compose must be none, loop or all (got '" + o.compose + "')");
+  if (o.compose != "none" && !o.security_dir.empty())
+    throw std::invalid_argument("--compose " + o.compose + " with --security: DDS Security gives each component its own "
+                                "identity, and a composed process has one (--compose none)");
 }
+
+namespace {
+// Whether `kind` runs in the arm's composed process under `compose` (none, loop, all).
+bool composed(const std::string& compose, const std::string& kind) {
+  if (compose == "none") return false;
+  if (kind == "plant" || kind == "gateway" || kind == "force" || kind == "controller") return true;
+  return compose == "all" && (kind == "planner" || kind == "rls");
+}
+}  // namespace
 
 RunPlan plan_run(const RunOptions& o, const config::Scenario& sc, const config::DdsConfig& dds) {
   check_run_options(o);
   RunPlan plan;
   plan.dds = dds;
   const uint32_t n_arms = o.arms;
-  const fs::path dir = fs::path(o.out_dir);
   double duration = planner::planned_duration_s(default_planner(), sc);  // the guarded approach included
 
   // Plant: the scenario's environment, made "true" by the offsets under test.
@@ -117,6 +130,7 @@ RunPlan plan_run(const RunOptions& o, const config::Scenario& sc, const config::
       c->set_kind(kind);
       c->set_config(rel + name);
       if (n_arms > 1) c->set_name(arm_component_name(role, robot));
+      if (composed(o.compose, kind)) c->set_process(n_arms > 1 ? arm_component_name("loop", robot) : std::string("loop"));
       if (o.realtime && o.realtime_settings) *c->mutable_realtime() = realtime_plan(kind);
     };
     auto mine = [&](auto cfg) {  // the arm's copy of a configuration
@@ -180,11 +194,12 @@ RunPlan plan_run(const RunOptions& o, const config::Scenario& sc, const config::
     c->set_kind("recorder");
     c->set_config("recorder.textproto");
     if (o.realtime && o.realtime_settings) *c->mutable_realtime() = realtime_plan("recorder");
+    // Paths from the launch file's folder ($(dirname), components/launcher/launcher.h): the run
+    // folder can be moved and relaunched from anywhere.
     for (const char* f : {"launch", "plant", "planner", "controller", "scenario"}) {
-      const fs::path path =
-          std::string(f) == "launch" ? dir / "launch.textproto" : dir / plan.arm_dirs[0] / (std::string(f) + ".textproto");
+      const std::string path = std::string(f) == "launch" ? "launch.textproto" : plan.arm_dirs[0] + f + ".textproto";
       c->add_args("--meta");
-      c->add_args(std::string(f) + "=" + path.string());
+      c->add_args(std::string(f) + "=$(dirname)/" + path);
     }
     if (n_arms > 1) {
       std::string robots;
@@ -192,8 +207,6 @@ RunPlan plan_run(const RunOptions& o, const config::Scenario& sc, const config::
       c->add_args("--robots");
       c->add_args(robots);
     }
-    c->add_args("--out");
-    c->add_args((dir / "run.mcap").string());
   }
   if (launch.component_size() + 1 > kMaxParticipantsPerHost)
     throw std::invalid_argument("--arms " + std::to_string(n_arms) + " makes " + std::to_string(launch.component_size() + 1) +

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "runtime.h"
+#include "series.h"
 
 namespace foresight {
 
@@ -106,14 +107,6 @@ void report_cpu(const RunWatch& w, uint64_t steps_per_arm, uint32_t n_arms) {
                sum_s / steps * 1e3);
 }
 
-void write_series(const fs::path& path, const RunSeries& s) {
-  std::ofstream f(path);
-  f << "t_s,x_m,y_m,fn_n,xd_m,yd_m,fd_n,step_us\n";
-  for (size_t i = 0; i < s.size(); ++i) {
-    f << s.t_s[i] << ',' << s.x_m[i] << ',' << s.y_m[i] << ',' << s.fn_n[i] << ',' << s.xd_m[i] << ','
-      << s.yd_m[i] << ',' << s.fd_n[i] << ',' << (i < s.step_us.size() ? s.step_us[i] : 0.0) << '\n';
-  }
-}
 
 }  // namespace
 
@@ -182,7 +175,7 @@ RunResult report_run(const RunPlan& plan, const RunOptions& o, const fs::path& d
     stats["loop_latency"] = arm_stats[0]["loop_latency"];
   }
   write_file(dir / "run_stats.json", stats.dump(2) + "\n");
-  for (const auto& a : res.arms) write_series(dir / plan.arm_dirs[a.robot_id - 1] / "series.csv", a.series);
+  for (const auto& a : res.arms) write_file(dir / plan.arm_dirs[a.robot_id - 1] / "series.csv", series_csv(a.series));
   // Real time may drop steps that no controller answered in time; lockstep must have them all.
   res.ok = ok && std::all_of(res.arms.begin(), res.arms.end(), [](const ArmResult& a) { return a.ok; });
   if (!w.conflict.empty()) {

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -54,6 +55,29 @@ void add_watchdog_counts(const gateway::GatewayCounters& n) {
 
 }  // namespace
 
+PlantParts make_gateway(const std::string& config_path, const std::string& name, const std::vector<std::string>& extra_wait) {
+  auto cfg = load_config(config_path, default_gateway());
+  if (!cfg.calibration_file().empty())
+    *cfg.mutable_calibration() = load_config(beside(config_path, cfg.calibration_file()), gateway::default_calibration());
+  if (!cfg.mac_key_file().empty()) cfg.set_mac_key_file(beside(config_path, cfg.mac_key_file()));
+  const bool realtime = cfg.runtime().clock() == config::REALTIME;
+  gateway::install_estop_signal();
+  auto gw = std::make_unique<gateway::Gateway>(cfg, realtime);
+  PlantParts p;
+  p.runtime = cfg.runtime();
+  p.dds = cfg.dds();
+  p.options.name = name;
+  p.options.wait_for.assign(cfg.wait_for().begin(), cfg.wait_for().end());
+  p.options.wait_for.insert(p.options.wait_for.end(), extra_wait.begin(), extra_wait.end());
+  gateway::Gateway* g = gw.get();
+  p.after = [g] {
+    add_watchdog_counts(g->counters());
+    std::fprintf(stderr, "gateway: %s\ngateway: %s\n", g->health().message.c_str(), g->latency_summary().c_str());
+  };
+  p.plant = std::move(gw);
+  return p;
+}
+
 int gateway(int argc, char** argv) {
   CLI::App app{"Hardware gateway: the robot over UDP (gateway/PROTOCOL.md) as the plant, with safety rules."};
   std::string config_path, name = "plant";
@@ -62,21 +86,9 @@ int gateway(int argc, char** argv) {
   std::vector<std::string> extra_wait;
   app.add_option("--wait-for", extra_wait, "also wait for these components to be ready before step 0");
   CLI11_PARSE(app, argc, argv);
-
-  auto cfg = load_config(config_path, default_gateway());
-  if (!cfg.calibration_file().empty())
-    *cfg.mutable_calibration() = load_config(beside(config_path, cfg.calibration_file()), gateway::default_calibration());
-  if (!cfg.mac_key_file().empty()) cfg.set_mac_key_file(beside(config_path, cfg.mac_key_file()));
-  const bool realtime = cfg.runtime().clock() == config::REALTIME;
-  gateway::install_estop_signal();
-  gateway::Gateway gw(cfg, realtime);
-  PlantDriverOptions o;
-  o.name = name;
-  o.wait_for.assign(cfg.wait_for().begin(), cfg.wait_for().end());
-  o.wait_for.insert(o.wait_for.end(), extra_wait.begin(), extra_wait.end());
-  const int rc = run_plant(gw, cfg.runtime(), cfg.dds(), o);
-  add_watchdog_counts(gw.counters());
-  std::fprintf(stderr, "gateway: %s\ngateway: %s\n", gw.health().message.c_str(), gw.latency_summary().c_str());
+  PlantParts p = make_gateway(config_path, name, extra_wait);
+  const int rc = run_plant(*p.plant, p.runtime, p.dds, p.options);
+  p.after();
   return rc;
 }
 

@@ -2,6 +2,8 @@
 // through the driver. Thin: the control laws are in mpc/, the loop in components/driver.h.
 #include <CLI/CLI.hpp>
 
+#include <memory>
+
 #include "mpc/commands.h"
 #include "config.h"
 #include "controller_config.h"
@@ -11,6 +13,18 @@
 
 namespace foresight::cmd {
 
+ComponentParts make_controller(const std::string& config_path, const std::string& name, const std::string& kind) {
+  config::ControllerConfig dflt = default_controller();
+  if (!kind.empty()) dflt.set_kind(kind);
+  auto cfg = mpc::load_controller_config(config_path, dflt);
+  if (!kind.empty()) cfg.set_kind(kind);
+  ComponentParts p;
+  p.component = std::make_unique<mpc::ControllerComponent>(name, cfg);
+  p.runtime = cfg.runtime();
+  p.dds = cfg.dds();
+  return p;
+}
+
 int controller(int argc, char** argv) {
   CLI::App app{"Controller process: joint state, reference and force in; joint torque command and status out."};
   std::string config_path, name = "controller", kind;
@@ -18,13 +32,8 @@ int controller(int argc, char** argv) {
   app.add_option("--name", name, "component name (Health key, log prefix)");
   app.add_option("--kind", kind, "override the configuration's controller kind");
   CLI11_PARSE(app, argc, argv);
-
-  config::ControllerConfig dflt = default_controller();
-  if (!kind.empty()) dflt.set_kind(kind);
-  auto cfg = mpc::load_controller_config(config_path, dflt);
-  if (!kind.empty()) cfg.set_kind(kind);
-  mpc::ControllerComponent c(name, cfg);
-  return run_component(c, cfg.runtime(), cfg.dds());
+  ComponentParts p = make_controller(config_path, name, kind);
+  return run_component(*p.component, p.runtime, p.dds);
 }
 
 }  // namespace foresight::cmd

@@ -3,6 +3,7 @@
 // Thin: the physics is plant/plant.h.
 #include <CLI/CLI.hpp>
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,18 @@
 
 namespace foresight::cmd {
 
+PlantParts make_plant(const std::string& config_path, const std::string& name, const std::vector<std::string>& extra_wait) {
+  auto cfg = load_config(config_path, default_plant());
+  for (const auto& w : extra_wait) cfg.add_wait_for(w);
+  PlantParts p;
+  p.plant = std::make_unique<plant::SimPlant>(cfg);
+  p.runtime = cfg.runtime();
+  p.dds = cfg.dds();
+  p.options.name = name;
+  p.options.wait_for.assign(cfg.wait_for().begin(), cfg.wait_for().end());
+  return p;
+}
+
 int plant(int argc, char** argv) {
   CLI::App app{"Sim plant process: arm, joint friction, wall contact, sensors and actuators."};
   std::string config_path, name = "plant";
@@ -22,14 +35,8 @@ int plant(int argc, char** argv) {
   std::vector<std::string> extra_wait;
   app.add_option("--wait-for", extra_wait, "also wait for these components to be ready before step 0");
   CLI11_PARSE(app, argc, argv);
-
-  auto cfg = load_config(config_path, default_plant());
-  for (const auto& w : extra_wait) cfg.add_wait_for(w);
-  plant::SimPlant sim(cfg);
-  PlantDriverOptions o;
-  o.name = name;
-  o.wait_for.assign(cfg.wait_for().begin(), cfg.wait_for().end());
-  return run_plant(sim, cfg.runtime(), cfg.dds(), o);
+  PlantParts p = make_plant(config_path, name, extra_wait);
+  return run_plant(*p.plant, p.runtime, p.dds, p.options);
 }
 
 }  // namespace foresight::cmd

@@ -2,6 +2,7 @@
 #include "recording_tools.h"
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -53,7 +54,7 @@ SeriesBuilder::TipOf arm_tip(const config::ArmConfig& arm) {
   };
 }
 
-Measures measure_recording(const Recording& r, uint32_t robot_id) {
+RunSeries run_series(const Recording& r, uint32_t robot_id) {
   // Without truth (a gateway run) the tip comes from the measured joints through the recorded arm.
   const config::PlantConfig plant = recorded_plant(r);
   SeriesBuilder b(arm_tip(plant.arm()));
@@ -74,7 +75,27 @@ Measures measure_recording(const Recording& r, uint32_t robot_id) {
     else if (name == "raw_wrench") b.on_raw_wrench(s->as<foresight_msg_RawWrench>());
     else if (dec.topic(m.channel_id)->step_stream) b.on_other(name, dec.topic(m.channel_id)->seq(s->get()));
   }
-  return compute_measures(b.series());
+  return b.series();
+}
+
+Measures measure_recording(const Recording& r, uint32_t robot_id) { return compute_measures(run_series(r, robot_id)); }
+
+std::string commands_csv(const Recording& r, uint32_t robot_id, uint64_t steps) {
+  std::map<uint64_t, std::string> lines;  // by step: the recording's order is its arrival order
+  Decoders dec(r);
+  for (const auto& m : r.messages) {
+    if (dec.topic(m.channel_id) == nullptr || std::string(dec.topic(m.channel_id)->short_name) != "joint_torque_command") continue;
+    Sample* s = dec.decode(m);
+    if (!s) continue;
+    const auto& c = s->as<foresight_msg_JointTorqueCommand>();
+    if ((robot_id > 0 && c.robot_id != robot_id) || c.seq >= steps) continue;
+    char line[128];
+    std::snprintf(line, sizeof line, "%llu,%a,%a\n", static_cast<unsigned long long>(c.seq), c.tau_nm[0], c.tau_nm[1]);
+    lines.emplace(c.seq, line);  // the first command of a step, as the plant took it
+  }
+  std::string out = "seq,tau1_nm,tau2_nm\n";
+  for (const auto& [seq, line] : lines) out += line;
+  return out;
 }
 
 std::vector<StepRow> step_rows(const Recording& r) {

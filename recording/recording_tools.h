@@ -21,6 +21,14 @@ namespace foresight::rec {
 // (> 0), of that arm's samples only (a recording of several arms), else of every sample.
 Measures measure_recording(const Recording& r, uint32_t robot_id = 0);
 
+// The series measure_recording measures (the same samples, the same SeriesBuilder).
+RunSeries run_series(const Recording& r, uint32_t robot_id = 0);
+
+// commands.csv of a recording, as `foresight run`'s monitor writes it: `seq,tau1_nm,tau2_nm` with
+// the torques (N·m) as hex floats (the exact bits), one line per step below `steps`, in step order;
+// of robot `robot_id`'s commands only when it is > 0.
+std::string commands_csv(const Recording& r, uint32_t robot_id, uint64_t steps);
+
 // The plant configuration a recording carries (its "plant" configuration over the defaults).
 config::PlantConfig recorded_plant(const Recording& r);
 

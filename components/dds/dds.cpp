@@ -6,6 +6,8 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
+#include <mutex>
 #include <string>
 
 namespace foresight::dds {
@@ -67,10 +69,21 @@ void apply_partitions(const Participant& p, dds_qos_t* qos) {
   dds_qset_partition(qos, static_cast<uint32_t>(ptrs.size()), ptrs.data());
 }
 
+namespace {
+// The domains this process created, by id: shared by its participants.
+std::mutex domains_mu;
+std::map<uint32_t, std::weak_ptr<Entity>> domains;
+}  // namespace
+
 Participant::Participant(uint32_t domain_id, const std::string& cyclone_xml, std::string identity)
     : identity_(std::move(identity)) {
   if (!cyclone_xml.empty()) {
-    domain_ = Entity(check(dds_create_domain(domain_id, cyclone_xml.c_str()), "dds_create_domain"));
+    std::lock_guard<std::mutex> lock(domains_mu);
+    domain_ = domains[domain_id].lock();
+    if (!domain_) {
+      domain_ = std::make_shared<Entity>(check(dds_create_domain(domain_id, cyclone_xml.c_str()), "dds_create_domain"));
+      domains[domain_id] = domain_;
+    }
   }
   participant_ = Entity(check(dds_create_participant(domain_id, nullptr, nullptr), "dds_create_participant"));
 }
@@ -148,13 +161,12 @@ const std::string& this_host() {
   return h;
 }
 
-// A writer of this host whose process no longer exists (a dead process's writer stays matched until
-// its participant's lease runs out).
-bool process_gone(const WriterIdentity& w) {
+}  // namespace
+
+bool writer_process_gone(const WriterIdentity& w) {
   return w.pid > 0 && !w.host.empty() && w.host == this_host() && kill(static_cast<pid_t>(w.pid), 0) != 0 &&
          errno == ESRCH;
 }
-}  // namespace
 
 void WriterWatch::attach(dds_entity_t reader) {
   dds_listener_t* l = dds_create_listener(this);
@@ -204,7 +216,7 @@ std::string second_writer(dds_entity_t reader, const std::string& topic, uint32_
   const std::set<dds_instance_handle_t> dead = watch ? watch->not_alive() : std::set<dds_instance_handle_t>();
   std::vector<WriterIdentity> same;
   for (auto& w : matched_writers(reader))
-    if ((w.component.empty() || w.robot_id == robot_id) && !dead.count(w.handle) && !process_gone(w))
+    if ((w.component.empty() || w.robot_id == robot_id) && !dead.count(w.handle) && !writer_process_gone(w))
       same.push_back(std::move(w));
   if (same.size() <= 1) return "";
   std::string who;

@@ -12,6 +12,7 @@
 #include <optional>
 #include <set>
 #include <stdexcept>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <type_traits>
@@ -129,6 +130,10 @@ struct WriterIdentity {
   dds_instance_handle_t handle = 0;  // the writer's instance handle on the reader that matched it
 };
 
+// Whether `w` is a writer of this host whose process no longer exists (a dead process's writer stays
+// matched until its participant's lease runs out).
+bool writer_process_gone(const WriterIdentity& w);
+
 // The USER_DATA text of a writer identity ("component=…;robot=…;pid=…;host=…").
 std::string encode_identity(const WriterIdentity& w);
 // Parses encode_identity's text; fields it lacks keep their defaults.
@@ -190,6 +195,8 @@ class Participant {
  public:
   // Creates domain `domain_id` from `cyclone_xml` (empty: CYCLONEDDS_URI) and a participant on it.
   // Writers made on it carry `identity` (encode_identity) in their USER_DATA when it is not empty.
+  // Several participants of one process (composed components) share the process's domain: the
+  // first one creates it from its XML, the last one gone deletes it.
   Participant(uint32_t domain_id, const std::string& cyclone_xml, std::string identity = "");
   dds_entity_t get() const { return participant_.get(); }
   const std::string& identity() const { return identity_; }
@@ -205,7 +212,7 @@ class Participant {
   bool flow_control_ = true;
   std::vector<std::string> partitions_;
   std::string identity_;
-  Entity domain_;
+  std::shared_ptr<Entity> domain_;  // declared before participant_: deleted after it
   Entity participant_;
 };
 

@@ -1,5 +1,6 @@
 #include "driver.h"
 
+#include <chrono>
 #include <cstdio>
 
 #include "realtime.h"
@@ -94,20 +95,41 @@ std::string DdsBinder::foreign_note() const {
 }
 
 void DdsBinder::report_liveliness() {
+  const int64_t now = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  auto say_lost = [&](Lapse& l, const char* why) {
+    std::fprintf(stderr, "%s: %s, writer of foresight/%s, lost its liveliness: %s; it no longer counts as a writer\n",
+                 component_.c_str(), l.who.c_str(), l.topic.c_str(), why);
+    l.said = true;
+  };
   for (auto& f : feeds_) {
     for (const auto& e : f->watch.take_events()) {
+      const auto key = std::make_pair(static_cast<const Feed*>(f.get()), e.handle);
       const auto w = dds::matched_writer(f->reader(), e.handle);
-      const std::string who = w ? dds::describe(*w) : "a writer (unmatched since)";
-      if (e.alive)
-        std::fprintf(stderr, "%s: %s, writer of foresight/%s, is alive again\n", component_.c_str(), who.c_str(),
-                     f->port().topic().c_str());
-      else
-        std::fprintf(stderr,
-                     "%s: %s, writer of foresight/%s, lost its liveliness: no sign of life for %d ms (its process "
-                     "died or hangs); it no longer counts as a writer\n",
-                     component_.c_str(), who.c_str(), f->port().topic().c_str(), dds::kLivelinessLeaseMs);
+      if (e.alive) {
+        const auto it = lapses_.find(key);
+        if (it != lapses_.end() && it->second.said)
+          std::fprintf(stderr, "%s: %s, writer of foresight/%s, is alive again\n", component_.c_str(), it->second.who.c_str(),
+                       f->port().topic().c_str());
+        else if (it != lapses_.end())
+          ++short_lapses_;  // back before anyone was told: a busy host, not a failure
+        if (it != lapses_.end()) lapses_.erase(it);
+        continue;
+      }
+      Lapse& l = lapses_[key];
+      l = {w ? dds::describe(*w) : "a writer (unmatched since)", f->port().topic(), now, false};
+      if (w && dds::writer_process_gone(*w)) say_lost(l, "its process is gone");
     }
   }
+  for (auto& [key, l] : lapses_)
+    if (!l.said && now - l.since_ns > static_cast<int64_t>(kLivelinessGraceMs) * 1000000)
+      say_lost(l, ("no sign of life for " + std::to_string(dds::kLivelinessLeaseMs + kLivelinessGraceMs) +
+                   " ms (its process hangs or its host is unreachable)").c_str());
+}
+
+std::string DdsBinder::liveliness_note() const {
+  if (short_lapses_ == 0) return "";
+  return "writers of its inputs were silent past their " + std::to_string(dds::kLivelinessLeaseMs) + " ms liveliness lease " +
+         std::to_string(short_lapses_) + " times and came back within " + std::to_string(kLivelinessGraceMs) + " ms (a busy host)";
 }
 
 DdsBinder::~DdsBinder() = default;
@@ -228,6 +250,7 @@ int run_component(Component& c, const config::RuntimeConfig& rt, const config::D
     std::fprintf(stderr, "%s: %s\n", c.name().c_str(), f.c_str());
     msg += (msg.empty() ? "" : "; ") + f;
   }
+  if (const std::string l = binder.liveliness_note(); !l.empty()) msg += (msg.empty() ? "" : "; ") + l;  // Health only
   node.publish_health(LifeState::kFinished, msg, engine.last_done());
   return stop_requested() ? 130 : 0;
 }

@@ -4,11 +4,25 @@
 // every step it published is answered (docs/design.md §1-2).
 #pragma once
 
+#include <functional>
+#include <map>
+#include <memory>
+#include <utility>
+
 #include "component.h"
 #include "config.pb.h"
 #include "runtime.h"
 
 namespace foresight {
+
+// A component process's parts, made from its configuration file (each kind's make_* function):
+// what its process runs with run_component, or `foresight group` composes with a plant.
+struct ComponentParts {
+  std::unique_ptr<Component> component;
+  config::RuntimeConfig runtime;
+  config::DdsConfig dds;
+  std::function<void()> after;  // what the process does once its run is over (a summary line); may be empty
+};
 
 // Runs `c` over DDS until the run ends or a stop is requested. Returns the process exit code: 0 at
 // the end of a run, 130 after SIGINT/SIGTERM.
@@ -42,9 +56,15 @@ class DdsBinder final : public Binder {
   // the topic and both writers' components; "" otherwise. Cheap when nothing changed (one atomic
   // load per input), so drivers call it every step.
   std::string writer_conflict();
-  // Says on stderr which writers of the inputs lost their liveliness (a dead process, found within
-  // dds::kLivelinessLeaseMs) or regained it since the last call. Cheap when nothing changed.
+  // Says on stderr which writers of the inputs lost their liveliness: at once when the writer's
+  // process is gone (found within dds::kLivelinessLeaseMs), else once it has stayed silent for
+  // kLivelinessGraceMs more (a hung process); a lapse that ends sooner (a busy host) is only counted
+  // (liveliness_note). Cheap when nothing changed.
   void report_liveliness();
+  // "writers of its inputs were silent past their liveliness lease N times and came back within
+  // ... ms (a busy host)", or "" when none was.
+  std::string liveliness_note() const;
+  static constexpr int kLivelinessGraceMs = 2000;
 
   // Samples of another robot that reached an input (each reader filters them on arrival, so 0 unless
   // the filter failed); they are ignored, never counted as refused or lost.
@@ -76,6 +96,14 @@ class DdsBinder final : public Binder {
   bool live_;
   std::vector<std::unique_ptr<Feed>> feeds_;
   std::vector<std::unique_ptr<Writer>> writers_;
+  // A writer whose liveliness lapsed and that has not come back yet.
+  struct Lapse {
+    std::string who, topic;
+    int64_t since_ns = 0;  // steady clock
+    bool said = false;     // its loss has been printed
+  };
+  std::map<std::pair<const Feed*, dds_instance_handle_t>, Lapse> lapses_;
+  uint64_t short_lapses_ = 0;
 };
 
 }  // namespace foresight

@@ -5,8 +5,10 @@
 #include <cstdio>
 #include <ctime>
 #include <exception>
+#include <memory>
 #include <optional>
 
+#include "composed.h"
 #include "driver.h"
 #include "realtime.h"
 #include "runtime.h"
@@ -20,8 +22,25 @@ int run_plant(PlantInterface& plant, const config::RuntimeConfig& rt, const conf
   dds::WaitSet ws(node.participant());
   PlantPorts ports(o.name, rt.robot_id(), plant.has_truth());
   DdsBinder binder(node.participant(), ws, o.name, rt.robot_id());
-  for (OutputBase* out : ports.outputs()) out->bind_to(binder);
-  for (InputBase* in : ports.inputs()) in->bind_to(binder);
+  // Composed members: their ports join the plant's (outputs first, so that an input knows whether
+  // its topic is written in the process), each with a Health of its own.
+  ComposedBinder composed(binder);
+  Binder& bind = o.members.empty() ? static_cast<Binder&>(binder) : composed;
+  for (OutputBase* out : ports.outputs()) out->bind_to(bind);
+  for (const auto& m : o.members)
+    for (OutputBase* out : m.component->outputs()) out->bind_to(bind);
+  for (InputBase* in : ports.inputs()) in->bind_to(bind);
+  for (const auto& m : o.members)
+    for (InputBase* in : m.component->inputs()) in->bind_to(bind);
+  std::vector<std::unique_ptr<Node>> member_nodes;
+  std::vector<std::unique_ptr<StepEngine>> engines;
+  for (const auto& m : o.members) {
+    member_nodes.push_back(std::make_unique<Node>(m.component->name(), m.runtime, m.dds));
+    const bool member_lockstep = m.runtime.clock() == config::LOCKSTEP && !m.component->out_of_loop();
+    engines.push_back(std::make_unique<StepEngine>(*m.component, member_lockstep, &steady_now_ns));
+    m.component->start();
+    member_nodes.back()->publish_health(LifeState::kReady);
+  }
   StopWake wake(&ws);
   node.publish_health(LifeState::kReady);
 
@@ -55,7 +74,28 @@ int run_plant(PlantInterface& plant, const config::RuntimeConfig& rt, const conf
   PlantReading reading;
   uint64_t k = 0;
   std::string why;
-  auto take = [&] { return binder.poll([](const InputBase&) { return true; }, 64); };
+  // A composed member that throws fails the process: `failed_member` names it.
+  std::string failed_member;
+  auto pump = [&] {
+    for (bool progress = true; progress && failed_member.empty();) {
+      progress = false;
+      for (size_t i = 0; i < engines.size(); ++i) {
+        try {
+          if (engines[i]->run_ready() > 0) progress = true;
+        } catch (const std::exception& e) {
+          failed_member = o.members[i].component->name();
+          why = failed_member + " failed: " + e.what();
+          member_nodes[i]->publish_health(LifeState::kFailed, e.what(), engines[i]->last_done());
+          return;
+        }
+      }
+    }
+  };
+  auto take = [&] {
+    const int n = binder.poll([](const InputBase&) { return true; }, 64);
+    if (!engines.empty()) pump();
+    return n;
+  };
   StepLatency latency(o.name, steps);  // sensor samples out -> command in (reported only, never fed back)
   uint64_t skipped = 0;                // real time: periods passed while the loop itself was not running
   // Real time: the step of the newest command applied, and whether one came this period (else the
@@ -88,13 +128,14 @@ int run_plant(PlantInterface& plant, const config::RuntimeConfig& rt, const conf
       while (!stop_requested()) {
         take();
         if ((got = ports.command_for(k, tau))) break;
+        if (!failed_member.empty()) break;
         const int64_t left = deadline - steady_now_ns();
         if (left <= 0) break;
         ws.wait(left);
       }
       if (got) latency.answered(k, steady_now_ns());
       if (!got) {
-        if (!stop_requested())
+        if (!stop_requested() && failed_member.empty())
           why = "no command for step " + std::to_string(k) + " within " + std::to_string(rt.step_timeout_s()) + " s";
         break;
       }
@@ -110,9 +151,10 @@ int run_plant(PlantInterface& plant, const config::RuntimeConfig& rt, const conf
         if (any) latency.answered(seq, now);  // a late answer to an earlier step counts too
         const int64_t left = deadline_ns - now;
         in_time = exact && left >= 0;  // taken after the tick (this process ran late): applied, but a miss
-        if (exact || left <= 0 || stop_requested()) break;
+        if (exact || left <= 0 || stop_requested() || !failed_member.empty()) break;
         ws.wait(left);
       }
+      if (!failed_member.empty()) break;
       if (!in_time) ++node.counters().deadline_misses;
       fresh = !any || !applied_seq || seq > *applied_seq;
       if (any && fresh) applied_seq = seq;
@@ -135,6 +177,20 @@ int run_plant(PlantInterface& plant, const config::RuntimeConfig& rt, const conf
       break;
     }
   }
+  // The members see the plant's final state, as they would in processes of their own; then they end.
+  if (failed_member.empty() && !engines.empty()) {
+    take();
+    for (size_t i = 0; i < o.members.size() && failed_member.empty(); ++i) {
+      Component& c = *o.members[i].component;
+      c.finish();
+      Counters& counters = member_nodes[i]->counters();
+      counters = c.counters();
+      counters.rejected += engines[i]->rejected();
+      std::string msg = c.summary();
+      if (!why.empty()) msg += (msg.empty() ? "" : "; ") + std::string("plant failed");
+      member_nodes[i]->publish_health(LifeState::kFinished, msg, engines[i]->last_done());
+    }
+  }
   if (skipped > 0)
     std::fprintf(stderr, "%s: %llu periods passed while the loop itself was not scheduled (counted as deadline misses)\n",
                  o.name.c_str(), static_cast<unsigned long long>(skipped));
@@ -154,6 +210,7 @@ int run_plant(PlantInterface& plant, const config::RuntimeConfig& rt, const conf
     std::fprintf(stderr, "%s: %s\n", o.name.c_str(), f.c_str());
     msg += (msg.empty() ? "" : "; ") + f;
   }
+  if (const std::string l = binder.liveliness_note(); !l.empty()) msg += (msg.empty() ? "" : "; ") + l;  // Health only
   node.publish_health(LifeState::kFinished, msg, k);
   return stop_requested() ? 130 : 0;
 }

@@ -257,6 +257,7 @@ class Out final : public OutputBase {
   Out() : OutputBase(TopicName<T>::value) {}
   void set_robot(uint32_t robot_id) { robot_ = robot_id; }
   void set_sink(Sink<T>* s) { sink_ = s; }
+  Sink<T>* sink() const { return sink_; }
   bool bound() const { return sink_ != nullptr; }
   // Publishes s (robot_id set here); a port left unbound drops it.
   void write(T& s) {

@@ -53,6 +53,23 @@ void validate(const config::LaunchFile& l, const ConfigSource* src) {
     if (r.policy() == config::RESTART_NEVER && (r.max_restarts() > 0 || r.backoff_s() > 0))
       c.fail("component", at + " sets max_restarts or backoff_s, but its policy is RESTART_NEVER");
   }
+  // A composed process: one host, no restart of its own members (the process is one), a name of its own.
+  std::map<std::string, int> process_first;
+  for (int i = 0; i < l.component_size(); ++i) {
+    const auto& k = l.component(i);
+    if (k.process().empty()) continue;
+    const std::string who = "'" + component_name(k) + "'";
+    if (first.count(k.process()))
+      c.fail("component", who + " runs in process '" + k.process() + "', which is also a component's name");
+    if (k.restart().policy() != config::RESTART_NEVER)
+      c.fail("component", who + " runs composed in process '" + k.process() +
+                              "' and has a restart policy: a composed process is restarted as a whole, never (run it in a process of its own)");
+    const auto [it, fresh] = process_first.emplace(k.process(), i);
+    if (!fresh && l.component(it->second).host() != k.host())
+      c.fail("component", who + " runs in process '" + k.process() + "' on host '" + k.host() + "', and '" +
+                              component_name(l.component(it->second)) + "' in it on host '" +
+                              l.component(it->second).host() + "': a process is on one host");
+  }
   c.all_finite().throw_if_any();
 }
 

@@ -117,7 +117,7 @@ void ProcessGroup::fork_child(Child& c) {
   c.exited = false;
   c.restart_at_ns = 0;
   c.started_ns = steady_now_ns();
-  c.health_at_start = health_ ? health_(c.spec.name) : -1;
+  c.health_at_start = health_ ? health_(c.spec.health_key.empty() ? c.spec.name : c.spec.health_key) : -1;
 }
 
 int ProcessGroup::running() const {
@@ -162,7 +162,7 @@ std::string ProcessGroup::status_of(const Child& c) const {
     else std::snprintf(b, sizeof b, "failed: exited rc %d", c.last.exit_code);
     return b;
   }
-  int h = health_ ? health_(c.spec.name) : -1;
+  int h = health_ ? health_(c.spec.health_key.empty() ? c.spec.name : c.spec.health_key) : -1;
   if (c.restarts > 0 && h == c.health_at_start) h = -1;  // still its predecessor's Health
   std::string s;
   switch (h) {
@@ -377,6 +377,15 @@ void ProcessGroup::terminate_all(double grace_s) {
   }
 }
 
+std::string substitute_dirname(const std::string& arg, const std::string& launch_dir) {
+  static const std::string kDirname = "$(dirname)";
+  std::string out = arg;
+  const std::string dir = std::filesystem::absolute(launch_dir.empty() ? std::string(".") : launch_dir).lexically_normal().string();
+  for (size_t at = out.find(kDirname); at != std::string::npos; at = out.find(kDirname, at + dir.size()))
+    out.replace(at, kDirname.size(), dir);
+  return out;
+}
+
 ChildSpec child_for(const config::LaunchFile& l, const config::ComponentLaunch& c, const std::string& launch_dir) {
   ChildSpec s;
   const config::RealtimeSettings rt = effective_realtime(l, c);
@@ -389,6 +398,9 @@ ChildSpec child_for(const config::LaunchFile& l, const config::ComponentLaunch& 
     s.env[kRealtimeEnv] = text;
   }
   s.name = component_name(c);
+  s.realtime_note = describe(rt);
+  s.members = {s.name};
+  s.kinds = {c.kind()};
   s.required = true;
   s.restart = c.restart();
   s.argv = {self_exe(), c.kind()};
@@ -398,8 +410,53 @@ ChildSpec child_for(const config::LaunchFile& l, const config::ComponentLaunch& 
   }
   s.argv.push_back("--name");
   s.argv.push_back(s.name);
-  for (const auto& a : c.args()) s.argv.push_back(a);
+  for (const auto& a : c.args()) s.argv.push_back(substitute_dirname(a, launch_dir));
+  // A plant or gateway in real time writes its loop latency beside its configuration (a moved run
+  // folder keeps it there).
+  if (c.kind() == "plant" || c.kind() == "gateway") {
+    const std::filesystem::path cfg = resolve_path(launch_dir, c.config().empty() ? std::string("x") : c.config());
+    s.env[kLatencyFileEnv] = (cfg.parent_path() / "latency.json").string();
+  }
   return s;
+}
+
+std::vector<ChildSpec> processes_for(const config::LaunchFile& l, const std::string& launch_dir) {
+  std::vector<ChildSpec> out;
+  std::map<std::string, size_t> at;  // process name -> its spec in out
+  std::map<std::string, uint32_t> priority;
+  for (const auto& c : l.component()) {
+    ChildSpec one = child_for(l, c, launch_dir);
+    if (c.process().empty()) {
+      out.push_back(std::move(one));
+      continue;
+    }
+    auto it = at.find(c.process());
+    if (it == at.end()) {
+      ChildSpec g;
+      g.name = c.process();
+      g.argv = {self_exe(), "group", "--name", c.process()};
+      it = at.emplace(c.process(), out.size()).first;
+      out.push_back(std::move(g));
+    }
+    ChildSpec& g = out[it->second];
+    g.argv.push_back("--member");
+    g.argv.push_back(one.name + "," + c.kind() + "," + resolve_path(launch_dir, c.config()));
+    for (const auto& a : c.args()) g.argv.push_back(substitute_dirname(a, launch_dir));
+    g.members.push_back(one.name);
+    g.kinds.push_back(c.kind());
+    const bool plant = c.kind() == "plant" || c.kind() == "gateway";
+    if (plant) g.health_key = one.name;
+    // The most urgent member's real-time settings are the process's (its one thread runs them all).
+    const config::RealtimeSettings rt = effective_realtime(l, c);
+    if (g.members.size() == 1 || rt.fifo_priority() > priority[g.name]) {
+      priority[g.name] = rt.fifo_priority();
+      if (one.env.count(kRealtimeEnv)) g.env[kRealtimeEnv] = one.env[kRealtimeEnv];
+      else g.env.erase(kRealtimeEnv);
+      g.realtime_note = one.realtime_note;
+    }
+    if (one.env.count(kLatencyFileEnv)) g.env[kLatencyFileEnv] = one.env[kLatencyFileEnv];
+  }
+  return out;
 }
 
 std::map<std::string, std::string> launch_env(const config::DdsConfig& dds) {
@@ -421,9 +478,14 @@ config::DdsConfig resolved_dds(const config::DdsConfig& in, const std::string& l
 
 // Starts every component of a launch, saying so with its command line.
 void start_components(ProcessGroup& group, const config::LaunchFile& launch, const std::string& launch_dir) {
-  for (const auto& c : launch.component()) {
-    const ChildSpec s = child_for(launch, c, launch_dir);
-    std::fprintf(stderr, "launch: starting %s (%s):", s.name.c_str(), describe(effective_realtime(launch, c)).c_str());
+  for (const ChildSpec& s : processes_for(launch, launch_dir)) {
+    std::string what = s.realtime_note;
+    if (s.members.size() > 1 || s.members.front() != s.name) {
+      std::string m;
+      for (const auto& n : s.members) m += (m.empty() ? "" : ", ") + n;
+      what = "composed: " + m + "; " + what;
+    }
+    std::fprintf(stderr, "launch: starting %s (%s):", s.name.c_str(), what.c_str());
     for (const auto& a : s.argv) std::fprintf(stderr, " %s", a.c_str());
     std::fprintf(stderr, "\n");
     group.start(s);
@@ -508,10 +570,13 @@ void HostWatch::run() {
         // This host's own: its log and status lines say enough; the state feeds the status lines.
         std::lock_guard<std::mutex> lock(mu_);
         const auto seen = own_.find(name);
-        if (info.valid_data) own_[name] = h.state;
-        else if (info.instance_state != DDS_IST_ALIVE && seen != own_.end() &&
-                 seen->second < static_cast<int>(LifeState::kFinished))
-          own_[name] = kNotAlive;  // its writer lost its liveliness (or left) before it finished
+        if (info.valid_data) {
+          own_[name] = h.state;
+          if (lapsed_since_.erase(name) > 0) ++short_lapses_;
+        } else if (info.instance_state != DDS_IST_ALIVE && seen != own_.end() &&
+                   seen->second < static_cast<int>(LifeState::kFinished)) {
+          lapsed_since_.emplace(name, steady_now_ns());  // its writer lost its liveliness (or left) before it finished
+        }
         return;
       }
       const std::string where = it == hosts_.end() ? std::string("not in the launch file") : "on host " + it->second;
@@ -523,13 +588,10 @@ void HostWatch::run() {
         if (info.instance_state == DDS_IST_ALIVE || seen == state_.end() ||
             seen->second >= static_cast<int>(LifeState::kFinished))
           return;
-        std::fprintf(stderr, "launch[%s]: %s (%s) is gone: its Health writer vanished while %s (its process or "
-                     "host stopped; found within the %d ms liveliness lease, at most the %d s participant lease)\n",
-                     host_.c_str(), name.c_str(), where.c_str(), state_name(seen->second), dds::kLivelinessLeaseMs,
-                     kLeaseDurationS);
-        state_[name] = kGone;
+        lapsed_since_.emplace(name, steady_now_ns());  // gone once the lapse outlasts the grace (below)
         return;
       }
+      if (lapsed_since_.erase(name) > 0 && seen != state_.end() && seen->second != kGone) ++short_lapses_;
       if (seen != state_.end() && seen->second == h.state) return;
       if (seen == state_.end())
         std::fprintf(stderr, "launch[%s]: %s (%s) appeared on DDS domain: %s\n", host_.c_str(), name.c_str(),
@@ -539,11 +601,32 @@ void HostWatch::run() {
                      state_name(h.state));
       state_[name] = h.state;
     });
+    // Another host's component whose Health writer stayed silent past the grace: gone.
+    std::lock_guard<std::mutex> lock(mu_);
+    const int64_t now = steady_now_ns();
+    for (auto it = lapsed_since_.begin(); it != lapsed_since_.end();) {
+      const auto st = state_.find(it->first);
+      if (own_.count(it->first) || st == state_.end() || now - it->second <= int64_t{kLapseGraceMs} * 1000000) {
+        ++it;
+        continue;
+      }
+      const auto h = hosts_.find(it->first);
+      const std::string where = h == hosts_.end() ? std::string("not in the launch file") : "on host " + h->second;
+      std::fprintf(stderr, "launch[%s]: %s (%s) is gone: its Health writer has been silent for %d ms while %s (its "
+                   "process or host stopped, or the link is down)\n",
+                   host_.c_str(), it->first.c_str(), where.c_str(), dds::kLivelinessLeaseMs + kLapseGraceMs,
+                   state_name(st->second));
+      st->second = kGone;
+      it = lapsed_since_.erase(it);
+    }
   }
 }
 
 int HostWatch::state_of(const std::string& component) const {
   std::lock_guard<std::mutex> lock(mu_);
+  const auto lapse = lapsed_since_.find(component);
+  if (lapse != lapsed_since_.end() && own_.count(component) && steady_now_ns() - lapse->second > int64_t{kLapseGraceMs} * 1000000)
+    return kNotAlive;
   for (const auto* m : {&own_, &state_}) {
     const auto it = m->find(component);
     if (it != m->end()) return it->second == kGone ? kNotAlive : it->second;

@@ -26,6 +26,10 @@ struct ChildSpec {
   bool required = true;
   std::map<std::string, std::string> env;  // set in this child's environment only (over the group's)
   config::RestartSettings restart;         // when it is started again after it ends (default: never)
+  // The launch file's components it runs (their names and kinds): one, or a composed process's.
+  std::vector<std::string> members, kinds;
+  std::string health_key;                  // whose Health its status line shows (default: name)
+  std::string realtime_note;               // its real-time settings in words
 };
 
 // How a child ended.
@@ -118,8 +122,18 @@ constexpr int kNotAlive = 101;
 
 // The argv of a launch file's component: `foresight <kind> --config <config> --name <name> args`,
 // and its real-time settings (its own, else the launch file's; components/core/realtime.h) in its
-// environment when they are not the defaults.
+// environment when they are not the defaults. `$(dirname)` in an argument is the launch file's
+// folder (absolute), as in ROS 2 launch files: a run folder moved elsewhere still finds its files.
 ChildSpec child_for(const config::LaunchFile& l, const config::ComponentLaunch& c, const std::string& launch_dir);
+
+// The processes of a launch file, in its order: a component of its own (child_for), or, for the
+// components that name one `process`, one `foresight group` process running them all, with the
+// real-time settings of its most urgent member and the plant's latency file (at the place of the
+// process's first component).
+std::vector<ChildSpec> processes_for(const config::LaunchFile& l, const std::string& launch_dir);
+
+// `arg` with every `$(dirname)` replaced by the absolute path of `launch_dir`.
+std::string substitute_dirname(const std::string& arg, const std::string& launch_dir);
 
 // Environment that makes every child use the launch file's DDS settings.
 std::map<std::string, std::string> launch_env(const config::DdsConfig& dds);
@@ -142,6 +156,9 @@ class HostWatch {
   ~HostWatch();
   // One line per component of the other hosts: its host and the last state seen ("never seen").
   std::string summary() const;
+  // How long a Health writer may be silent past its liveliness lease before its component counts
+  // as gone (another host's) or not alive (this host's), ms.
+  static constexpr int kLapseGraceMs = 2000;
   // Latest Health state of any component, this host's too (LifeState as int, -1 if never seen,
   // kNotAlive once its writer lost its liveliness before it finished).
   int state_of(const std::string& component) const;
@@ -153,6 +170,11 @@ class HostWatch {
   mutable std::mutex mu_;
   std::map<std::string, int> state_;  // component -> latest Health.state seen (other hosts)
   std::map<std::string, int> own_;    // component -> latest Health.state seen (this host)
+  // Components whose Health writer lost its liveliness before they finished, and since when
+  // (steady clock, ns): gone (or hung) only once the lapse outlasts kLapseGraceMs; a busy host's
+  // shorter lapse is no news.
+  std::map<std::string, int64_t> lapsed_since_;
+  uint64_t short_lapses_ = 0;
   std::atomic<bool> done_{false};
   struct Dds;
   std::unique_ptr<Dds> dds_;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <sstream>
 
 namespace foresight {
 
@@ -142,6 +143,16 @@ uint64_t SeriesBuilder::deadline_misses() const {
   uint64_t n = 0;
   for (const auto& [k, v] : deadline_misses_) n += v;
   return n;
+}
+
+std::string series_csv(const RunSeries& s) {
+  std::ostringstream f;
+  f << "t_s,x_m,y_m,fn_n,xd_m,yd_m,fd_n,step_us\n";
+  for (size_t i = 0; i < s.size(); ++i) {
+    f << s.t_s[i] << ',' << s.x_m[i] << ',' << s.y_m[i] << ',' << s.fn_n[i] << ',' << s.xd_m[i] << ','
+      << s.yd_m[i] << ',' << s.fd_n[i] << ',' << (i < s.step_us.size() ? s.step_us[i] : 0.0) << '\n';
+  }
+  return f.str();
 }
 
 }  // namespace foresight

@@ -71,4 +71,8 @@ class SeriesBuilder {
   std::map<std::string, uint64_t> deadline_misses_;  // by component, latest
 };
 
+// series.csv of a run: `t_s,x_m,y_m,fn_n,xd_m,yd_m,fd_n,step_us`, one row per step (the live run's
+// monitor and `foresight launch` of a run folder write the same text for the same series).
+std::string series_csv(const RunSeries& s);
+
 }  // namespace foresight

@@ -183,14 +183,34 @@ std::string permissions_xml(const std::vector<Grant>& grants, uint32_t domain_ma
   return x.str();
 }
 
+// Whether `inner` is `outer` or inside it.
+bool within(const fs::path& inner, const fs::path& outer) {
+  const fs::path rel = inner.lexically_normal().lexically_relative(outer.lexically_normal());
+  return !rel.empty() && *rel.begin() != "..";
+}
+
 }  // namespace
+
+std::string ca_dir_for(const std::string& dir, const std::string& ca_dir) {
+  if (!ca_dir.empty()) return ca_dir;
+  fs::path d = fs::path(dir).lexically_normal();
+  if (d.filename().empty()) d = d.parent_path();  // "keys/" -> "keys"
+  return d.string() + ".ca";
+}
 
 size_t init(const InitOptions& o) {
   if (o.dir.empty()) throw std::runtime_error("security init: no folder given");
   const fs::path dir = fs::absolute(o.dir);
+  const fs::path ca_dir = fs::absolute(ca_dir_for(o.dir, o.ca_dir));
   if (fs::exists(dir / "ca_cert.pem"))
     throw std::runtime_error("security init: " + (dir / "ca_cert.pem").string() +
                              " exists: an authority is already there (remove the folder to make a new one)");
+  if (fs::exists(ca_dir / "ca_key.pem"))
+    throw std::runtime_error("security init: " + (ca_dir / "ca_key.pem").string() +
+                             " exists: another authority's key is there (--ca-dir elsewhere, or remove it)");
+  if (within(ca_dir, dir))
+    throw std::runtime_error("security init: the authority's key folder " + ca_dir.string() +
+                             " is inside the folder the hosts get (" + dir.string() + "): --ca-dir elsewhere");
   if (o.validity_days <= 0) throw std::runtime_error("security init: validity must be > 0 days");
   if (o.grants.empty()) throw std::runtime_error("security init: no grants given");
   std::vector<Grant> grants = o.grants;
@@ -202,10 +222,12 @@ size_t init(const InitOptions& o) {
     if (names.insert(n).second) grants.push_back({n, {}, {}});
   }
   fs::create_directories(dir / "identities");
+  fs::create_directories(ca_dir);
+  fs::permissions(ca_dir, fs::perms::owner_all, fs::perm_options::replace);
 
   const Key ca_key = make_key();
   const Cert ca = make_cert("Foresight CA", ca_key.get(), nullptr, nullptr, 1, o.validity_days, true);
-  write_key(dir / "ca_key.pem", ca_key.get());
+  write_key(ca_dir / "ca_key.pem", ca_key.get());
   write_cert(dir / "ca_cert.pem", ca.get());
   long serial = 2;
   for (const auto& g : grants) {
@@ -222,6 +244,33 @@ size_t init(const InitOptions& o) {
   write_signed(dir / "governance.p7s", gov, ca.get(), ca_key.get());
   write_signed(dir / "permissions.p7s", perm, ca.get(), ca_key.get());
   return grants.size();
+}
+
+size_t export_host(const std::string& dir_in, const std::vector<std::string>& identities, const std::string& out_in) {
+  const fs::path dir = fs::absolute(dir_in), out = fs::absolute(out_in);
+  if (!fs::exists(dir / "ca_cert.pem"))
+    throw std::runtime_error("security export: " + (dir / "ca_cert.pem").string() + " is missing (not a folder `foresight security init` made)");
+  if (identities.empty()) throw std::runtime_error("security export: no identity named (--identity, or --launch with --host)");
+  if (fs::exists(out) && !fs::is_empty(out)) throw std::runtime_error("security export: " + out.string() + " exists and is not empty");
+  for (const auto& id : identities)
+    if (!fs::exists(dir / "identities" / id / "key.pem"))
+      throw std::runtime_error("security export: " + dir.string() + " has no identity '" + id + "'");
+  size_t n = 0;
+  auto copy = [&](const fs::path& from, const fs::path& to) {
+    std::error_code ec;
+    fs::create_directories(to.parent_path(), ec);
+    fs::copy_file(from, to, fs::copy_options::overwrite_existing, ec);
+    if (ec) throw std::runtime_error("security export: " + from.string() + " -> " + to.string() + ": " + ec.message());
+    ++n;
+  };
+  for (const char* f : {"ca_cert.pem", "governance.xml", "governance.p7s", "permissions.xml", "permissions.p7s"})
+    if (fs::exists(dir / f)) copy(dir / f, out / f);
+  for (const auto& id : identities) {
+    copy(dir / "identities" / id / "cert.pem", out / "identities" / id / "cert.pem");
+    copy(dir / "identities" / id / "key.pem", out / "identities" / id / "key.pem");
+    fs::permissions(out / "identities" / id / "key.pem", fs::perms::owner_read | fs::perms::owner_write, fs::perm_options::replace);
+  }
+  return n;
 }
 
 std::string plugin_dir() {

@@ -22,6 +22,8 @@ struct Grant {
 // What `foresight security init` makes.
 struct InitOptions {
   std::string dir;                            // output folder (created; must not hold an authority yet)
+  std::string ca_dir;                         // folder of the authority's private key (created; never
+                                              // copied to another machine); empty: "<dir>.ca" beside dir
   std::vector<Grant> grants;                  // the policy, one grant per identity (the program derives it
                                               // from its component kinds' ports: apps/component_kinds.h)
   std::vector<std::string> extra_identities;  // further identities, allowed Health only
@@ -29,10 +31,20 @@ struct InitOptions {
   int validity_days = 3650;                   // certificates and grants, days from now
 };
 
-// Writes DIR/ca_cert.pem, DIR/ca_key.pem, DIR/governance.{xml,p7s}, DIR/permissions.{xml,p7s} and
-// DIR/identities/<name>/{cert,key}.pem; returns how many identities it made. Throws
-// std::runtime_error naming the file or step that failed.
+// Writes DIR/ca_cert.pem, DIR/governance.{xml,p7s}, DIR/permissions.{xml,p7s},
+// DIR/identities/<name>/{cert,key}.pem and the authority's key CA_DIR/ca_key.pem (not in DIR: it
+// signs identities and permissions and stays on the machine that made them); returns how many
+// identities it made. Throws std::runtime_error naming the file or step that failed.
 size_t init(const InitOptions& o);
+
+// The folder `ca_dir` of InitOptions resolves to for `dir` ("<dir>.ca" when empty).
+std::string ca_dir_for(const std::string& dir, const std::string& ca_dir);
+
+// Copies into `out` (created; must not exist or be empty) what one host needs of init's folder
+// `dir`: the authority's certificate, the signed governance and permissions, and the identities
+// named (each its certificate and its own private key), nothing else. Returns the files copied;
+// throws naming an identity `dir` does not have, or a file that could not be copied.
+size_t export_host(const std::string& dir, const std::vector<std::string>& identities, const std::string& out);
 
 // The Cyclone <Security> element that makes participant `identity` use the files of `dir`; throws
 // std::runtime_error naming the missing file (an identity init did not make, say).

@@ -146,5 +146,83 @@ TEST(PlantDriver, RealTimeEveryPeriodIsAWriteOrAHold) {
   }
 }
 
+// Runs `plant` under run_plant here with `members` composed into it (no echo process), and an
+// observer in its process.
+Outcome run_composed(FakePlant& plant, std::vector<Component*> members, std::vector<std::string> wait_for) {
+  Outcome out;
+  const std::string args = " " + std::to_string(kDomain) + " lockstep";
+  std::string seen;
+  std::thread observer([&] { fixtures::sh(kPeer + " observe" + args, &seen, false); });
+  config::DdsConfig dds;
+  dds.set_domain_id(kDomain);
+  PlantDriverOptions o;
+  o.name = "plant";
+  o.wait_for = std::move(wait_for);
+  for (Component* c : members) o.members.push_back({c, fakes::runtime(config::LOCKSTEP), dds});
+  out.plant_rc = run_plant(plant, fakes::runtime(config::LOCKSTEP), dds, o);
+  observer.join();
+  std::istringstream in(seen);
+  std::string key;
+  while (in >> key) {
+    if (key == "state") {
+      int st = 0;
+      in >> st;
+      out.plant_state = static_cast<LifeState>(st);
+    } else if (key == "failure") {
+      std::getline(in, out.failure);
+    }
+  }
+  return out;
+}
+
+// The echo until step `at`, where its step throws.
+class ThrowingEcho final : public Component {
+ public:
+  explicit ThrowingEcho(uint64_t at) : Component("echo", 1), at_(at) {
+    declare(js_);
+    declare(cmd_w_);
+  }
+  bool step(const StepInfo& s) override {
+    if (s.seq == at_) throw std::runtime_error("the law diverged at step " + std::to_string(s.seq));
+    foresight_msg_JointTorqueCommand c{};
+    c.seq = s.seq;
+    c.stamp_ns = s.stamp_ns;
+    c.tau_nm[0] = 1000.0 * js_.get()->q_rad[0];
+    c.tau_nm[1] = 1000.0 * js_.get()->q_rad[1];
+    cmd_w_.write(c);
+    return true;
+  }
+
+ private:
+  uint64_t at_;
+  In<foresight_msg_JointState> js_;
+  Out<foresight_msg_JointTorqueCommand> cmd_w_;
+};
+
+TEST(PlantDriver, AComposedComponentAnswersEachStepInMemoryWithTheSameCommands) {
+  FakePlant plant(false);
+  Echo echo;
+  // The plant waits for the echo's READY as for a process's: the member publishes its own Health.
+  const Outcome r = run_composed(plant, {&echo}, {"echo", "observer"});
+  EXPECT_EQ(r.plant_rc, 0) << r.failure;
+  EXPECT_EQ(r.plant_state, LifeState::kFinished);
+  ASSERT_EQ(plant.written.size(), kSteps);
+  for (uint64_t k = 0; k < kSteps; ++k) {
+    EXPECT_EQ(plant.written[k][0], 1e-3 * static_cast<double>(k) * 1000.0) << k;
+    EXPECT_EQ(plant.written[k][1], -1e-3 * static_cast<double>(k) * 1000.0) << k;
+  }
+  EXPECT_TRUE(plant.held.empty());
+}
+
+TEST(PlantDriver, AComposedComponentThatThrowsFailsTheProcessNamingIt) {
+  FakePlant plant(false);
+  ThrowingEcho echo(7);
+  const Outcome r = run_composed(plant, {&echo}, {"echo", "observer"});
+  EXPECT_EQ(r.plant_rc, 1);
+  EXPECT_EQ(r.plant_state, LifeState::kFailed);
+  EXPECT_NE(r.failure.find("echo failed: the law diverged at step 7"), std::string::npos) << r.failure;
+  EXPECT_EQ(plant.written.size(), 7u);  // nothing after the failure
+}
+
 }  // namespace
 }  // namespace foresight

@@ -1,4 +1,4 @@
-add_executable(e2e_tests e2e_test.cpp run_safety_test.cpp arms_test.cpp)
+add_executable(e2e_tests e2e_test.cpp run_safety_test.cpp arms_test.cpp relaunch_test.cpp compose_test.cpp)
 target_link_libraries(e2e_tests PRIVATE GTest::gtest_main foresight_warnings)
 target_include_directories(e2e_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_compile_definitions(e2e_tests PRIVATE FORESIGHT_BIN="$<TARGET_FILE:foresight>")
@@ -54,3 +54,12 @@ target_include_directories(ride_through_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_compile_definitions(ride_through_tests PRIVATE FORESIGHT_BIN="$<TARGET_FILE:foresight>")
 add_dependencies(ride_through_tests foresight)
 gtest_discover_tests(ride_through_tests PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+
+# Every shipped launch file (launch/) followed as its header says (real time where it says so).
+add_executable(launch_examples_tests launch_examples_test.cpp)
+target_link_libraries(launch_examples_tests PRIVATE GTest::gtest_main foresight_warnings)
+target_include_directories(launch_examples_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+target_compile_definitions(launch_examples_tests PRIVATE FORESIGHT_BIN="$<TARGET_FILE:foresight>"
+  FORESIGHT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_dependencies(launch_examples_tests foresight)
+gtest_discover_tests(launch_examples_tests PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)

@@ -130,7 +130,7 @@ TEST_F(TwoHosts, ThesisRunOverAVethPairGivesTheOneMachineRunsCommandsBitForBit) 
   // Both hosts at once, each in its namespace; `timeout` bounds them even if this test dies.
   const std::string host = "cd " + dir_.string() + " && timeout -s KILL 90 ip netns exec ";
   const std::string cmd = "(" + host + ns_a_ + " " + kBin + " launch two_hosts.textproto --host robot >robot.log 2>&1; echo $? >robot.rc) & " +
-                          "(" + host + ns_b_ + " " + kBin + " launch two_hosts.textproto --host control >control.log 2>&1; echo $? >control.rc) & wait";
+                          "(" + host + ns_b_ + " " + kBin + " launch two_hosts.textproto --host control --force >control.log 2>&1; echo $? >control.rc) & wait";
   sh(cmd);
   const auto t2 = std::chrono::steady_clock::now();
   // For the record, not a check: how long each run took on this machine.

@@ -5,7 +5,9 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <vector>
 #include <string>
 
 #include "fixtures/shell.h"
@@ -76,6 +78,52 @@ TEST(Security, TheLoopRunsSecuredAndNoOutsiderReadsStateOrCommandsTorque) {
   EXPECT_GT(a.size(), 1000u);
   EXPECT_TRUE(a == b) << "secured and unsecured commands differ";
   fs::remove_all(d);
+}
+
+// The authority's key stays where init ran; the folder a host gets holds its own identities' keys
+// and no other private key.
+TEST(Security, TheFolderAHostGetsHoldsNoPrivateKeyButItsOwn) {
+  const fs::path d = fs::temp_directory_path() / ("foresight_security_hosts_" + std::to_string(getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  std::string log;
+  ASSERT_EQ(sh(kBin + " security init " + (d / "keys").string(), &log), 0) << log;
+  EXPECT_TRUE(fs::exists(d / "keys.ca" / "ca_key.pem")) << log;
+  EXPECT_NE(log.find("keys.ca"), std::string::npos) << "init does not say where the authority's key is: " << log;
+  // A key folder inside the shared folder is refused.
+  EXPECT_NE(sh(kBin + " security init " + (d / "k2").string() + " --ca-dir " + (d / "k2" / "ca").string(), &log), 0);
+  EXPECT_NE(log.find("inside the folder the hosts get"), std::string::npos) << log;
+
+  // Every private key in a folder, relative to it.
+  auto private_keys = [](const fs::path& root) {
+    std::vector<std::string> keys;
+    for (const auto& e : fs::recursive_directory_iterator(root))
+      if (e.is_regular_file() && slurp(e.path()).find("PRIVATE KEY") != std::string::npos)
+        keys.push_back(fs::relative(e.path(), root).string());
+    std::sort(keys.begin(), keys.end());
+    return keys;
+  };
+  const auto shared = private_keys(d / "keys");
+  EXPECT_EQ(std::find(shared.begin(), shared.end(), "ca_key.pem"), shared.end()) << "the authority's key is in the shared folder";
+  for (const auto& k : shared) EXPECT_EQ(k.rfind("identities/", 0), 0u) << k;
+
+  // The two-host example: the robot runs the plant only, the control host everything else.
+  const std::string launch = (fs::path(FORESIGHT_SOURCE_DIR) / "launch/two_hosts.textproto").string();
+  ASSERT_EQ(sh(kBin + " security export " + (d / "keys").string() + " " + (d / "robot").string() + " --launch " + launch +
+                   " --host robot", &log), 0) << log;
+  EXPECT_EQ(private_keys(d / "robot"), (std::vector<std::string>{"identities/plant/key.pem"}));
+  for (const char* f : {"ca_cert.pem", "governance.p7s", "permissions.p7s", "identities/plant/cert.pem"})
+    EXPECT_TRUE(fs::exists(d / "robot" / f)) << f;
+  ASSERT_EQ(sh(kBin + " security export " + (d / "keys").string() + " " + (d / "control").string() + " --launch " + launch +
+                   " --host control", &log), 0) << log;
+  const auto control = private_keys(d / "control");
+  EXPECT_EQ(std::find(control.begin(), control.end(), "identities/plant/key.pem"), control.end());
+  EXPECT_NE(std::find(control.begin(), control.end(), "identities/controller/key.pem"), control.end());
+  // An identity the folder does not have, and a non-empty output, are refused.
+  EXPECT_NE(sh(kBin + " security export " + (d / "keys").string() + " " + (d / "x").string() + " --identity nobody", &log), 0);
+  EXPECT_NE(log.find("no identity 'nobody'"), std::string::npos) << log;
+  EXPECT_NE(sh(kBin + " security export " + (d / "keys").string() + " " + (d / "robot").string() + " --identity plant", &log), 0);
+  if (!HasFailure()) fs::remove_all(d);
 }
 
 }  // namespace
