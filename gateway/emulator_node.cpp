@@ -29,7 +29,7 @@ int emulator(int argc, char** argv) {
   if (!cfg.mac_key_file().empty() && !config_path.empty() && std::filesystem::path(cfg.mac_key_file()).is_relative())
     cfg.set_mac_key_file((std::filesystem::path(config_path).parent_path() / cfg.mac_key_file()).string());
   install_stop_handlers();
-  apply_realtime_from_env(name);  // the launch file's settings (components/realtime.h)
+  apply_realtime_from_env(name);  // the launch file's settings (components/core/realtime.h)
   gateway::Emulator emu(cfg);
   const int rc = emu.run(nullptr);
   const auto& n = emu.counters();

@@ -1,4 +1,4 @@
-// The hardware gateway behind the plant seam (components/plant_interface.h): command frames out,
+// The hardware gateway behind the plant seam (components/framework/plant_interface.h): command frames out,
 // state frames in (gateway/PROTOCOL.md), counts converted to SI with a calibration, and the safety
 // rules between the stack and the robot. has_truth() is false: hardware cannot know its true state.
 #pragma once

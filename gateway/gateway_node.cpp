@@ -30,7 +30,7 @@ std::string beside(const std::string& config_path, const std::string& file) {
 }
 
 // Adds the watchdog's counts to the latency file the plant driver wrote ($FORESIGHT_LATENCY_FILE;
-// components/realtime.h), where `run` takes them into measures.json. Nothing if it wrote none.
+// components/core/realtime.h), where `run` takes them into measures.json. Nothing if it wrote none.
 void add_watchdog_counts(const gateway::GatewayCounters& n) {
   const char* path = std::getenv(kLatencyFileEnv);
   if (!path || !*path) return;

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 
+#include "foresight_bounds.h"  // the Reference horizon's bound, read from the IDL
 #include "mpc/empi.h"
 
 namespace foresight::mpc {
@@ -16,7 +17,7 @@ ControllerComponent::ControllerComponent(std::string name, const config::Control
       cfg_((check_inputs(cfg, cfg.use_filtered_force()), cfg)),  // empi refuses the raw, biased force
       ctrl_(make_controller(cfg)),
       filtered_(cfg.use_filtered_force()),
-      ref_(1024),
+      ref_(kReferenceHorizonMax),
       ref_in_(Join::kStep, true, 64),
       est_(Join::kLatest) {
   declare(js_);
@@ -32,7 +33,7 @@ bool ControllerComponent::step(const StepInfo& s) {
   const foresight_msg_JointState& js = *js_.get();
   if (const auto* r = ref_in_.get()) {
     // Kept: in real time a step's reference may come after its state, and the latest is used.
-    ref_n_ = static_cast<int>(std::min<uint32_t>(r->horizon._length, 1024));
+    ref_n_ = static_cast<int>(std::min(r->horizon._length, kReferenceHorizonMax));
     for (int i = 0; i < ref_n_; ++i) {
       const auto& h = r->horizon._buffer[i];
       auto& d = ref_[static_cast<size_t>(i)];

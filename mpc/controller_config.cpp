@@ -4,6 +4,7 @@
 #include <string>
 #include <utility>
 
+#include "foresight_bounds.h"  // the NlpSolution's bound, read from the IDL
 #include "mpc/controller.h"
 #include "plant/plant_config.h"
 
@@ -152,8 +153,9 @@ void validate(const config::ControllerConfig& k, const ConfigSource* src) {
     c.fail("nlp.static_friction_ratio", "must be >= 1 (static friction is at least the kinetic; 0: 1.1)");
   if (k.nlp().step_s() > 0 && k.nlp().resolve_steps() > std::llround(k.nlp().horizon_s() / k.nlp().step_s()))
     c.fail("nlp.resolve_steps", "must be at most the horizon's steps (nlp.horizon_s / nlp.step_s)");
-  if (k.nlp().step_s() > 0 && k.nlp().horizon_s() / k.nlp().step_s() > 400.5)
-    c.fail("nlp.horizon_s", "is more than 400 steps of nlp.step_s (NlpSolution's bound)");
+  if (k.nlp().step_s() > 0 && k.nlp().horizon_s() / k.nlp().step_s() > kNlpSolutionMax + 0.5)
+    c.fail("nlp.horizon_s", "is more than " + std::to_string(kNlpSolutionMax) +
+                               " steps of nlp.step_s (NlpSolution's bound)");
   // Gains and tolerances: a negative gain drives away from the target, NaN or inf poisons the loop.
   c.non_negative("stiffness.force_gain")
       .non_negative("impedance.kp_n_m").non_negative("impedance.kd_n_s_m").non_negative("impedance.mass_kg")

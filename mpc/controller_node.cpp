@@ -1,5 +1,5 @@
 // The controller process: binds the controller component (mpc/controller_component.h) to topics
-// through the driver. Thin: the control laws are in mpc/, the loop in components/driver.h.
+// through the driver. Thin: the control laws are in mpc/, the loop in components/dds/driver.h.
 #include <CLI/CLI.hpp>
 
 #include "mpc/commands.h"

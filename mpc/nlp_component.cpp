@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "foresight_bounds.h"  // the Reference horizon's bound, read from the IDL
+
 namespace foresight::mpc {
 
 namespace {
@@ -21,7 +23,7 @@ NlpComponent::NlpComponent(std::string name, const config::ControllerConfig& cfg
       model_(model),
       solver_(model_),
       period_ns_(static_cast<int64_t>(std::llround(cfg.nlp().solve_period_s() * 1e9))),
-      ref_(1024),
+      ref_(kReferenceHorizonMax),
       tau1_(static_cast<size_t>(model.steps)),
       tau2_(tau1_.size()),
       tip_x_(tau1_.size()),
@@ -43,7 +45,7 @@ bool NlpComponent::step(const StepInfo& s) {
   const foresight_msg_JointState& js = *js_.get();
   const foresight_msg_Reference* r = ref_in_.get();
   if (!r || r->horizon._length == 0 || js.stamp_ns < next_ns_) return false;
-  const int m = static_cast<int>(std::min<uint32_t>(r->horizon._length, 1024));
+  const int m = static_cast<int>(std::min(r->horizon._length, kReferenceHorizonMax));
   for (int i = 0; i < m; ++i) {
     const auto& h = r->horizon._buffer[i];
     ref_[static_cast<size_t>(i)] = {{h.pos_m[0], h.pos_m[1]}, {h.vel_m_s[0], h.vel_m_s[1]}, h.force_n};

@@ -10,6 +10,7 @@
 #include "controller_config.h"
 #include "controller_files.h"
 #include "driver.h"
+#include "foresight_bounds.h"  // the NlpSolution's bound, read from the IDL
 #include "nlp_component.h"
 
 namespace foresight::cmd {
@@ -27,9 +28,10 @@ int nlp(int argc, char** argv) {
 
   auto cfg = mpc::load_controller_config(config_path, default_controller("empi"));
   mpc::NlpModel model = mpc::nlp_model(cfg);
-  if (model.steps > 400)
+  if (model.steps > static_cast<int>(kNlpSolutionMax))
     throw ConfigError((config_path.empty() ? std::string("nlp") : config_path) + ": nlp.horizon_s / nlp.step_s = " +
-                      std::to_string(model.steps) + " steps, more than the 400 NlpSolution carries");
+                      std::to_string(model.steps) + " steps, more than the " +
+                      std::to_string(kNlpSolutionMax) + " NlpSolution carries");
   if (verbose) model.print_level = 5;
   mpc::NlpComponent c(name, cfg, model);
   return run_component(c, cfg.runtime(), cfg.dds());

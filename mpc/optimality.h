@@ -73,7 +73,7 @@ class OptimalityGapSolver {
   std::vector<double> held_;
 };
 
-// The gap over the judged steps of one phase: nearest-rank percentiles (components/measures.h) of
+// The gap over the judged steps of one phase: nearest-rank percentiles (components/measures/measures.h) of
 // the steps whose NLP did not fail; a failed solve is counted, not summarized (its "optimum" is the
 // held command).
 struct PhaseGapSummary {
