@@ -125,7 +125,7 @@ int run_grid(const std::vector<std::string>& kinds, const std::vector<double>& e
           << m.max_force_n << ',' << m.hold_force_rms_n << ',' << m.step_overshoot_pct << ',' << m.slide_start_err_n
           << ',' << m.impact_peak_n << ',' << m.slide_force_rms_n << ',' << m.slide_track_rms_mm << '\n';
     }
-  md << "\n## Robustness grid\n\nIn process (`tests/fixtures/closed_loop`: the same plant, force estimator, "
+  md << "\n## Robustness grid\n\nIn process (`tests/fixtures/closed_loop.h`: the same plant, force estimator, "
         "planner and controller code as the processes), plant seed "
      << seed
      << ", force estimator on; the truth differs from the controller's belief as the column says (wall "
