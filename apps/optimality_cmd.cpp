@@ -1,5 +1,6 @@
-// `foresight optimality RUN.mcap --every N [--out DIR]`: the optimality gap of the in-loop
-// controller of a recorded run (issue 12). For every N-th recorded step it rebuilds what the
+// `foresight optimality RUN.mcap --every N [--out DIR] [--robot R]`: the optimality gap of the in-loop
+// controller of a recorded run (issue 12); of one arm (--robot R) of a recording of several, which
+// it refuses without it (each arm is as long to judge as a whole run). For every N-th recorded step it rebuilds what the
 // controller saw (state, reference preview, contact flag, its wall belief), re-solves the
 // full-horizon NLP of eq 5.34-5.36 from there and evaluates the controller's own command held over
 // the same horizon in the same model and cost (mpc/optimality.h). Writes DIR/optimality.csv (the
@@ -25,6 +26,7 @@
 #include "mpc/optimality.h"
 #include "progress.h"
 #include "recording.h"
+#include "recording_tools.h"
 
 namespace foresight::cmd {
 
@@ -136,9 +138,10 @@ int optimality(int argc, char** argv) {
   uint32_t every = 20;
   double from_s = 0.0, until_s = INFINITY;
   bool quiet = false, no_plot = false;
+  uint32_t robot = 0;
   app.add_option("file", file, "MCAP recording of a run (foresight run writes DIR/run.mcap)")->required();
   app.add_option("--every", every, "judge every N-th control step")->capture_default_str()->check(CLI::PositiveNumber);
-  app.add_option("--out", out, "output folder (default: optimality/ beside the recording)");
+  app.add_option("--out", out, "output folder (default: optimality/ beside the recording; with --robot R, optimality/armR/)");
   app.add_option("--state", state,
                  "the state the NLP starts from: joint_state (what the controller measured) or plant_truth "
                  "(the sim plant's exact state)")
@@ -151,6 +154,8 @@ int optimality(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--controller-set", overrides,
                  "ControllerConfig text merged over the run's (e.g. the NLP's horizon: 'nlp { horizon_s: 0.08 }')");
+  app.add_option("--robot", robot, "judge this arm (a recording of `foresight run --arms N` needs it)")
+      ->check(CLI::PositiveNumber);
   app.add_flag("--quiet", quiet, "no progress bar");
   app.add_flag("--no-plot", no_plot, "no figure (no gnuplot needed)");
   app.add_option("--gnuplot", gnuplot, "gnuplot executable")->capture_default_str();
@@ -160,10 +165,18 @@ int optimality(int argc, char** argv) {
   const rec::Recording r = rec::read_recording_for(
       "foresight optimality", "judging", file,
       {"joint_state", "plant_truth", "reference", "filtered_wrench", "joint_torque_command", "controller_status"});
+  // Several arms share sequence numbers: one arm is judged, named by --robot.
+  if (robot > 0) {
+    rec::require_robot(r, robot, file);
+  } else if (const auto robots = rec::robots_of(r); robots.size() > 1) {
+    throw std::runtime_error(file + " holds " + std::to_string(robots.size()) + " arms (robots " + rec::robot_list(robots) +
+                             "): pass --robot R to judge one (each arm takes as long as a whole run)");
+  }
+  auto mine = [&](const rec::Recording::Message& m) { return robot == 0 || rec::message_robot(r, m) == robot; };
   std::map<std::string, size_t> counts;
   for (const auto& m : r.messages) {
     const rec::TopicInfo* t = rec::find_topic(r.topic_of(m.channel_id));
-    if (t) ++counts[t->short_name];
+    if (t && mine(m)) ++counts[t->short_name];
   }
   // Refuse early, naming what is missing.
   std::vector<Need> needs = {{"reference", "the reference preview the controller tracked"},
@@ -194,7 +207,7 @@ int optimality(int argc, char** argv) {
   size_t undecodable = 0;
   for (const auto& m : r.messages) {
     const rec::TopicInfo* t = rec::find_topic(r.topic_of(m.channel_id));
-    if (!t) continue;
+    if (!t || !mine(m)) continue;
     auto& s = dec[m.channel_id];
     if (!s) s = std::make_unique<rec::Sample>(*t);
     if (!s->decode(m.data.data(), m.data.size())) {
@@ -300,7 +313,8 @@ int optimality(int argc, char** argv) {
   }
   bar.finish();
 
-  const fs::path dir = out.empty() ? fs::path(file).parent_path() / "optimality" : fs::path(out);
+  fs::path dir = out.empty() ? fs::path(file).parent_path() / "optimality" : fs::path(out);
+  if (out.empty() && robot > 0) dir /= "arm" + std::to_string(robot);
   fs::create_directories(dir);
   {
     std::ofstream csv(dir / "optimality.csv");
@@ -328,7 +342,7 @@ int optimality(int argc, char** argv) {
           << " | " << fmt(s.difference_p50) << " | " << fmt(s.difference_p90) << " | " << fmt(s.difference_max)
           << " |\n";
   std::ostringstream md;
-  md << "# Optimality gap of `" << cfg.kind() << "`\n\n"
+  md << "# Optimality gap of `" << cfg.kind() << "`" << (robot > 0 ? ", arm " + std::to_string(robot) : "") << "\n\n"
      << "Recording `" << file << "`, every " << every << "th control step (" << gaps.size() << " steps judged";
   if (incomplete) md << ", " << incomplete << " selected steps left out for a missing topic";
   if (undecodable) md << ", " << undecodable << " samples not decodable";

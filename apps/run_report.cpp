@@ -8,6 +8,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "config.h"
+#include "estimator/estimator_config.h"
+#include "estimator/rls.h"
 #include "runtime.h"
 
 namespace foresight {
@@ -115,6 +118,30 @@ void write_series(const fs::path& path, const RunSeries& s) {
   }
 }
 
+// Each arm's final RLS estimate and its status (estimator/rls.h rls_convergence, the rule the
+// estimator's own Health message states), on stderr: a run never ends on an estimate that has not
+// converged without a word.
+void report_estimates(const RunPlan& plan, const RunResult& res) {
+  config::RlsConfig rls = default_rls();
+  for (const auto& [path, text] : plan.files)
+    if (path == plan.arm_dirs[0] + "rls.textproto") merge_text(path, text, &rls);
+  const estimator::RlsModel m = estimator::make_rls_model(rls);
+  for (const auto& a : res.arms) {
+    if (!a.has_estimate) continue;
+    estimator::Vec5 theta;
+    estimator::Mat5 p;
+    for (int i = 0; i < 5; ++i) {
+      theta[i] = a.theta[i];
+      for (int j = 0; j < 5; ++j) p(i, j) = a.covariance[5 * i + j];
+    }
+    const std::string arm = res.arms.size() > 1 ? "arm " + std::to_string(a.robot_id) + ": " : "";
+    std::fprintf(stderr, "foresight run: %sRLS estimate theta = %.4g %.4g %.4g %.4g %.4g after %llu updates: %s\n",
+                 arm.c_str(), a.theta[0], a.theta[1], a.theta[2], a.theta[3], a.theta[4],
+                 static_cast<unsigned long long>(a.estimate_updates),
+                 estimator::rls_convergence(m, theta, p, a.estimate_updates).detail.c_str());
+  }
+}
+
 }  // namespace
 
 RunResult report_run(const RunPlan& plan, const RunOptions& o, const fs::path& dir, RunWatch w) {
@@ -209,6 +236,7 @@ RunResult report_run(const RunPlan& plan, const RunOptions& o, const fs::path& d
     }
     write_file(dir / "measures.json", arms_measures_file(res, res.ok, res.error));
   }
+  report_estimates(plan, res);
   return res;
 }
 

@@ -107,7 +107,8 @@ std::string RlsComponent::summary() const {
   std::snprintf(msg, sizeof msg, "theta %.4g %.4g %.4g %.4g %.4g; %llu updates of %llu steps", data_.rls.theta[0],
                 data_.rls.theta[1], data_.rls.theta[2], data_.rls.theta[3], data_.rls.theta[4],
                 static_cast<unsigned long long>(data_.rls.updates), static_cast<unsigned long long>(data_.steps));
-  return msg;
+  // The status: whether the estimate can be trusted (rls_convergence), in the FINISHED Health message.
+  return std::string(msg) + "; " + rls_convergence(model_, data_.rls.theta, data_.rls.p, data_.rls.updates).detail;
 }
 
 }  // namespace foresight::estimator

@@ -36,7 +36,8 @@ class ForceComponent final : public Component {
 
 // JointState k (drives), JointTorqueCommand k (and with skip_in_contact FilteredWrench k) in; one RLS
 // step each; ParameterEstimate out every publish_period_s (transient-local: a late controller gets
-// the latest), and at the start and the end.
+// the latest), and at the start and the end; its summary ends with the estimate's status
+// (rls_convergence: "converged" or "not converged: why").
 class RlsComponent final : public Component {
  public:
   RlsComponent(std::string name, const config::RlsConfig& cfg);

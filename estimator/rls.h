@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <string>
 
 #include "config.pb.h"
 #include "estimator/filters.h"
@@ -80,5 +81,16 @@ struct RlsSignals {
 // false (in contact) suppresses the update. Returns the filtered signals.
 RlsSignals rls_step(const RlsModel& m, RlsData* d, const Eigen::Vector2d& q_rad, const Eigen::Vector2d& tau_cmd_nm,
                     bool free = true);
+
+// Whether an estimate can be trusted: the estimator's status (its Health message, `foresight run`'s
+// and `foresight identify`'s last lines).
+struct RlsConvergence {
+  bool converged = false;
+  std::string detail;  // "converged", or the first test that failed, with its figures
+};
+
+// Judges an estimate θ (θ1..θ3 kg·m², θ4, θ5 N·m) with covariance P after `updates` updates, from
+// the estimate alone so that every reader of a ParameterEstimate judges it alike (rls.cpp has the rule).
+RlsConvergence rls_convergence(const RlsModel& m, const Vec5& theta, const Mat5& p, uint64_t updates);
 
 }  // namespace foresight::estimator

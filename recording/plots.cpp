@@ -49,9 +49,9 @@ std::string rows_table(const std::vector<StepRow>& rows) {
 
 }  // namespace
 
-std::vector<std::string> plot(const Recording& r, const std::string& dir, const std::string& gnuplot) {
+std::vector<std::string> plot(const Recording& r, const std::string& dir, const std::string& gnuplot, uint32_t robot_id) {
   fs::create_directories(dir);
-  const auto rows = step_rows(r);
+  const auto rows = step_rows(r, robot_id);
   if (rows.empty()) throw std::runtime_error("the recording has no plant_truth or joint_state samples to plot");
   write_text(fs::path(dir) / "series.dat", rows_table(rows));
   // Figures in the manner of thesis figs 6.9-6.11: tracking in x and y against the reference,
@@ -92,6 +92,11 @@ unset output
   std::string text = script;
   if (!rows.front().from_truth)
     for (size_t at; (at = text.find("(plant truth)")) != std::string::npos;) text.replace(at, 13, "(measured)");
+  // One arm of several: its figures say which.
+  if (robot_id > 0) {
+    const std::string from = "set title \"", to = from + "Arm " + std::to_string(robot_id) + ": ";
+    for (size_t at = 0; (at = text.find(from, at)) != std::string::npos; at += to.size()) text.replace(at, from.size(), to);
+  }
   write_text(fs::path(dir) / "plots.gp", text);
   return run_gnuplot(dir, "plots.gp", gnuplot,
                      {"tracking_x.png", "tracking_y.png", "force.png", "torques.png", "compute_time.png"});

@@ -1,12 +1,14 @@
 // The tools' shared computations: the measures of a recording and its steps joined by sequence.
 #include "recording_tools.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <regex>
+#include <set>
 
 #include "config.h"
 #include "plant/arm.h"
@@ -29,6 +31,37 @@ double textproto_number(const std::string& text, const std::string& name, double
   std::smatch m;
   if (std::regex_search(text, m, re)) return std::strtod(m[2].str().c_str(), nullptr);
   return fallback;
+}
+
+std::vector<uint32_t> robots_of(const Recording& r) {
+  Decoders dec(r);
+  std::set<uint32_t> ids;
+  for (const auto& m : r.messages) {
+    const TopicInfo* t = dec.topic(m.channel_id);
+    if (t && t->step_stream) ids.insert(dec.robot(m));
+  }
+  return {ids.begin(), ids.end()};
+}
+
+uint32_t message_robot(const Recording& r, const Recording::Message& m) {
+  const TopicInfo* t = find_topic(r.topic_of(m.channel_id));
+  if (!t) return 0;
+  if (uint32_t id; cdr_robot_id(m.data, &id)) return id;
+  Sample s(*t);
+  return s.decode(m.data.data(), m.data.size()) ? t->robot_id(s.get()) : 0;
+}
+
+std::string robot_list(const std::vector<uint32_t>& robots) {
+  std::string s;
+  for (uint32_t id : robots) s += (s.empty() ? "" : ", ") + std::to_string(id);
+  return s.empty() ? "none" : s;
+}
+
+void require_robot(const Recording& r, uint32_t robot, const std::string& file) {
+  const std::vector<uint32_t> ids = robots_of(r);
+  if (std::find(ids.begin(), ids.end(), robot) == ids.end())
+    throw std::runtime_error(file + ": no samples of robot " + std::to_string(robot) + " (--robot); the recording holds robot" +
+                             (ids.size() == 1 ? " " : "s ") + robot_list(ids));
 }
 
 config::PlantConfig recorded_plant(const Recording& r) {
@@ -60,9 +93,9 @@ Measures measure_recording(const Recording& r, uint32_t robot_id) {
   if (plant.actuators().limit_nm_size() == 2) b.set_torque_limits(plant.actuators().limit_nm(0), plant.actuators().limit_nm(1));
   Decoders dec(r);
   for (const auto& m : r.messages) {
+    if (robot_id > 0 && dec.robot(m) != robot_id) continue;  // another arm's
     Sample* s = dec.decode(m);
     if (!s) continue;
-    if (robot_id > 0 && dec.topic(m.channel_id)->robot_id(s->get()) != robot_id) continue;  // another arm's
     const std::string name = dec.topic(m.channel_id)->short_name;
     if (name == "plant_truth") b.on_truth(s->as<foresight_msg_PlantTruth>());
     else if (name == "reference") b.on_reference(s->as<foresight_msg_Reference>());
@@ -77,7 +110,7 @@ Measures measure_recording(const Recording& r, uint32_t robot_id) {
   return compute_measures(b.series());
 }
 
-std::vector<StepRow> step_rows(const Recording& r) {
+std::vector<StepRow> step_rows(const Recording& r, uint32_t robot_id) {
   std::map<uint64_t, StepRow> rows;
   Decoders dec(r);
   auto row = [&](uint64_t seq) -> StepRow& {
@@ -98,6 +131,7 @@ std::vector<StepRow> step_rows(const Recording& r) {
   };
   std::map<uint64_t, Measured> measured;
   for (const auto& m : r.messages) {
+    if (robot_id > 0 && dec.robot(m) != robot_id) continue;  // another arm's (the same sequence numbers)
     Sample* s = dec.decode(m);
     if (!s) continue;
     const std::string name = dec.topic(m.channel_id)->short_name;

@@ -4,6 +4,7 @@
 // (viewer.cpp).
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -14,6 +15,19 @@
 #include "series.h"
 
 namespace foresight::rec {
+
+// The robot ids of a recording's step-stream samples (the arms it holds, `foresight run --arms N`:
+// 1..N), ascending.
+std::vector<uint32_t> robots_of(const Recording& r);
+
+// The arm message m of r belongs to (0 if it is not a Foresight sample).
+uint32_t message_robot(const Recording& r, const Recording::Message& m);
+
+// "1, 2": robot ids for a message.
+std::string robot_list(const std::vector<uint32_t>& robots);
+
+// Checks that robot `robot` has samples in r; throws naming the file and the robots it does hold if not.
+void require_robot(const Recording& r, uint32_t robot, const std::string& file);
 
 // The measures of docs/design.md §6 from a recording's PlantTruth, Reference and ControllerStatus,
 // or without truth (a gateway run) from its JointState and filtered (else raw) wrench, as the live
@@ -42,12 +56,14 @@ struct StepRow {
   bool has_ref, has_cmd, has_status;
   bool from_truth;  // position and force are the plant's truth, not measured
 };
-std::vector<StepRow> step_rows(const Recording& r);
+// With robot_id > 0, of that arm's samples only (several arms share sequence numbers).
+std::vector<StepRow> step_rows(const Recording& r, uint32_t robot_id = 0);
 
 // Writes DIR/series.dat and DIR/plots.gp and runs gnuplot on it, giving tracking_x.png,
 // tracking_y.png, force.png, torques.png, compute_time.png. Returns the PNG files written; throws
-// if gnuplot is missing or fails.
-std::vector<std::string> plot(const Recording& r, const std::string& dir, const std::string& gnuplot = "gnuplot");
+// if gnuplot is missing or fails. With robot_id > 0, of that arm only.
+std::vector<std::string> plot(const Recording& r, const std::string& dir, const std::string& gnuplot = "gnuplot",
+                              uint32_t robot_id = 0);
 
 // Figures comparing runs (thesis figs 6.9-6.10, one line per run): writes DIR/<name>.dat per run
 // and DIR/compare.gp, runs gnuplot, giving tracking_x.png, tracking_y.png, force.png,
@@ -58,8 +74,8 @@ std::vector<std::string> plot_compare(const std::vector<std::pair<std::string, R
 
 // Writes DIR/index.html: the arm, the wall, the reference path and the contact-force arrow,
 // animated with a time slider (link lengths and wall from the recorded configuration, or the
-// thesis defaults). Returns the file written.
-std::string view(const Recording& r, const std::string& dir);
+// thesis defaults). Returns the file written. With robot_id > 0, of that arm only.
+std::string view(const Recording& r, const std::string& dir, uint32_t robot_id = 0);
 
 // A number field `name: value` from a recorded textproto (first match), or fallback.
 double textproto_number(const std::string& text, const std::string& name, double fallback);

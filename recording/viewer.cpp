@@ -11,9 +11,9 @@ namespace foresight::rec {
 
 namespace fs = std::filesystem;
 
-std::string view(const Recording& r, const std::string& dir) {
+std::string view(const Recording& r, const std::string& dir, uint32_t robot_id) {
   fs::create_directories(dir);
-  const auto rows = step_rows(r);
+  const auto rows = step_rows(r, robot_id);
   if (rows.empty()) throw std::runtime_error("the recording has no plant_truth or joint_state samples to view");
   const config::PlantConfig plant = recorded_plant(r);
   const double l1 = plant.arm().l1_m() > 0 ? plant.arm().l1_m() : 0.2195;
@@ -102,8 +102,12 @@ if (q.has("frame")) { playing = false; btn.textContent = "play"; i = Math.min(F.
 draw(i); requestAnimationFrame(tick);
 </script></body></html>
 )HTML";
+  std::string title = head;
+  if (robot_id > 0)  // one arm of several: the page says which
+    for (const std::string from : {"<title>Foresight run", "<h3>Foresight run"})
+      title.replace(title.find(from), from.size(), from + ", arm " + std::to_string(robot_id));
   const fs::path p = fs::path(dir) / "index.html";
-  write_text(p, head + js.str() + tail);
+  write_text(p, title + js.str() + tail);
   return p.string();
 }
 

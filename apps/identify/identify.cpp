@@ -105,6 +105,7 @@ IdentifyResult run_identify(const config::IdentifyConfig& cfg) {
   r.updates = rd.rls.updates;
   r.tracking_rms_m = n > 0 ? std::sqrt(err2 / static_cast<double>(n)) : 0.0;
   r.clamped_commands = plant::outputs(pd).clamped_commands;
+  r.convergence = rls_convergence(rm, r.theta, r.covariance, r.updates);
   return r;
 }
 

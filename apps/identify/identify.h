@@ -47,6 +47,7 @@ struct IdentifyResult {
   double tracking_rms_m = 0.0;        // Cartesian RMS error of the stiffness controller
   uint64_t clamped_commands = 0;      // commands beyond a torque limit
   bool contact = false;               // the tip ever touched the wall (must not)
+  RlsConvergence convergence;         // the estimator's status of the final estimate (rls_convergence)
   // Error of θi relative to truth, %.
   double error_pct(int i) const { return 100.0 * (theta[i] - truth[i]) / truth[i]; }
 };

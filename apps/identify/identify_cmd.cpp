@@ -1,27 +1,34 @@
 // `foresight identify`: the identification experiment of thesis §6.2.2 end to end, in one process
 // (plant, stiffness controller, excitation, RLS: apps/identify/identify.h). Writes the identified θ in
 // the controllers' format (ModelParams textproto: ControllerConfig.model.parameter_file), the
-// convergence history θ(t) as CSV, and a gnuplot PNG of it.
+// convergence history θ(t) as CSV (over processes, from the run's recording of every estimate), and a
+// gnuplot PNG of it; says whether the estimate converged (estimator/rls.h rls_convergence).
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "apps/commands.h"
 #include "apps/identify/identify.h"
 #include "apps/run.h"
 #include "config.h"
 #include "plant/arm.h"
+#include "recording.h"
 
 namespace foresight::cmd {
 
 namespace {
 
 void write_file(const std::string& path, const std::string& text) {
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  if (!parent.empty()) std::filesystem::create_directories(parent);  // --out may name a folder not made yet
   std::ofstream f(path);
   if (!f) throw std::runtime_error(path + ": cannot be written");
   f << text;
@@ -62,6 +69,42 @@ std::string gnuplot_script(const estimator::IdentifyResult& r, const std::string
   }
   s += "unset multiplot\n";
   return s;
+}
+
+// θ(t) of a run over processes from its recording: every estimate the RLS published on a step of
+// the log period (log_period_s), and the final one.
+std::vector<estimator::IdentifyRow> estimate_history(const std::string& mcap, const config::IdentifyConfig& cfg) {
+  const rec::Recording rec = rec::read_recording_for("foresight identify", "reading", mcap, {"parameter_estimate"});
+  const double period_s = cfg.plant().runtime().control_period_s();
+  const uint64_t every = std::max<uint64_t>(1, static_cast<uint64_t>(std::llround(cfg.log_period_s() / period_s)));
+  const rec::TopicInfo* topic = rec::find_topic("parameter_estimate");
+  rec::Sample s(*topic);
+  std::vector<estimator::IdentifyRow> rows;
+  const foresight_msg_ParameterEstimate* last = nullptr;
+  foresight_msg_ParameterEstimate final_est{};
+  for (const auto& m : rec.messages) {
+    if (rec.topic_of(m.channel_id) != topic->topic || !s.decode(m.data.data(), m.data.size())) continue;
+    const auto& e = s.as<foresight_msg_ParameterEstimate>();
+    final_est = e;
+    last = &final_est;
+    if (e.seq % every != 0 || (!rows.empty() && static_cast<double>(e.seq) * period_s <= rows.back().t_s)) continue;
+    estimator::IdentifyRow row;
+    row.t_s = static_cast<double>(e.seq) * period_s;
+    for (int i = 0; i < 5; ++i) row.theta[i] = e.theta[i];
+    for (int i = 0; i < 5; ++i) row.trace_p += e.covariance[6 * i];
+    row.updates = e.updates;
+    rows.push_back(row);
+  }
+  // The final estimate (published at the end, on the last step answered) closes the history.
+  if (last && (rows.empty() || static_cast<double>(last->seq) * period_s > rows.back().t_s)) {
+    estimator::IdentifyRow row;
+    row.t_s = static_cast<double>(last->seq) * period_s;
+    for (int i = 0; i < 5; ++i) row.theta[i] = last->theta[i];
+    for (int i = 0; i < 5; ++i) row.trace_p += last->covariance[6 * i];
+    row.updates = last->updates;
+    rows.push_back(row);
+  }
+  return rows;
 }
 
 }  // namespace
@@ -110,7 +153,7 @@ int identify(int argc, char** argv) {
     o.controller = "stiffness";
     o.out_dir = run_dir.empty() ? out + ".run" : run_dir;
     o.domain_id = domain;
-    o.record = false;
+    o.record = true;  // the recording holds every estimate: the θ(t) history
     o.with_estimators = true;  // force (contact trigger) and RLS processes, as in the thesis's set-up
     config::PlantConfig pc = cfg.plant();
     pc.mutable_runtime()->set_duration_s(cfg.duration_s());
@@ -136,6 +179,8 @@ int identify(int argc, char** argv) {
         cfg.plant().friction().kinetic_nm(1);
     r.updates = rr.estimate_updates;
     r.steps = rr.series.size();
+    r.history = estimate_history(o.out_dir + "/run.mcap", cfg);
+    if (r.history.empty()) throw std::runtime_error(o.out_dir + "/run.mcap: no ParameterEstimate recorded (the θ(t) history)");
     r.tip_min_m = {1e9, 1e9};
     r.tip_max_m = {-1e9, -1e9};
     double acc = 0;
@@ -147,28 +192,34 @@ int identify(int argc, char** argv) {
       r.contact = r.contact || rr.series.fn_n[i] > 0;
     }
     r.tracking_rms_m = rr.series.size() ? std::sqrt(acc / static_cast<double>(rr.series.size())) : 0.0;
+    r.convergence = estimator::rls_convergence(estimator::make_rls_model(cfg.rls()), r.theta, r.covariance, r.updates);
   }
   char how[256];
   std::snprintf(how, sizeof how, "foresight identify: %.1f s of excitation, seed %llu, sensor and actuator effects %s.",
                 cfg.duration_s(), static_cast<unsigned long long>(cfg.excitation().seed()), no_effects ? "off" : "on");
-  write_file(out, estimator::model_params_text(r, how));
+  write_file(out, estimator::model_params_text(r, std::string(how) + " Estimator status: " + r.convergence.detail + "."));
   write_file(csv_path, csv(r));
   std::printf("identified after %.1f s (%llu updates of %llu steps; tracking RMS %.1f mm; tip x %.3f..%.3f m, y %.3f..%.3f m)\n",
               cfg.duration_s(), static_cast<unsigned long long>(r.updates), static_cast<unsigned long long>(r.steps),
               1e3 * r.tracking_rms_m, r.tip_min_m[0], r.tip_max_m[0], r.tip_min_m[1], r.tip_max_m[1]);
   for (int i = 0; i < 5; ++i)
     std::printf("  theta%d = %.6g   truth %.6g   error %+.2f %%\n", i + 1, r.theta[i], r.truth[i], r.error_pct(i));
-  std::printf("wrote %s, %s", out.c_str(), csv_path.c_str());
-  if (r.contact) std::fprintf(stderr, "warning: the tip touched the wall; the regressor does not hold in contact\n");
-
-  const std::string gp = png_path + ".gp";
+  const std::string gp = png_path + ".gp", gp_log = png_path + ".log";
   write_file(gp, gnuplot_script(r, csv_path, png_path, std::string("RLS identification (") + how + ")"));
-  const std::string cmdline = "gnuplot '" + gp + "' 2>/dev/null";
-  if (std::system(cmdline.c_str()) == 0) {
-    std::printf(", %s\n", png_path.c_str());
-  } else {
-    std::printf("\n(gnuplot failed or is missing: %s not drawn)\n", png_path.c_str());
-  }
+  std::filesystem::remove(png_path);
+  const std::string cmdline = "gnuplot '" + gp + "' > '" + gp_log + "' 2>&1";
+  const int rc = std::system(cmdline.c_str());
+  const bool drawn = rc == 0 && std::filesystem::exists(png_path) && std::filesystem::file_size(png_path) > 0;
+  std::printf("wrote %s, %s%s\n", out.c_str(), csv_path.c_str(), drawn ? (", " + png_path).c_str() : "");
+  std::printf("estimate %s\n", r.convergence.detail.c_str());
+  std::fflush(stdout);
+  if (!drawn)
+    std::fprintf(stderr, "foresight identify: %s not drawn: gnuplot %s (its messages: %s; Debian: gnuplot-nox)\n",
+                 png_path.c_str(), rc == 0 ? "wrote nothing" : "failed or is missing", gp_log.c_str());
+  if (r.contact) std::fprintf(stderr, "warning: the tip touched the wall; the regressor does not hold in contact\n");
+  if (!r.convergence.converged)
+    std::fprintf(stderr, "warning: the estimate is %s; %s holds it all the same (a longer --duration excites more)\n",
+                 r.convergence.detail.c_str(), out.c_str());
   return 0;
 }
 

@@ -1,6 +1,6 @@
 // The identification experiment (thesis §6.2.2) in the sim, truth known: after 60 s of excitation
 // θ1..θ4 within 3 % of the plant's values and θ5 within 30 %, with the sensor and actuator effects
-// on and off; the tip stays off the wall; the run is deterministic.
+// on and off; the tip stays off the wall; the estimator says it converged; the run is deterministic.
 #include <gtest/gtest.h>
 
 #include "apps/identify/identify.h"
@@ -14,6 +14,7 @@ void expect_quality(const IdentifyResult& r, const char* what) {
   EXPECT_LT(std::abs(r.error_pct(4)), 30.0) << what << ": theta5 " << r.theta[4];
   EXPECT_FALSE(r.contact) << what;
   EXPECT_GT(r.updates, r.steps / 4) << what << ": too few valid samples";
+  EXPECT_TRUE(r.convergence.converged) << what << ": the estimator's status: " << r.convergence.detail;
 }
 
 TEST(Identify, SixtySecondsWithSensorAndActuatorEffects) {

@@ -1,5 +1,6 @@
 // RLS identification on synthetic data from known θ: recovery, tracking of a parameter step with
-// forgetting, and no wind-up without excitation.
+// forgetting, no wind-up without excitation, and the estimator's status (rls_convergence): converged
+// after exciting data, not after data that does not excite or for an estimate that is no arm.
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
@@ -157,6 +158,78 @@ TEST(Rls, CovarianceStaysBoundedEvenWithoutTheExcitationGate) {
   EXPECT_GT(r.updates_during, 50000u);
   EXPECT_LE(r.max_trace, c.covariance_max() * (1 + 1e-9));
   EXPECT_GT(r.max_trace, 0.3 * c.covariance_max()) << "forgetting did inflate P towards the bound";
+}
+
+TEST(RlsConvergence, ExcitingDataConverges) {
+  const RlsModel m = make_rls_model(rls_config(1.0, 0.0));
+  RlsData d = make_rls_data(m);
+  ArmSim sim;
+  JointReference ref;
+  run(&sim, ref, m, &d, 30.0);
+  const RlsConvergence c = rls_convergence(m, d.rls.theta, d.rls.p, d.rls.updates);
+  EXPECT_TRUE(c.converged) << c.detail;
+  EXPECT_EQ(c.detail, "converged");
+}
+
+TEST(RlsConvergence, AStillArmIsNotConvergedThoughThetaZeroIsTheTruth) {
+  config::RlsConfig cfg = rls_config(1.0, 0.0);
+  cfg.clear_theta0();
+  for (int i = 0; i < 5; ++i) cfg.add_theta0(truth()[i]);
+  const RlsModel m = make_rls_model(cfg);
+  RlsData d = make_rls_data(m);
+  ArmSim sim;
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.3);
+  for (int k = 0; k < 20000; ++k) rls_step(m, &d, sim.q_meas(), Vec2(noise(rng), 0.1 * noise(rng)));
+  ASSERT_EQ(d.rls.updates, 0u);
+  const RlsConvergence c = rls_convergence(m, d.rls.theta, d.rls.p, d.rls.updates);
+  EXPECT_FALSE(c.converged);
+  EXPECT_NE(c.detail.find("0 updates"), std::string::npos) << c.detail;
+}
+
+TEST(RlsConvergence, ConstantSpeedWithForgettingLeavesTheInertiasUnknown) {
+  // Identified, then a minute at constant joint speed with the gate off: every sample updates, but
+  // none excites θ1, θ2 (q̈ ≈ 0), and forgetting lets their covariance grow to its bound.
+  config::RlsConfig cfg = rls_config(0.995, 0.0);
+  cfg.set_min_accel_rad_s2(0.0);
+  const RlsModel m = make_rls_model(cfg);
+  RlsData d = make_rls_data(m);
+  ArmSim sim;
+  JointReference ref;
+  const Vec2 noise(0.2, 0.02);
+  std::mt19937_64 rng(11);
+  run(&sim, ref, m, &d, 20.0, Vec2::Zero(), noise, &rng);
+  const RlsConvergence identified = rls_convergence(m, d.rls.theta, d.rls.p, d.rls.updates);
+  EXPECT_TRUE(identified.converged) << identified.detail;
+  ref.scale = 0.0;
+  ref.w = Vec2(0.4, -0.6);
+  ref.q0 = sim.q - ref.w * sim.t_s;
+  run(&sim, ref, m, &d, 60.0, Vec2::Zero(), noise, &rng);
+  const RlsConvergence c = rls_convergence(m, d.rls.theta, d.rls.p, d.rls.updates);
+  EXPECT_FALSE(c.converged);
+  EXPECT_NE(c.detail.find("sd(theta"), std::string::npos) << c.detail;
+}
+
+TEST(RlsConvergence, AnEstimateThatIsNoArmIsNotConvergedHoweverSmallItsCovariance) {
+  const RlsModel m = make_rls_model(default_rls());
+  const Mat5 p = Mat5::Identity() * 1e-10;
+  Vec5 nonsense;  // a real-time run's end (issue 26): mass matrix indefinite, friction below zero
+  nonsense << 0.258, 0.071, 0.19, 3.92, -0.02;
+  RlsConvergence c = rls_convergence(m, nonsense, p, 100000);
+  EXPECT_FALSE(c.converged);
+  EXPECT_NE(c.detail.find("no arm"), std::string::npos) << c.detail;
+  Vec5 negative_friction = truth();
+  negative_friction[4] = -0.02;
+  c = rls_convergence(m, negative_friction, p, 100000);
+  EXPECT_FALSE(c.converged);
+  EXPECT_NE(c.detail.find("theta5"), std::string::npos) << c.detail;
+  c = rls_convergence(m, truth(), p, 100000);
+  EXPECT_TRUE(c.converged) << c.detail;
+  c = rls_convergence(m, truth(), p, 10);
+  EXPECT_FALSE(c.converged) << "10 updates are too few";
+  Vec5 nan = truth();
+  nan[2] = NAN;
+  EXPECT_FALSE(rls_convergence(m, nan, p, 100000).converged);
 }
 
 }  // namespace

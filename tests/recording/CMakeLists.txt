@@ -36,3 +36,13 @@ target_compile_definitions(recording_damage_tests PRIVATE FORESIGHT_BIN="$<TARGE
   FORESIGHT_GOLDEN_DIR="${CMAKE_SOURCE_DIR}/tests/golden")
 add_dependencies(recording_damage_tests foresight)
 gtest_discover_tests(recording_damage_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300)
+
+# The recording tools on a recording of two arms (issue 26): --robot, and every arm apart without it.
+# Runs the real `foresight` program; the recording is made once (a single ctest entry).
+add_executable(arms_tools_tests arms_tools_test.cpp)
+target_link_libraries(arms_tools_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main foresight_warnings)
+target_include_directories(arms_tools_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+target_compile_definitions(arms_tools_tests PRIVATE FORESIGHT_BIN="$<TARGET_FILE:foresight>")
+add_dependencies(arms_tools_tests foresight)
+add_test(NAME arms_tools_tests COMMAND arms_tools_tests)
+set_tests_properties(arms_tools_tests PROPERTIES TIMEOUT 300)
