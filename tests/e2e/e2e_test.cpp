@@ -89,10 +89,28 @@ TEST(EndToEnd, LaunchFailsWhenARequiredComponentFails) {
 TEST(EndToEnd, IdentifyOverProcessesMatchesTheInProcessExperimentExactly) {
   // The identification experiment through real processes (plant, excitation planner, stiffness
   // controller, RLS) is the same computation as the in-process one: same θ to the last digit.
+  // Each writes θ(t) (a row per 0.1 s) and its figure; the in-process one into a folder not made yet.
   const fs::path d = tmpdir("identify");
   std::string log;
   ASSERT_EQ(sh(kBin + " identify --duration 5 --domain 44 --out " + (d / "proc.textproto").string(), &log), 0) << log;
-  ASSERT_EQ(sh(kBin + " identify --duration 5 --in-process --out " + (d / "inproc.textproto").string(), &log), 0) << log;
+  const fs::path fresh = d / "new" / "folder";
+  ASSERT_EQ(sh(kBin + " identify --duration 5 --in-process --out " + (fresh / "inproc.textproto").string(), &log), 0) << log;
+  fs::copy_file(fresh / "inproc.textproto", d / "inproc.textproto");
+  for (const fs::path& out : {d / "proc.textproto", fresh / "inproc.textproto"}) {
+    SCOPED_TRACE(out.string());
+    std::istringstream csv(slurp(out.string() + ".csv"));
+    std::string line;
+    size_t rows = 0;
+    ASSERT_TRUE(std::getline(csv, line));
+    EXPECT_EQ(line.rfind("t_s,theta1,", 0), 0u) << line;
+    while (std::getline(csv, line)) ++rows;
+    EXPECT_GE(rows, 50u) << "θ(t) every 0.1 s over 5 s";
+    EXPECT_LE(rows, 52u);
+    if (sh("command -v gnuplot >/dev/null 2>&1") == 0) {
+      ASSERT_TRUE(fs::exists(out.string() + ".png")) << log;
+      EXPECT_GT(fs::file_size(out.string() + ".png"), 10000u);
+    }
+  }
   auto theta_lines = [](const std::string& text) {
     std::string out;
     std::istringstream in(text);

@@ -1,8 +1,8 @@
 // The recording tools on a recording of two arms (issue 26): `measure`, `plot`, `view` and
 // `optimality` take --robot R, and without it show every arm apart (measure, plot, view) or refuse
 // the mixed recording naming --robot (optimality). The recording is made once for the suite: the run
-// folder of `foresight run --arms 2 --configs-only` (0.5 s, lockstep) with arm 2's plant given
-// another seed, so that the arms' data differ, started by `foresight launch`. One ctest entry.
+// folder of `foresight run --arms 2 --configs-only` (0.5 s, lockstep) with arm 2's plant started
+// elsewhere, so that the arms' data differ, started by `foresight launch`. One ctest entry.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <unistd.h>
@@ -50,11 +50,16 @@ class TwoArmRecording : public ::testing::Test {
              &out) == 0;
     *log_ += out;
     if (!ok_) return;
-    // Arm 2's sensors draw other noise: its joint states, commands and motion differ from arm 1's.
+    // Arm 2 starts 1 cm off arm 1's start: its whole run (states, commands, measures) differs.
     const fs::path plant2 = run / "arm2" / "plant.textproto";
     std::string text = slurp(plant2);
-    const std::regex seed("^seed: [0-9]+$", std::regex::multiline);
-    text = std::regex_search(text, seed) ? std::regex_replace(text, seed, "seed: 99") : text + "seed: 99\n";
+    const std::regex start("^start_tip_m: .*$", std::regex::multiline);
+    if (!std::regex_search(text, start)) {
+      *log_ += plant2.string() + " has no start_tip_m line\n";
+      ok_ = false;
+      return;
+    }
+    text = std::regex_replace(text, start, "start_tip_m: [0.29, 0.1]");
     std::ofstream(plant2) << text;
     ok_ = sh(kBin + " launch " + (run / "launch.textproto").string(), &out) == 0 && fs::exists(run / "run.mcap");
     *log_ += out;
@@ -91,7 +96,7 @@ TEST_F(TwoArmRecording, MeasureGivesEachArmsMeasuresApartAndOneArmsWithRobot) {
     EXPECT_EQ(arm, nlohmann::json::parse(out)) << "measure --robot " << r << " gives that arm's measures";
   }
   EXPECT_NE(all.at("arms").at(0).at("free_rms_mm"), all.at("arms").at(1).at("free_rms_mm"))
-      << "the arms' data differ (another plant seed), so must their measures";
+      << "the arms' data differ (another start), so must their measures";
   EXPECT_NE(sh(kBin + " measure " + mcap() + " --robot 3", &err), 0);
   EXPECT_NE(err.find("no samples of robot 3"), std::string::npos) << err;
   EXPECT_NE(err.find("robots 1, 2"), std::string::npos) << err;
@@ -112,7 +117,18 @@ TEST_F(TwoArmRecording, PlotDrawsEachArmIntoItsOwnFolderAndOneArmWithRobot) {
   const std::string d1 = slurp(all / "arm1" / "series.dat"), d2 = slurp(all / "arm2" / "series.dat");
   EXPECT_EQ(data_rows(d1), static_cast<size_t>(kSteps + 1)) << "one row per plant step of the arm (0..500)";
   EXPECT_EQ(data_rows(d2), data_rows(d1));
-  EXPECT_NE(d1, d2) << "each arm's own data";
+  auto tips = [](const std::string& dat) {  // the x, y columns (compute times differ between arms anyway)
+    std::string out;
+    std::istringstream in(dat);
+    for (std::string line; std::getline(in, line);) {
+      std::istringstream l(line);
+      std::string t, x, y;
+      l >> t >> x >> y;
+      out += x + " " + y + "\n";
+    }
+    return out;
+  };
+  EXPECT_NE(tips(d1), tips(d2)) << "each arm's own motion";
   EXPECT_NE(slurp(all / "arm2" / "plots.gp").find("set title \"Arm 2: "), std::string::npos);
   ASSERT_EQ(sh(kBin + " plot " + mcap() + " --robot 2 --out " + one.string(), &out), 0) << out;
   EXPECT_EQ(slurp(one / "series.dat"), d2) << "plot --robot 2 draws arm 2";
@@ -147,6 +163,6 @@ TEST_F(TwoArmRecording, OptimalityRefusesTheMixedRecordingAndJudgesOneArmWithRob
   std::getline(csv, line);
   size_t rows = 0;
   while (std::getline(csv, line)) ++rows;
-  EXPECT_EQ(rows, static_cast<size_t>(kSteps / 100)) << "steps 0, 100, ..., 400 of arm 2, each once";
+  EXPECT_EQ(rows, static_cast<size_t>(kSteps / 100 + 1)) << "steps 0, 100, ..., 500 of arm 2, each once";
   EXPECT_NE(slurp(*dir_ / "opt2" / "optimality.md").find(", arm 2"), std::string::npos);
 }
