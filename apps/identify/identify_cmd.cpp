@@ -72,7 +72,7 @@ std::string gnuplot_script(const estimator::IdentifyResult& r, const std::string
 }
 
 // θ(t) of a run over processes from its recording: every estimate the RLS published on a step of
-// the log period (log_period_s), and the final one.
+// the log period (log_period_s), and the last one recorded.
 std::vector<estimator::IdentifyRow> estimate_history(const std::string& mcap, const config::IdentifyConfig& cfg) {
   const rec::Recording rec = rec::read_recording_for("foresight identify", "reading", mcap, {"parameter_estimate"});
   const double period_s = cfg.plant().runtime().control_period_s();
@@ -95,7 +95,7 @@ std::vector<estimator::IdentifyRow> estimate_history(const std::string& mcap, co
     row.updates = e.updates;
     rows.push_back(row);
   }
-  // The final estimate (published at the end, on the last step answered) closes the history.
+  // The last estimate recorded closes the recorded history.
   if (last && (rows.empty() || static_cast<double>(last->seq) * period_s > rows.back().t_s)) {
     estimator::IdentifyRow row;
     row.t_s = static_cast<double>(last->seq) * period_s;
@@ -181,6 +181,10 @@ int identify(int argc, char** argv) {
     r.steps = rr.series.size();
     r.history = estimate_history(o.out_dir + "/run.mcap", cfg);
     if (r.history.empty()) throw std::runtime_error(o.out_dir + "/run.mcap: no ParameterEstimate recorded (the θ(t) history)");
+    // The final estimate (the RLS publishes it as it finishes, after the recorder may have closed)
+    // is the monitor's: it closes the history at the run's end, as in process.
+    if (r.history.back().updates != r.updates && cfg.duration_s() > r.history.back().t_s)
+      r.history.push_back({cfg.duration_s(), r.theta, r.covariance.trace(), r.updates});
     r.tip_min_m = {1e9, 1e9};
     r.tip_max_m = {-1e9, -1e9};
     double acc = 0;
