@@ -153,18 +153,18 @@ RlsSignals rls_step(const RlsModel& m, RlsData* d, const Eigen::Vector2d& q, con
 
 namespace foresight::estimator {
 
-// The rule. An estimate is converged when
+// The rule (the first test failed is the one reported). An estimate is converged when
 //  1. θ and P are finite;
-//  2. it rests on at least one second's worth of updates (sample_hz of them): a shorter record
+//  2. it is a physical arm: the mass matrix of eq 6.12 positive definite at every elbow angle
+//     (det M = θ1θ2 − θ2² − θ3² cos² q2, so θ2 > 0 and θ2 (θ1 − θ2) > θ3²), and no friction
+//     below zero by more than two standard deviations;
+//  3. it rests on at least one second's worth of updates (sample_hz of them): a shorter record
 //     does not average the torque noise out;
-//  3. every parameter is known closely: the standard deviation √P_ii (P is θ's covariance, the
+//  4. every parameter is known closely: the standard deviation √P_ii (P is θ's covariance, the
 //     equations being σ-normalized) at most kInertiaSd of |θi| for the inertias θ1..θ3, and at most
 //     kFrictionSd of the joint's torque noise σ for the frictions θ4, θ5 (their effect on the
 //     torque then below the noise). With forgetting, P tends to covariance_max/5 along every
-//     direction the data no longer excites, so an estimate the data has left fails here too;
-//  4. it is a physical arm: the mass matrix of eq 6.12 positive definite at every elbow angle
-//     (det M = θ1θ2 − θ2² − θ3² cos² q2, so θ2 > 0 and θ2 (θ1 − θ2) > θ3²), and no friction
-//     below zero by more than two standard deviations.
+//     direction the data no longer excites, so an estimate the data has left fails here too.
 // Only the estimate enters (not its path), so the final ParameterEstimate alone is judged alike by
 // the estimator, `foresight run` and `foresight identify`.
 RlsConvergence rls_convergence(const RlsModel& m, const Vec5& theta, const Mat5& p, uint64_t updates) {
@@ -176,6 +176,16 @@ RlsConvergence rls_convergence(const RlsModel& m, const Vec5& theta, const Mat5&
     std::snprintf(b, sizeof b, "a non-finite value in theta or its covariance");
     return verdict();
   }
+  if (!(theta[1] > 0.0) || !(theta[1] * (theta[0] - theta[1]) > theta[2] * theta[2])) {
+    std::snprintf(b, sizeof b, "theta1..3 = %.3g, %.3g, %.3g kg*m^2 are no arm (mass matrix not positive definite)",
+                  theta[0], theta[1], theta[2]);
+    return verdict();
+  }
+  for (int i = 3; i < 5; ++i)
+    if (theta[i] < -2.0 * std::sqrt(std::max(0.0, p(i, i)))) {
+      std::snprintf(b, sizeof b, "friction theta%d = %.3g N*m is negative", i + 1, theta[i]);
+      return verdict();
+    }
   const double need = std::ceil(m.sample_hz);
   if (static_cast<double>(updates) < need) {
     std::snprintf(b, sizeof b, "%llu updates, fewer than one second's (%.0f): too little exciting motion",
@@ -192,16 +202,6 @@ RlsConvergence rls_convergence(const RlsModel& m, const Vec5& theta, const Mat5&
       return verdict();
     }
   }
-  if (!(theta[1] > 0.0) || !(theta[1] * (theta[0] - theta[1]) > theta[2] * theta[2])) {
-    std::snprintf(b, sizeof b, "theta1..3 = %.3g, %.3g, %.3g kg*m^2 are no arm (mass matrix not positive definite)",
-                  theta[0], theta[1], theta[2]);
-    return verdict();
-  }
-  for (int i = 3; i < 5; ++i)
-    if (theta[i] < -2.0 * std::sqrt(std::max(0.0, p(i, i)))) {
-      std::snprintf(b, sizeof b, "friction theta%d = %.3g N*m is negative", i + 1, theta[i]);
-      return verdict();
-    }
   return {true, "converged"};
 }
 
