@@ -206,8 +206,11 @@ TEST(RlsConvergence, ConstantSpeedWithForgettingLeavesTheInertiasUnknown) {
   ref.q0 = sim.q - ref.w * sim.t_s;
   run(&sim, ref, m, &d, 60.0, Vec2::Zero(), noise, &rng);
   const RlsConvergence c = rls_convergence(m, d.rls.theta, d.rls.p, d.rls.updates);
-  EXPECT_FALSE(c.converged);
-  EXPECT_NE(c.detail.find("sd(theta"), std::string::npos) << c.detail;
+  EXPECT_FALSE(c.converged) << "theta " << d.rls.theta.transpose();
+  // The covariance alone says so: the same P at the true θ still fails on a standard deviation.
+  const RlsConvergence at_truth = rls_convergence(m, truth(), d.rls.p, d.rls.updates);
+  EXPECT_FALSE(at_truth.converged);
+  EXPECT_NE(at_truth.detail.find("sd(theta"), std::string::npos) << at_truth.detail;
 }
 
 TEST(RlsConvergence, AnEstimateThatIsNoArmIsNotConvergedHoweverSmallItsCovariance) {
