@@ -39,6 +39,7 @@ struct RunOptions {
   bool progress = true;                // progress bar on stderr
   bool realtime = false;               // steady-clock real time instead of lockstep
   bool realtime_settings = true;       // with realtime: SCHED_FIFO, CPUs and mlockall per component (component_kinds.h realtime_plan)
+  double calibrate_s = 2.0;            // with realtime: a bare SCHED_FIFO thread woken every period this long first, s (0: none)
   bool with_nlp = false;               // run the full-horizon NLP beside the loop (foresight nlp)
   bool configs_only = false;           // write the run folder (configurations, launch.textproto) and start nothing
   // Processes: "none" (every component its own), "loop" (plant or gateway, force and controller in
@@ -83,6 +84,7 @@ struct RunResult {
   // The fields above are the first arm's (robot 1); with several arms, every arm's:
   std::vector<ArmResult> arms;
   double steps_per_s_total = 0.0;      // steps of every arm per wall second
+  WakeupCalibration calibration;       // real time: what a bare thread got from the host just before (periods 0: none)
   uint64_t series_deadline_misses = 0; // every component's deadline misses, summed over the arms
 };
 

@@ -1,4 +1,5 @@
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include <cstdio>
 #include <cstdlib>
@@ -86,6 +87,20 @@ class DomainLock {
   int fd_ = -1;
 };
 
+// Adds the bare thread's figures beside the run's in a plant's latency file (nothing if it wrote none).
+void add_calibration(const fs::path& path, const WakeupCalibration& c) {
+  std::ifstream in(path);
+  if (!in) return;
+  nlohmann::ordered_json j = nlohmann::ordered_json::parse(in, nullptr, false);
+  if (!j.is_object()) return;
+  j["bare_thread_periods"] = c.periods;
+  j["bare_thread_late_periods"] = c.late_full_period;
+  j["bare_thread_wakeup_us_p99"] = c.p99_us;
+  j["bare_thread_wakeup_us_max"] = c.max_us;
+  std::ofstream out(path);
+  out << j.dump(2) << "\n";
+}
+
 }  // namespace
 
 RunResult run_scenario(const RunOptions& o) {
@@ -127,10 +142,24 @@ RunResult run_scenario(const RunOptions& o) {
       res.ok = true;
       return res;
     }
+    // The host's floor, measured in the same invocation: a bare thread at the plant's priority.
+    WakeupCalibration cal;
+    if (o.realtime && o.calibrate_s > 0) {
+      const int64_t period_ns = static_cast<int64_t>(plan.plant.runtime().control_period_s() * 1e9 + 0.5);
+      const uint32_t prio = o.realtime_settings ? realtime_plan("plant").fifo_priority() : 0;
+      if (o.progress)
+        std::fprintf(stderr, "foresight run: real time: calibrating: a bare thread (%s) woken every period for %.1f s\n",
+                     prio > 0 ? ("SCHED_FIFO " + std::to_string(prio)).c_str() : "normal scheduler", o.calibrate_s);
+      cal = calibrate_wakeups(period_ns, o.calibrate_s, prio);
+      if (!cal.refused.empty()) std::fprintf(stderr, "foresight run: real time: calibration: %s\n", cal.refused.c_str());
+    }
     // 2. The launch and the monitor; 3. the report.
     const uint32_t domain_id = res.domain_id;
     res = report_run(plan, o, dir, launch_and_watch(plan, o, dir, &started));
     res.domain_id = domain_id;
+    res.calibration = cal;
+    if (cal.periods > 0)
+      for (const auto& rel : plan.arm_dirs) add_calibration(dir / rel / "latency.json", cal);
   } catch (const std::exception& e) {
     res.ok = false;
     res.error = e.what();
@@ -168,6 +197,10 @@ int run(int argc, char** argv) {
                "real-time clock instead of lockstep (deadline misses and the sensor -> command latency are measured); "
                "the loop runs SCHED_FIFO with memory locked (launch.textproto lists each component's settings)");
   bool no_rt_settings = false;
+  app.add_option("--calibrate-s", o.calibrate_s,
+                 "with --realtime: first wake a bare SCHED_FIFO thread every period this long, s, and report its late "
+                 "wakeups beside the run's misses (latency.json; 0: skip)")
+      ->capture_default_str();
   app.add_flag("--no-realtime-settings", no_rt_settings,
                "with --realtime: every component under the normal scheduler, any CPU, no mlockall");
   bool no_estimators = false, estimators = false;
@@ -227,6 +260,15 @@ int run(int argc, char** argv) {
                  r.series.size() ? 100.0 * static_cast<double>(r.measures.deadline_misses) / static_cast<double>(r.series.size()) : 0.0,
                  r.latency.p50_us, r.latency.p99_us, r.latency.max_us, static_cast<unsigned long long>(r.latency.late),
                  static_cast<unsigned long long>(r.latency.unanswered));
+  if (o.realtime && r.calibration.periods > 0)
+    std::fprintf(stderr,
+                 "foresight run: real time: the stack missed %llu of %zu periods (%.2f %%); a bare thread just before "
+                 "was woken a full period late %llu times in %llu (%.2f %%; wakeup p99 %.1f us, max %.1f us)\n",
+                 static_cast<unsigned long long>(r.measures.deadline_misses), r.series.size(),
+                 r.series.size() ? 100.0 * static_cast<double>(r.measures.deadline_misses) / static_cast<double>(r.series.size()) : 0.0,
+                 static_cast<unsigned long long>(r.calibration.late_full_period), static_cast<unsigned long long>(r.calibration.periods),
+                 100.0 * static_cast<double>(r.calibration.late_full_period) / static_cast<double>(r.calibration.periods),
+                 r.calibration.p99_us, r.calibration.max_us);
   return 0;
 }
 

@@ -1,6 +1,8 @@
 #include "realtime.h"
 
+#include <pthread.h>
 #include <sched.h>
+#include <time.h>
 #include <sys/mman.h>
 
 #include <algorithm>
@@ -10,6 +12,7 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <thread>
 
 #include <google/protobuf/text_format.h>
 
@@ -36,6 +39,46 @@ std::string describe(const config::RealtimeSettings& s) {
   }
   if (s.mlockall()) d += ", mlockall";
   return d;
+}
+
+WakeupCalibration calibrate_wakeups(int64_t period_ns, double duration_s, uint32_t fifo_priority) {
+  WakeupCalibration c;
+  const uint64_t n = period_ns > 0 && duration_s > 0 ? static_cast<uint64_t>(duration_s * 1e9 / static_cast<double>(period_ns)) : 0;
+  if (n == 0) return c;
+  std::vector<int64_t> late_ns(n);  // allocated before the thread runs
+  std::thread t([&] {
+    if (fifo_priority > 0) {
+      sched_param sp{};
+      sp.sched_priority = static_cast<int>(fifo_priority);
+      if (const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp); rc != 0)
+        c.refused = "SCHED_FIFO " + std::to_string(fifo_priority) + " refused: " + std::strerror(rc);
+      if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) c.refused += (c.refused.empty() ? "" : "; ") + std::string("mlockall refused: ") + std::strerror(errno);
+    }
+    timespec next{};
+    clock_gettime(CLOCK_MONOTONIC, &next);
+    auto add = [](timespec& ts, int64_t ns) {
+      ts.tv_nsec += ns;
+      while (ts.tv_nsec >= 1000000000L) {
+        ts.tv_nsec -= 1000000000L;
+        ++ts.tv_sec;
+      }
+    };
+    for (uint64_t i = 0; i < n; ++i) {
+      add(next, period_ns);
+      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+      timespec now{};
+      clock_gettime(CLOCK_MONOTONIC, &now);
+      late_ns[i] = (static_cast<int64_t>(now.tv_sec) - static_cast<int64_t>(next.tv_sec)) * 1000000000LL + (now.tv_nsec - next.tv_nsec);
+    }
+    if (fifo_priority > 0) munlockall();
+  });
+  t.join();
+  c.periods = n;
+  for (int64_t l : late_ns) c.late_full_period += l >= period_ns ? 1 : 0;
+  const LatencyStats st = latency_stats(late_ns);
+  c.p99_us = st.p99_us;
+  c.max_us = st.max_us;
+  return c;
 }
 
 std::vector<std::string> apply_realtime(const config::RealtimeSettings& s) {

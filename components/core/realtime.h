@@ -44,6 +44,20 @@ int apply_realtime_from_env(const std::string& who);
 // `sysfs_root` is /sys (a test passes its own tree).
 std::vector<std::string> realtime_host_notes(const std::string& sysfs_root = "/sys");
 
+// What the host gives a bare real-time thread: one SCHED_FIFO thread (memory locked) woken every
+// period on the steady clock for a while, as cyclictest does; the floor a real-time run is judged
+// against.
+struct WakeupCalibration {
+  uint64_t periods = 0;           // wakeups
+  uint64_t late_full_period = 0;  // woken a full period or more after its time (a deadline the bare thread missed)
+  double p99_us = 0, max_us = 0;  // wakeup latency
+  std::string refused;            // a real-time setting the system refused ("" if none)
+};
+
+// Runs that thread at `fifo_priority` (0: the normal scheduler) for duration_s, waking every
+// period_ns; blocks until it is done.
+WakeupCalibration calibrate_wakeups(int64_t period_ns, double duration_s, uint32_t fifo_priority);
+
 // Latency percentiles of a series of samples, µs, and how the steps were answered.
 struct LatencyStats {
   uint64_t samples = 0;     // steps answered (in time or late)

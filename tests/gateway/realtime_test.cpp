@@ -173,6 +173,18 @@ TEST(Realtime, PeriodClockSkipsThePeriodsAStalledLoopMissedAndCountsThem) {
 
 // The host check reads DAMON's sysfs tree: a kdamond that is on gets a note naming how to turn it
 // off; one that is off, or no DAMON at all, none.
+// The bare-thread calibration wakes once per period for its duration and measures each wakeup's
+// lateness (how many are late is the host's business, not the test's).
+TEST(Realtime, TheBareThreadCalibrationCountsEveryPeriodAndTheLateOnes) {
+  const WakeupCalibration c = calibrate_wakeups(1000000, 0.2, 0);  // 1 ms, 0.2 s, normal scheduler
+  EXPECT_EQ(c.periods, 200u);
+  EXPECT_LE(c.late_full_period, c.periods);
+  EXPECT_GE(c.max_us, c.p99_us);
+  EXPECT_GE(c.p99_us, 0.0);
+  EXPECT_TRUE(c.refused.empty()) << c.refused;
+  EXPECT_EQ(calibrate_wakeups(1000000, 0.0, 0).periods, 0u);  // none asked for, none made
+}
+
 TEST(Realtime, HostNotesNameARunningKdamond) {
   const std::string root = std::string(::testing::TempDir()) + "/sys_damon";
   const std::string k = root + "/kernel/mm/damon/admin/kdamonds";
