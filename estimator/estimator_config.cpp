@@ -48,7 +48,7 @@ void validate(const config::ForceEstimatorConfig& f, const ConfigSource* src) {
   c.non_negative("bias_window_s").in_range("butterworth_order", 1, 8).positive("sample_hz")
       .in_range("cutoff_hz", 1e-6, 0.499 * f.sample_hz()).count("notch_hz", 0, 4)
       .in_range("notch_hz", 1e-6, 0.499 * f.sample_hz()).positive("notch_q")
-      .finite("contact_on_n").finite("contact_off_n").in_range("onset_lookback_s", 0.0, 0.5);
+      .finite("contact_on_n").finite("contact_off_n").in_range("onset_lookback_s", 1e-3, 0.5);
   check_arm(c, "arm");
   if (!(f.contact_off_n() < f.contact_on_n())) c.fail("contact_off_n", "must be below contact_on_n (hysteresis)");
   c.all_finite().throw_if_any();

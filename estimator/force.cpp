@@ -18,7 +18,7 @@ ForceModel make_force_model(const config::ForceEstimatorConfig& c) {
   m.contact_off_n = c.contact_off_n();
   if (!(m.contact_off_n < m.contact_on_n))
     throw std::invalid_argument("force estimator: contact_off_n must be below contact_on_n (hysteresis)");
-  const double lb = c.onset_lookback_s() > 0 ? c.onset_lookback_s() : 0.064;
+  const double lb = c.onset_lookback_s();
   m.onset_lookback = std::clamp(static_cast<int>(std::lround(lb * c.sample_hz())), 1, kMaxOnsetLookback);
   m.rebias_after_contact = c.rebias_after_contact();
   return m;

@@ -147,10 +147,10 @@ void validate(const config::ControllerConfig& k, const ConfigSource* src) {
   c.count("nlp.q1", 5, 5).non_negative("nlp.q1").count("nlp.q2", 2, 2).non_negative("nlp.q2").positive("nlp.horizon_s")
       .positive("nlp.step_s").positive("nlp.solve_period_s").in_range("nlp.max_iterations", 1, 100000)
       .one_of("nlp.hessian", {"", "gauss-newton", "limited-memory"}).non_negative("nlp.warm_mu_init")
-      .finite("nlp.warm_mu_init").non_negative("nlp.friction_band_rad_s").non_negative("nlp.surface_band_m_s")
-      .non_negative("nlp.stribeck_speed_rad_s").non_negative("nlp.disturbance_gain").non_negative("nlp.smooth_width_m");
-  if (k.nlp().static_friction_ratio() != 0 && k.nlp().static_friction_ratio() < 1.0)
-    c.fail("nlp.static_friction_ratio", "must be >= 1 (static friction is at least the kinetic; 0: 1.1)");
+      .finite("nlp.warm_mu_init").positive("nlp.friction_band_rad_s").positive("nlp.surface_band_m_s")
+      .positive("nlp.stribeck_speed_rad_s").non_negative("nlp.disturbance_gain").positive("nlp.smooth_width_m");
+  if (!(k.nlp().static_friction_ratio() >= 1.0))
+    c.fail("nlp.static_friction_ratio", "must be >= 1 (static friction is at least the kinetic)");
   if (k.nlp().step_s() > 0 && k.nlp().resolve_steps() > std::llround(k.nlp().horizon_s() / k.nlp().step_s()))
     c.fail("nlp.resolve_steps", "must be at most the horizon's steps (nlp.horizon_s / nlp.step_s)");
   if (k.nlp().step_s() > 0 && k.nlp().horizon_s() / k.nlp().step_s() > kNlpSolutionMax + 0.5)

@@ -152,19 +152,21 @@ NlpModel nlp_model(const config::ControllerConfig& c) {
   if (c.model().theta_size() != 5) throw std::invalid_argument("model.theta needs 5 values");
   if (c.torque_limit_nm_size() != 2) throw std::invalid_argument("torque_limit_nm needs 2 values");
   m.arm = model_params(c);
-  if (n.static_friction_ratio() > 0) m.static_friction_ratio = n.static_friction_ratio();
+  m.static_friction_ratio = n.static_friction_ratio();
   if (m.static_friction_ratio < 1.0)
     throw std::invalid_argument("nlp.static_friction_ratio must be >= 1 (got " + std::to_string(m.static_friction_ratio) + ")");
   m.friction.model = config::STRIBECK;
   m.friction.kinetic_nm = Vec2(c.model().theta(3), c.model().theta(4));
   m.friction.static_nm = m.static_friction_ratio * m.friction.kinetic_nm;
-  if (n.stribeck_speed_rad_s() > 0) m.friction.stribeck_speed_rad_s = n.stribeck_speed_rad_s();
-  if (n.friction_band_rad_s() > 0) m.friction_band_rad_s = n.friction_band_rad_s();
-  if (n.surface_band_m_s() > 0) m.surface_band_m_s = n.surface_band_m_s();
+  m.friction.stribeck_speed_rad_s = n.stribeck_speed_rad_s();
+  m.friction_band_rad_s = n.friction_band_rad_s();
+  m.surface_band_m_s = n.surface_band_m_s();
+  if (!(m.friction_band_rad_s > 0) || !(m.surface_band_m_s > 0) || !(m.friction.stribeck_speed_rad_s > 0) || !(n.smooth_width_m() > 0))
+    throw std::invalid_argument("nlp.friction_band_rad_s, surface_band_m_s, stribeck_speed_rad_s and smooth_width_m must be > 0");
   m.wall = wall_model(c.model_environment());
   const auto& e = c.model_environment();
-  m.smooth_width_m = n.smooth_width_m() > 0 ? n.smooth_width_m() : e.smooth_width_m() > 0 ? e.smooth_width_m() : 2.0e-4;
-  m.smooth_exponent = e.smooth_exponent() > 0 ? e.smooth_exponent() : 2.0;
+  m.smooth_width_m = n.smooth_width_m();
+  m.smooth_exponent = e.smooth_exponent();
   m.limit_nm = Vec2(c.torque_limit_nm(0), c.torque_limit_nm(1));
   for (int i = 0; i < 5 && i < n.q1_size(); ++i) m.q1[static_cast<size_t>(i)] = n.q1(i);
   if (n.q2_size() == 2) m.q2 = Vec2(n.q2(0), n.q2(1));

@@ -17,9 +17,9 @@ ContactParams contact_params(const config::EnvironmentConfig& env) {
   c.restitution_min = env.restitution_min();
   c.restitution_critical_speed_m_s = env.restitution_critical_speed_m_s();
   c.restitution_half_speed_m_s = env.restitution_speed_m_s();
-  c.restitution_exponent = env.restitution_exponent() > 0 ? env.restitution_exponent() : 2.0;
+  c.restitution_exponent = env.restitution_exponent();
   c.smooth_width_m = env.smooth_width_m();
-  c.smooth_exponent = env.smooth_exponent() > 0 ? env.smooth_exponent() : 2.0;
+  c.smooth_exponent = env.smooth_exponent();
   c.surface_stick_band_m_s = env.surface_stick_band_m_s();
   return c;
 }

@@ -17,7 +17,7 @@ JointFrictionParams joint_friction_params(const config::JointFrictionConfig& f) 
   }
   p.stick_band_rad_s = f.stick_band_rad_s();
   p.stribeck_speed_rad_s = f.stribeck_speed_rad_s();
-  p.stribeck_exponent = f.stribeck_exponent() > 0 ? f.stribeck_exponent() : 2.0;
+  p.stribeck_exponent = f.stribeck_exponent();
   p.lugre_sigma0_nm_rad = f.lugre_sigma0_nm_rad();
   p.lugre_sigma1_nm_s_rad = f.lugre_sigma1_nm_s_rad();
   return p;

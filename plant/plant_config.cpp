@@ -31,6 +31,8 @@ config::EnvironmentConfig default_environment() {  // docs/design.md §5
   e.set_unload_band_m_s(0.002);
   e.set_restitution_speed_m_s(0.5);
   e.set_smooth_width_m(2.0e-4);
+  e.set_restitution_exponent(2.0);
+  e.set_smooth_exponent(2.0);
   e.set_surface_stick_band_m_s(1.0e-4);
   return e;
 }
@@ -47,6 +49,7 @@ config::PlantConfig default_plant() {
   set2(f->mutable_viscous_nm_s_rad(), 0.0, 0.0);
   f->set_stick_band_rad_s(1.0e-4);
   f->set_stribeck_speed_rad_s(0.01);
+  f->set_stribeck_exponent(2.0);
   f->set_lugre_sigma0_nm_rad(1.0e4);
   f->set_lugre_sigma1_nm_s_rad(10.0);
   *p.mutable_environment() = default_environment();
@@ -85,7 +88,8 @@ void check_environment(Checker& c, const std::string& e) {
       .in_range(e + ".restitution", 1e-6, 1.0).non_negative(e + ".mu_kinetic")
       .non_negative(e + ".mu_static").non_negative(e + ".unload_band_m_s")
       .positive(e + ".restitution_speed_m_s").positive(e + ".smooth_width_m")
-      .non_negative(e + ".surface_stick_band_m_s");
+      .non_negative(e + ".surface_stick_band_m_s").in_range(e + ".restitution_exponent", 0.1, 20.0)
+      .in_range(e + ".smooth_exponent", 0.1, 20.0);
 }
 void check_arm(Checker& c, const std::string& a) {
   // What an arm on a bench can be: links up to 5 m, masses up to 1000 kg, inertias to 1000 kg·m²
@@ -104,6 +108,7 @@ void validate(const config::PlantConfig& p, const ConfigSource* src) {
       .non_negative("friction.kinetic_nm").non_negative("friction.static_nm")
       .count("friction.viscous_nm_s_rad", 0, 2).non_negative("friction.viscous_nm_s_rad")
       .positive("friction.stick_band_rad_s").positive("friction.stribeck_speed_rad_s")
+      .in_range("friction.stribeck_exponent", 0.1, 20.0)
       .positive("integrator.step_s").in_range("integrator.contact_substeps", 1, 1000)
       .count("actuators.limit_nm", 2, 2).positive("actuators.limit_nm")
       .positive("actuators.bandwidth_hz").in_range("actuators.resolution_bits", 1, 32)

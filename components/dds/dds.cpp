@@ -6,8 +6,10 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
+#include <atomic>
 #include <map>
 #include <mutex>
+#include <string_view>
 #include <string>
 
 namespace foresight::dds {
@@ -73,10 +75,33 @@ namespace {
 // The domains this process created, by id: shared by its participants.
 std::mutex domains_mu;
 std::map<uint32_t, std::weak_ptr<Entity>> domains;
+
+// Cyclone's log, passed through to stderr but for one line: with DDS Security, a process whose
+// domain is up but whose own participant is not yet created refuses the other processes' secure
+// participants it hears of meanwhile ("Remote secure participant ... not allowed": no local
+// participant to match them with; they are matched again once it exists). Before this process's
+// first participant exists that refusal is the start-up race, not news, and is only counted;
+// after, it is printed as Cyclone says it (a participant this domain's permissions do not allow).
+std::atomic<bool> own_participant_ready{false};
+std::atomic<uint64_t> startup_refusals{0};
+void log_sink(void*, const dds_log_data_t* d) {
+  const std::string_view m(d->message, d->size);
+  if (!own_participant_ready.load() && m.find("Remote secure participant") != std::string_view::npos &&
+      m.find("not allowed") != std::string_view::npos) {
+    startup_refusals.fetch_add(1);
+    return;
+  }
+  std::fwrite(d->message, 1, d->size, stderr);
+  if (d->size == 0 || d->message[d->size - 1] != '\n') std::fputc('\n', stderr);
+}
+std::once_flag log_sink_once;
 }  // namespace
+
+uint64_t startup_security_refusals() { return startup_refusals.load(); }
 
 Participant::Participant(uint32_t domain_id, const std::string& cyclone_xml, std::string identity)
     : identity_(std::move(identity)) {
+  std::call_once(log_sink_once, [] { dds_set_log_sink(log_sink, nullptr); });
   if (!cyclone_xml.empty()) {
     std::lock_guard<std::mutex> lock(domains_mu);
     domain_ = domains[domain_id].lock();
@@ -86,6 +111,7 @@ Participant::Participant(uint32_t domain_id, const std::string& cyclone_xml, std
     }
   }
   participant_ = Entity(check(dds_create_participant(domain_id, nullptr, nullptr), "dds_create_participant"));
+  own_participant_ready.store(true);
 }
 
 WaitSet::WaitSet(const Participant& p)
