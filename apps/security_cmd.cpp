@@ -58,7 +58,8 @@ int security(int argc, char** argv) {
     if (!ex_launch.empty()) {
       if (ex_host.empty()) throw std::runtime_error("--launch needs --host");
       const auto l = load_config(ex_launch, default_launch());
-      for (const auto& c : launch_for_host(l, ex_host).component()) {
+      const config::LaunchFile host_part = launch_for_host(l, ex_host);
+      for (const auto& c : host_part.component()) {
         const ComponentKind* k = find_component_kind(c.kind());
         if (k == nullptr || !k->has_health) continue;
         if (std::find(ex_ids.begin(), ex_ids.end(), k->health_key) == ex_ids.end()) ex_ids.push_back(k->health_key);

@@ -3,7 +3,8 @@
 // time that Cyclone's own ddsperf measures on the same machine in the same run; and the same with
 // N independent arms on one domain (`foresight run --arms N`, each arm plant, planner, force, rls
 // and empi controller processes): steps per second in all and per arm, the plant's state -> command
-// latency, and the CPU every process spends per arm step, as N grows.
+// latency, and the CPU every process spends per arm step, as N grows; both for every component its
+// own process and for each arm's components composed (`run --compose`).
 #include <benchmark/benchmark.h>
 
 #include <sys/wait.h>
@@ -70,6 +71,39 @@ void BM_LockstepAcrossProcesses(benchmark::State& st) {
 }
 BENCHMARK(BM_LockstepAcrossProcesses)->Iterations(1)->Unit(benchmark::kSecond);
 
+const char* const kLayouts[] = {"none", "loop", "all"};  // run --compose
+
+// The README's run (empi, the force and RLS estimators, the recorder) in each process layout
+// (`run --compose none|loop|all`): steps per second, the CPU of every process per step, beside the
+// ddsperf round trip.
+void BM_LockstepLayouts(benchmark::State& st) {
+  const char* layout = kLayouts[st.range(0)];
+  const auto dir = std::filesystem::temp_directory_path() / ("foresight_bench_layout_" + std::string(layout) + "_" + std::to_string(getpid()));
+  std::string log;
+  for (auto _ : st)
+    log = run_capture(std::string(FORESIGHT_BIN) + " run --scenario thesis --controller empi --estimators --quiet --compose " +
+                      layout + " --domain 64 --out " + dir.string());
+  std::ifstream f(dir / "run_stats.json");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string text = ss.str();
+  std::smatch m;
+  if (std::regex_search(text, m, std::regex("\"lockstep_steps_per_s\": ([0-9.]+)"))) {
+    const double steps_per_s = std::stod(m[1]);
+    st.counters["steps_per_s"] = steps_per_s;
+    st.counters["x_real_time"] = steps_per_s / 1000.0;
+    st.counters["us_per_step"] = 1e6 / steps_per_s;
+    std::smatch c;
+    if (std::regex_search(log, c, std::regex("sum ([0-9.]+) ms"))) st.counters["cpu_ms_per_step"] = std::stod(c[1]);
+  } else {
+    st.SkipWithError(("run failed: " + log.substr(log.size() > 2000 ? log.size() - 2000 : 0)).c_str());
+  }
+  st.SetLabel(std::string("--compose ") + layout);
+  if (st.range(0) == 0) st.counters["ddsperf_rtt_p50_us"] = ddsperf_rtt_p50_us(65);
+  std::filesystem::remove_all(dir);
+}
+BENCHMARK(BM_LockstepLayouts)->Arg(0)->Arg(1)->Arg(2)->Iterations(1)->Unit(benchmark::kSecond);
+
 // The first number `re` captures in text, NaN if none.
 double number(const std::string& text, const std::string& re) {
   std::smatch m;
@@ -85,6 +119,8 @@ int leftover_processes(const std::filesystem::path& dir) {
 
 void BM_LockstepArms(benchmark::State& st) {
   const int arms = static_cast<int>(st.range(0));
+  const char* layout = kLayouts[st.range(1)];
+  st.SetLabel(std::string("--compose ") + layout);
   const auto dir = std::filesystem::temp_directory_path() /
                    ("foresight_bench_arms_" + std::to_string(arms) + "_" + std::to_string(getpid()));
   // Short runs: 16 arms are 81 processes on this machine. The rates are taken between the first and
@@ -95,7 +131,7 @@ void BM_LockstepArms(benchmark::State& st) {
   std::string log;
   for (auto _ : st) {
     log = run_capture(std::string(FORESIGHT_BIN) + " run --scenario thesis --quiet --no-record --arms " +
-                      std::to_string(arms) + " --domain 63 --plant-set '" + set + "' --out " + dir.string());
+                      std::to_string(arms) + " --compose " + layout + " --domain 63 --plant-set '" + set + "' --out " + dir.string());
   }
   std::ifstream f(dir / "run_stats.json");
   std::stringstream ss;
@@ -129,7 +165,11 @@ void BM_LockstepArms(benchmark::State& st) {
   st.counters["leftover_processes"] = leftover_processes(dir);
   std::filesystem::remove_all(dir);
 }
-BENCHMARK(BM_LockstepArms)->Arg(1)->Arg(2)->Arg(4)->Arg(8)->Arg(16)->Iterations(1)->Unit(benchmark::kSecond);
+// Arms × layout (0: every component its own process, 2: each arm's loop, planner and rls composed).
+BENCHMARK(BM_LockstepArms)
+    ->ArgsProduct({{1, 2, 4, 8, 16}, {0, 2}})
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond);
 
 }  // namespace
 

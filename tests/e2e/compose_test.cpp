@@ -71,7 +71,9 @@ TEST(Compose, ALaunchFileRefusesWhatCannotBeComposed) {
   std::string text = slurp(d / "launch.textproto");
   const std::string rec = "kind: \"recorder\"";
   ASSERT_NE(text.find(rec), std::string::npos) << text;
-  text.replace(text.find(rec), rec.size(), rec + "\n  process: \"loop\"");
+  const size_t at = text.find("process: \"\"", text.find(rec));  // the recorder's (the file names every field)
+  ASSERT_NE(at, std::string::npos) << text;
+  text.replace(at, 11, "process: \"loop\"");
   { std::ofstream(d / "bad.textproto") << text; }
   EXPECT_NE(sh(kBin + " launch " + (d / "bad.textproto").string() + " --dry-run", &log), 0) << log;
   EXPECT_NE(log.find("a recorder cannot be composed"), std::string::npos) << log;

@@ -33,7 +33,7 @@ TEST(Relaunch, ACopiedRunFolderRelaunchedFromElsewhereRewritesEveryResult) {
 
   // From another folder: refused while the earlier results are there, naming them and --force.
   const std::string from = "cd " + (root / "elsewhere").string() + " && " + kBin + " launch ../moved/launch.textproto";
-  EXPECT_EQ(sh(from, &log), 2 << 8) << log;
+  EXPECT_EQ(sh(from, &log), 2) << log;  // refused: nothing started
   EXPECT_NE(log.find("earlier run's results"), std::string::npos) << log;
   EXPECT_NE(log.find("measures.json"), std::string::npos) << log;
   EXPECT_NE(log.find("--force"), std::string::npos) << log;
