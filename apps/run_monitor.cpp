@@ -58,6 +58,11 @@ void write_text(const fs::path& p, const std::string& text) {
 
 }  // namespace
 
+std::string run_failure(const RunWatch& w) {
+  if (!w.process_failure.empty() && (w.first_failure.empty() || w.process_failed_first)) return w.process_failure;
+  return w.first_failure;
+}
+
 RunWatch launch_and_watch(const RunPlan& plan, const RunOptions& o, const fs::path& dir, bool* started) {
   const uint32_t n_arms = o.arms;
   const config::LaunchFile& launch = plan.launch;
@@ -157,6 +162,7 @@ RunWatch launch_and_watch(const RunPlan& plan, const RunOptions& o, const fs::pa
 
   RunWatch w;
   std::atomic<bool> group_done{false};
+  int64_t health_failure_ns = 0;  // when the monitor first saw a Health FAILED (steady clock)
   const uint64_t total = plan.steps;
   auto on_command = [&](const foresight_msg_JointTorqueCommand& s) {
     ArmWatch* a = arm_of(s.robot_id);
@@ -205,6 +211,7 @@ RunWatch launch_and_watch(const RunPlan& plan, const RunOptions& o, const fs::pa
       ws.wait(kDrainPeriod);
       drain();
       mon.drain_health();
+      if (health_failure_ns == 0 && !mon.first_failure().empty()) health_failure_ns = steady_now_ns();
       // A second controller, plant or planner of an arm on the domain corrupts the run: stop it at
       // once. (The components check their own inputs too; this covers the topics the monitor reads.)
       for (auto [reader, changed, topic] : {std::tuple{cmd_r.get(), &cmd_changed, "foresight/joint_torque_command"},
@@ -253,6 +260,16 @@ RunWatch launch_and_watch(const RunPlan& plan, const RunOptions& o, const fs::pa
 
   w.processes = group.results();
   w.first_failure = mon.first_failure();
+  w.process_failure = group.failure();
+  // A Health FAILED seen only after the group began stopping everyone may be a consequence of the
+  // stop (a plant stopped while it waited); one of the failed process itself is its own reason.
+  if (!w.process_failure.empty()) {
+    const std::string name = w.process_failure.substr(0, w.process_failure.find(' '));
+    const size_t at = name.find('@');
+    const std::string own = at == std::string::npos ? name + " failed:" : name.substr(0, at) + " of robot " + name.substr(at + 1) + " failed:";
+    const bool same = w.first_failure.rfind(own, 0) == 0;
+    w.process_failed_first = !same && (health_failure_ns == 0 || health_failure_ns > group.failure_ns());
+  }
   w.deadline_misses = mon.deadline_misses_seen();
   for (auto& a : arms) {
     a->cmds.close();

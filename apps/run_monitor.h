@@ -37,10 +37,19 @@ struct RunWatch {
   bool ok = false;                     // every required process exited 0 within the launch's timeout
   std::string conflict;                // a second writer of a single-writer topic stopped the run ("" if none)
   std::string first_failure;           // the first component whose Health said FAILED, and why ("" if none)
+  // The first required process that ended on its own with a failure, when and its last error line
+  // (ProcessGroup::failure), or the launch's timeout; "" if none.
+  std::string process_failure;
+  bool process_failed_first = false;   // it came before any Health said FAILED (that one a consequence)
   uint64_t deadline_misses = 0;        // every component's, over every arm
   std::vector<ArmSeen> arms;           // robot 1 first
   std::vector<ChildResult> processes;  // how each process ended and the CPU it used
 };
+
+// Why a run that did not end well ended: the Health failure of the component that failed (its own
+// words), unless a process failed first and the Health failures came after the others were stopped
+// (a robot whose port was taken exits before any component said FAILED); "" if neither.
+std::string run_failure(const RunWatch& w);
 
 // Runs `plan` (its files already in `dir`): *started is set once its processes are about to start,
 // and from then on DIR/measures.json says the run is not complete until the report replaces it.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <stdexcept>
+#include <tuple>
 
 #include "component_kinds.h"
 #include "config.h"
@@ -31,6 +32,48 @@ void check_run_options(const RunOptions& o) {
     throw std::invalid_argument("--plant must be plant or gateway (got '" + o.plant_kind + "')");
 }
 
+namespace {
+
+// The gateway of arm `robot` in front of the emulated robot: the plant's runtime and wait list, the
+// run's DDS, UDP ports from the run's DDS domain (two per domain, 500 apart per arm, so that runs on
+// other domains never share one), then the --plant-set fields that are the gateway's
+// (`gateway_set`). Throws ConfigError with the field's place for ports the emulator cannot serve.
+config::GatewayConfig gateway_config_for(const config::PlantConfig& p, const config::DdsConfig& dds, uint32_t robot,
+                                         const std::string& gateway_set, uint32_t n_arms) {
+  const uint32_t port = 20000 + 2 * dds.domain_id() + 500 * (robot - 1);
+  config::GatewayConfig gw = default_gateway();
+  *gw.mutable_runtime() = p.runtime();
+  *gw.mutable_dds() = dds;
+  gw.set_robot_address("127.0.0.1:" + std::to_string(port));
+  gw.set_listen_port(port + 1);
+  *gw.mutable_wait_for() = p.wait_for();
+  ConfigSource src("--plant-set", gateway_set);
+  if (gateway_set.find_first_not_of(" \t\n") == std::string::npos) {
+    validate(gw, nullptr);
+    return gw;
+  }
+  config::GatewayConfig given;  // what the text names, to know which ports it sets
+  merge_text("--plant-set", gateway_set, &given);
+  merge_text("--plant-set", gateway_set, &gw, &src);
+  Checker c(gw, &src);
+  const bool ports = given.listen_port() != 0 || !given.robot_address().empty();
+  if (ports && n_arms > 1)
+    c.fail(given.listen_port() != 0 ? "listen_port" : "robot_address",
+           "sets one arm's port, but the run has " + std::to_string(n_arms) + " arms (each takes its own from the domain)");
+  const std::string& a = gw.robot_address();
+  if (a.rfind("127.0.0.1:", 0) != 0)
+    c.fail("robot_address", "must be 127.0.0.1:PORT in a run: the emulated robot listens on loopback (got '" + a + "')");
+  if (gw.listen_port() == 0)
+    c.fail("listen_port", "must be a port in [1, 65535] in a run: the emulated robot sends to it (got 0)");
+  if (a == "127.0.0.1:" + std::to_string(gw.listen_port()))
+    c.fail("listen_port", "is robot_address's port too (" + a + "): the gateway and the robot need one each");
+  c.throw_if_any();
+  validate(gw, &src);
+  return gw;
+}
+
+}  // namespace
+
 RunPlan plan_run(const RunOptions& o, const config::Scenario& sc, const config::DdsConfig& dds) {
   check_run_options(o);
   RunPlan plan;
@@ -54,8 +97,16 @@ RunPlan plan_run(const RunOptions& o, const config::Scenario& sc, const config::
   plan.with_rls = o.with_rls || o.with_estimators;  // both estimators run beside the loop
   if (plan.with_rls) plant.add_wait_for("rls");
   if (o.with_nlp) plant.add_wait_for("nlp");
-  ConfigSource plant_src("--plant-set", o.plant_overrides);
-  if (!o.plant_overrides.empty()) merge_text("--plant-set", o.plant_overrides, &plant, &plant_src);
+  // With --plant gateway, a --plant-set field the gateway has and the plant has not (listen_port,
+  // robot_address, the watchdog's, ...) is the gateway's; every other one the plant's.
+  std::string plant_set = o.plant_overrides, gateway_set;
+  if (o.plant_kind == "gateway")
+    std::tie(plant_set, gateway_set) = split_fields(o.plant_overrides, [](const std::string& name) {
+      return config::PlantConfig::descriptor()->FindFieldByName(name) ||
+             !config::GatewayConfig::descriptor()->FindFieldByName(name);
+    });
+  ConfigSource plant_src("--plant-set", plant_set);
+  if (!o.plant_overrides.empty()) merge_text("--plant-set", plant_set, &plant, &plant_src);
   validate(plant, o.plant_overrides.empty() ? nullptr : &plant_src);
   validate(sc, plant.arm(), nullptr);  // the arm a --plant-set gives must reach the scenario too
   duration = plant.runtime().duration_s();  // a --plant-set may change the run's length
@@ -126,19 +177,14 @@ RunPlan plan_run(const RunOptions& o, const config::Scenario& sc, const config::
     const config::PlantConfig p = mine(plant);
     if (gateway) {
       // The emulated robot runs the plant's physics behind the wire protocol; the gateway is the plant.
-      const uint32_t port = 20000 + 2 * o.domain_id + 500 * (robot - 1);
+      config::GatewayConfig gw = gateway_config_for(p, dds, robot, gateway_set, n_arms);
+      const std::string& robot_address = gw.robot_address();
       config::EmulatorConfig emu = default_emulator();
       *emu.mutable_plant() = p;
       emu.mutable_plant()->clear_wait_for();
-      emu.set_listen_port(port);
+      emu.set_listen_port(static_cast<uint32_t>(std::stoul(robot_address.substr(robot_address.rfind(':') + 1))));
       emu.set_lockstep(!o.realtime);
-      emu.set_gateway_address("127.0.0.1:" + std::to_string(port + 1));  // idle_exit_s: the default (the slowest start)
-      config::GatewayConfig gw = default_gateway();
-      *gw.mutable_runtime() = p.runtime();
-      *gw.mutable_dds() = dds;
-      gw.set_robot_address("127.0.0.1:" + std::to_string(port));
-      gw.set_listen_port(port + 1);
-      *gw.mutable_wait_for() = p.wait_for();
+      emu.set_gateway_address("127.0.0.1:" + std::to_string(gw.listen_port()));  // idle_exit_s: the default (the slowest start)
       file(rel + "emulator.textproto", to_text(emu));
       file(rel + "gateway.textproto", to_text(gw));
       add("emulator", "emulator.textproto", "emulator");

@@ -189,9 +189,10 @@ RunResult report_run(const RunPlan& plan, const RunOptions& o, const fs::path& d
     res.ok = false;
     res.error = w.conflict;
   } else if (!ok) {
-    res.error = stop_requested()          ? "the run was stopped"
-                : !w.first_failure.empty() ? w.first_failure
-                                           : "a component failed or the run timed out (see the log above)";
+    const std::string why = run_failure(w);
+    res.error = stop_requested() ? "the run was stopped"
+                : !why.empty()   ? why
+                                 : "a component failed or the run timed out (see the log above)";
   } else if (!res.ok) {
     for (const auto& a : res.arms)
       if (!a.ok) {

@@ -25,6 +25,9 @@ UdpSocket::UdpSocket(uint16_t port) {
   if (::bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) < 0) {
     const int e = errno;
     ::close(fd_);
+    if (e == EADDRINUSE)
+      throw std::runtime_error("bind 127.0.0.1:" + std::to_string(port) + ": address already in use: another process "
+                               "holds this UDP port (free it, or choose another port in the configuration)");
     errno = e;
     fail(("bind 127.0.0.1:" + std::to_string(port)).c_str());
   }

@@ -5,6 +5,8 @@
 #include <google/protobuf/io/zero_copy_stream_impl_lite.h>
 
 #include <algorithm>
+#include <cctype>
+#include <cstring>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -253,6 +255,80 @@ void merge_text(const std::string& file, const std::string& text, pb::Message* m
   clear_named_repeated(*scratch, msg);
   pb::TextFormat::Parser merger;
   if (!merger.MergeFromString(text, msg)) throw ConfigError(file + ": could not be merged");
+}
+
+std::pair<std::string, std::string> split_fields(const std::string& text,
+                                                 const std::function<bool(const std::string&)>& first) {
+  std::string a = text, b = text;
+  auto blank = [](std::string* t, size_t from, size_t to) {
+    for (size_t i = from; i < to && i < t->size(); ++i)
+      if ((*t)[i] != '\n' && (*t)[i] != '\t') (*t)[i] = ' ';
+  };
+  const size_t n = text.size();
+  size_t i = 0;
+  auto space = [&] {  // whitespace and # comments
+    while (i < n) {
+      if (std::isspace(static_cast<unsigned char>(text[i]))) ++i;
+      else if (text[i] == '#') { while (i < n && text[i] != '\n') ++i; }
+      else break;
+    }
+  };
+  auto quoted = [&] {  // a string from its opening quote; false if it does not end on its line
+    const char q = text[i++];
+    while (i < n && text[i] != q && text[i] != '\n') i += text[i] == '\\' ? 2 : 1;
+    if (i >= n || text[i] != q) return false;
+    ++i;
+    return true;
+  };
+  auto group = [&] {  // { ... }, < ... > or [ ... ] with nesting, strings and comments: to its end
+    int depth = 0;
+    while (i < n) {
+      const char c = text[i];
+      if (c == '"' || c == '\'') { if (!quoted()) return false; continue; }
+      if (c == '#') { while (i < n && text[i] != '\n') ++i; continue; }
+      if (c == '{' || c == '<' || c == '[') ++depth;
+      if (c == '}' || c == '>' || c == ']') --depth;
+      ++i;
+      if (depth == 0) return true;
+    }
+    return false;
+  };
+  for (;;) {
+    space();
+    if (i >= n) break;
+    const size_t start = i;
+    bool ok = std::isalpha(static_cast<unsigned char>(text[i])) || text[i] == '_';
+    while (ok && i < n && (std::isalnum(static_cast<unsigned char>(text[i])) || text[i] == '_')) ++i;
+    const std::string name = ok ? text.substr(start, i - start) : std::string();
+    if (ok) {
+      space();
+      if (i < n && text[i] == ':') { ++i; space(); }
+      if (i >= n) ok = false;
+      else if (text[i] == '{' || text[i] == '<' || text[i] == '[') ok = group();
+      else if (text[i] == '"' || text[i] == '\'') {
+        ok = quoted();
+        for (size_t j = i; ok; j = i) {  // adjacent strings are one
+          space();
+          if (i < n && (text[i] == '"' || text[i] == '\'')) ok = quoted();
+          else { i = j; break; }
+        }
+      } else {
+        const size_t v = i;
+        while (i < n && !std::isspace(static_cast<unsigned char>(text[i])) && !std::strchr(",;{}[]<>#:\"'", text[i])) ++i;
+        ok = i > v;
+      }
+    }
+    if (!ok) {  // not a field: the rest is the first text's (its parser says what is wrong)
+      blank(&b, start, n);
+      break;
+    }
+    const size_t after = i;
+    space();
+    if (i < n && (text[i] == ',' || text[i] == ';')) ++i;
+    else i = after;
+    blank(first(name) ? &b : &a, start, i);
+  }
+  return {a, b};
 }
 
 std::unique_ptr<ConfigSource> merge_file(const std::string& path, pb::Message* msg) {

@@ -7,9 +7,11 @@
 #include <google/protobuf/repeated_field.h>
 #include <google/protobuf/text_format.h>
 
+#include <functional>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "config.pb.h"
@@ -55,6 +57,13 @@ class ConfigSource {
 // text replace the default's list, sub-messages merge. Throws ConfigError on a syntax or field error.
 void merge_text(const std::string& file, const std::string& text, google::protobuf::Message* msg,
                 ConfigSource* source = nullptr);
+
+// Splits a text of fields at its top level: each top-level field whose name `first` accepts stays in
+// the first text, every other one goes to the second. Each text keeps the other's characters as
+// blanks (newlines and tabs kept), so an error in either points at its line and column in `text`.
+// A text that does not scan (a syntax error) goes to the first whole from that point on.
+std::pair<std::string, std::string> split_fields(const std::string& text,
+                                                 const std::function<bool(const std::string& name)>& first);
 
 // Reads a file and merges it over msg; throws ConfigError naming the file if it cannot be read.
 std::unique_ptr<ConfigSource> merge_file(const std::string& path, google::protobuf::Message* msg);

@@ -25,13 +25,21 @@ int run_plant(PlantInterface& plant, const config::RuntimeConfig& rt, const conf
   StopWake wake(&ws);
   node.publish_health(LifeState::kReady);
 
+  const int64_t wait_from_ns = steady_now_ns();
   if (!node.wait_ready(o.wait_for, rt.start_timeout_s())) {
+    const double waited_s = 1e-9 * static_cast<double>(steady_now_ns() - wait_from_ns);
     std::string missing;
     for (const auto& c : o.wait_for)
       if (node.state_of(c) < LifeState::kReady) missing += " " + c;
-    node.publish_health(LifeState::kFailed, "components not ready:" + missing);
-    std::fprintf(stderr, "%s: components not ready after %.1f s:%s\n", o.name.c_str(), rt.start_timeout_s(),
-                 missing.c_str());
+    // Stopped while it waited (another component failed, Ctrl-C): said so, not taken for a timeout.
+    char why[512];
+    if (stop_requested())
+      std::snprintf(why, sizeof why, "stopped after %.1f s, before its first step (still waiting for:%s)", waited_s,
+                    missing.empty() ? " nothing" : missing.c_str());
+    else
+      std::snprintf(why, sizeof why, "components not ready after %.1f s:%s", waited_s, missing.c_str());
+    node.publish_health(LifeState::kFailed, why);
+    std::fprintf(stderr, "%s: %s\n", o.name.c_str(), why);
     return 1;
   }
   // The seam's activate step: a plant that cannot run (a gateway whose robot does not answer) fails

@@ -229,13 +229,19 @@ void ProcessGroup::pump(int timeout_ms) {
         c.partial.append(buf, static_cast<size_t>(n));
         size_t pos;
         while ((pos = c.partial.find('\n')) != std::string::npos) {
-          log_line(c.spec.name, c.partial.substr(0, pos));
+          const std::string line = c.partial.substr(0, pos);
+          if (line.find("error") != std::string::npos || c.last_error.find("error") == std::string::npos)
+            if (line.find_first_not_of(" \t\r") != std::string::npos) c.last_error = line;
+          log_line(c.spec.name, line);
           c.partial.erase(0, pos + 1);
         }
         continue;
       }
       if (n == 0) {  // end of file: the child closed its output
-        if (!c.partial.empty()) log_line(c.spec.name, c.partial);
+        if (!c.partial.empty()) {
+          if (c.partial.find("error") != std::string::npos || c.last_error.find("error") == std::string::npos) c.last_error = c.partial;
+          log_line(c.spec.name, c.partial);
+        }
         c.partial.clear();
         close(c.out_fd);
         c.out_fd = -1;
@@ -265,6 +271,8 @@ void ProcessGroup::reap(bool stopping) {
     res.context_switches = static_cast<uint64_t>(ru.ru_nvcsw + ru.ru_nivcsw);
     c.last = res;
     const double ran_s = 1e-9 * static_cast<double>(steady_now_ns() - c.started_ns);
+    res.ran_s = ran_s;
+    c.last.ran_s = ran_s;
     if (!stopping && restart_wanted(c.spec.restart, res.exit_code, res.signal, c.restarts)) {
       const double wait_s = restart_delay_s(c.spec.restart, c.restarts + 1);
       c.restart_at_ns = steady_now_ns() + static_cast<int64_t>(wait_s * 1e9);
@@ -312,18 +320,28 @@ bool ProcessGroup::wait_all(double timeout_s) {
     if (!stopping) restart_due();
     for (const auto& r : results_) {
       if (r.required && !r.stopped_at_end && (r.exit_code != 0 || r.signal) && !stopping) {
+        const Child* c = nullptr;
+        for (const auto& k : children_)
+          if (k.spec.name == r.name) c = &k;
         char b[200];
-        std::snprintf(b, sizeof b, "launch: %s failed (%s %d%s); stopping the others", r.name.c_str(),
-                      r.signal ? "signal" : "exit code", r.signal ? r.signal : r.exit_code,
-                      r.restarts > 0 ? ", no restart left" : "");
-        stop(b);
+        std::snprintf(b, sizeof b, "%s %s %d after %.1f s%s", r.name.c_str(), r.signal ? "was ended by signal" : "exited with code",
+                      r.signal ? r.signal : r.exit_code, r.ran_s, r.restarts > 0 ? ", no restart left" : "");
+        failure_ = b;
+        // Its last error line, without the program's own prefix ("foresight gateway: error: ").
+        std::string last = c ? c->last_error : "";
+        if (const size_t e = last.find("error: "); e != std::string::npos && last.rfind("foresight ", 0) == 0) last.erase(0, e + 7);
+        if (!last.empty()) failure_ += ": " + last;
+        failure_ns_ = steady_now_ns();
+        stop("launch: " + std::string(b) + "; stopping the others");
       }
     }
     if (!stopping && stop_requested()) stop("launch: stop requested; stopping every component");
     if (!stopping && steady_now_ns() > deadline) {
       char b[120];
-      std::snprintf(b, sizeof b, "launch: timeout after %.0f s; stopping every component", timeout_s);
-      stop(b);
+      std::snprintf(b, sizeof b, "timeout after %.0f s (the launch file's timeout_s)", timeout_s);
+      failure_ = b;
+      failure_ns_ = steady_now_ns();
+      stop("launch: " + std::string(b) + "; stopping every component");
     }
     // The launch is over once every child without RESTART_ALWAYS has ended for good.
     bool others = false, others_left = false, always_left = false;

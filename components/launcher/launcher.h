@@ -38,6 +38,7 @@ struct ChildResult {
   uint64_t context_switches = 0;  // voluntary + involuntary
   uint32_t restarts = 0;          // times it was started again before this end
   bool stopped_at_end = false;    // a RESTART_ALWAYS child stopped because the launch was over (not a failure)
+  double ran_s = 0.0;             // how long its last process ran, s
 };
 
 // The wait before restart number n (1, 2, ...) of a policy: backoff_s doubling up to max_backoff_s, s.
@@ -75,6 +76,11 @@ class ProcessGroup {
   // SIGTERM to every running child; SIGKILL after grace_s.
   void terminate_all(double grace_s = 3.0);
   const std::vector<ChildResult>& results() const { return results_; }
+  // What ended the launch before its end, "" if nothing did: the first required child that failed
+  // on its own, when and with its last error line ("emulator exited with code 1 after 0.4 s:
+  // bind ..."), or the timeout; and when it did (steady_now_ns; 0: nothing).
+  const std::string& failure() const { return failure_; }
+  int64_t failure_ns() const { return failure_ns_; }
   // Number of children still running.
   int running() const;
 
@@ -91,6 +97,7 @@ class ProcessGroup {
     int64_t started_ns = 0;
     ChildResult last;            // how the current process ended
     std::string shown;           // the status line last shown
+    std::string last_error;      // its last log line that says "error" (else its last line)
     int health_at_start = -1;    // the Health state seen when it was (re)started: its predecessor's
   };
   void fork_child(Child& c);
@@ -105,6 +112,8 @@ class ProcessGroup {
   std::map<std::string, std::string> env_;
   std::vector<Child> children_;
   std::vector<ChildResult> results_;
+  std::string failure_;
+  int64_t failure_ns_ = 0;
   std::function<int(const std::string&)> health_;
   bool show_status_ = false;
   bool tty_ = false;

@@ -112,6 +112,33 @@ TEST(Config, ControlPeriodMustBeWholeStepsOfTheIntegrator) {
   EXPECT_THROW(validate(p, nullptr), ConfigError);
 }
 
+TEST(Config, SplitFieldsKeepsEachTopLevelFieldInPlaceInOneOfTheTwoTexts) {
+  const std::string text = "runtime { duration_s: 2 }\n  listen_port: 21001 # the gateway's\n"
+                           "robot_address: \"127.0.0.1:21000\", arm {\n  l1_m: 0.2 }\n";
+  const auto [plant, gateway] = split_fields(text, [](const std::string& n) { return n == "runtime" || n == "arm"; });
+  ASSERT_EQ(plant.size(), text.size());
+  ASSERT_EQ(gateway.size(), text.size());
+  EXPECT_EQ(plant, "runtime { duration_s: 2 }\n" + std::string(21, ' ') + "# the gateway's\n" + std::string(34, ' ') +
+                       "arm {\n  l1_m: 0.2 }\n");
+  EXPECT_EQ(gateway, std::string(25, ' ') + "\n  listen_port: 21001 # the gateway's\n" +
+                         "robot_address: \"127.0.0.1:21000\"," + std::string(6, ' ') + "\n" + std::string(13, ' ') + "\n");
+  // Both halves parse where they stand: an error in one names its line and column in the whole.
+  config::PlantConfig p = default_plant();
+  merge_text("--plant-set", plant, &p);
+  EXPECT_EQ(p.runtime().duration_s(), 2.0);
+  try {
+    config::PlantConfig q = default_plant();
+    merge_text("--plant-set", gateway, &q);
+    FAIL() << "the gateway's fields were taken by the plant";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("--plant-set:2:"), std::string::npos) << e.what();
+  }
+  // Text that does not scan goes to the first text from there on, for its parser to refuse.
+  const auto [bad, rest] = split_fields("listen_port: 1 {{", [](const std::string&) { return false; });
+  EXPECT_EQ(bad, "               {{");
+  EXPECT_EQ(rest, "listen_port: 1   ");
+}
+
 TEST(Cyclone, DefaultStaysOnLoopbackWithoutMulticast) {
   config::DdsConfig d;
   const std::string x = cyclone_xml(d);
