@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "domain_lock.h"
 #include "recording.h"
 #include "recording_tools.h"
 #include "measures.h"
@@ -201,7 +202,9 @@ int compare(int argc, char** argv) {
   app.add_option("--scenario", scenario, "built-in scenario name (thesis) or a Scenario textproto")->capture_default_str();
   app.add_option("--out", out, "output folder")->required();
   app.add_option("--controllers", kinds, "controller kinds to compare")->capture_default_str();
-  app.add_option("--domain", domain, "first DDS domain id (one per run, counting up)")->capture_default_str();
+  auto* domain_opt = app.add_option("--domain", domain, "first DDS domain id (one per run, counting up; each must be free); "
+                                    "default: each run takes a free one, as `foresight run` does")
+                        ->check(CLI::Range(0, 230));
   app.add_flag("--no-variants", no_variants, "only the nominal scenario (no wall offsets, no stiffness changes)");
   app.add_flag("--quiet", quiet, "no progress bars");
   app.add_flag("--no-plots", no_plots, "no recordings and no figures (the tables only)");
@@ -232,6 +235,22 @@ int compare(int argc, char** argv) {
     variants.push_back({"-kx4", "contact stiffness ×4", 0.0, 4.0});
     variants.push_back({"-kdiv5", "contact stiffness ÷5", 0.0, 0.2});
   }
+  // Forced domains: every one the runs will use is free before the first run starts (a busy one
+  // would fail its run minutes into the comparison).
+  const bool forced = domain_opt->count() > 0;
+  if (forced && !grid_only) {
+    uint32_t d = domain;
+    for (const auto& v : variants)
+      for (const auto& k : kinds) {
+        if (k == "nlp" && !v.nominal && !nlp_variants) continue;
+        if (DomainLock::busy(d)) {
+          std::fprintf(stderr, "foresight compare: DDS domain %u is in use by another run (lock file %s); choose another "
+                       "--domain, or leave it out to take free ones\n", d, DomainLock::path(d).c_str());
+          return 1;
+        }
+        d = d + 1 > 230 ? domain : d + 1;
+      }
+  }
   std::filesystem::create_directories(out);
   std::ostringstream md;
   md << "# Controllers compared on the `" << scenario << "` scenario\n\n"
@@ -254,6 +273,7 @@ int compare(int argc, char** argv) {
       o.scenario = scenario;
       o.controller = k;
       o.out_dir = (std::filesystem::path(out) / (k + v.suffix)).string();
+      o.auto_domain = !forced;  // a free domain, held by the run (apps/run_cmd.cpp)
       o.domain_id = dom++;
       if (dom > 230) dom = domain;
       o.wall_offset_m = v.wall_offset_m;
@@ -264,7 +284,7 @@ int compare(int argc, char** argv) {
       std::fprintf(stderr, "foresight compare: %s (%s)\n", k.c_str(), v.title);
       const RunResult r = run_scenario(o);
       if (!r.ok) ++failures;
-      std::ofstream(std::filesystem::path(o.out_dir) / "measures.json") << measures_json(r.measures);
+      // Its measures.json is the run's own: complete or not, and why.
       md << row(k, r);
     }
   }

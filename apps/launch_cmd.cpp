@@ -2,10 +2,13 @@
 // for a file over several machines, the components of one of them.
 #include <CLI/CLI.hpp>
 
+#include <cstdio>
+
 #include "cli.h"
 #include "commands.h"
 #include "component_kinds.h"
 #include "data_paths.h"
+#include "domain_lock.h"
 #include "launch_config.h"
 #include "launcher.h"
 
@@ -26,6 +29,14 @@ int launch(int argc, char** argv) {
   const auto l = load_config(file, default_launch());
   if (host.empty()) {
     check_launch(l, config_dir(file));  // every component's configuration, before any starts
+    // One run per domain on this machine, as `foresight run` holds it (components/core/domain_lock.h).
+    DomainLock lock;
+    if (!lock.take(l.dds().domain_id())) {
+      std::fprintf(stderr, "foresight launch: DDS domain %u (%s's dds.domain_id) is in use by another run (lock file %s); "
+                   "nothing started: wait for that run, or give this launch file another domain_id\n",
+                   l.dds().domain_id(), file.c_str(), DomainLock::path(l.dds().domain_id()).c_str());
+      return 1;
+    }
     return run_launch(l, config_dir(file));
   }
   check_launch(launch_for_host(l, host), config_dir(file));  // this host's components' configurations

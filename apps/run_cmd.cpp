@@ -4,14 +4,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <fcntl.h>
-#include <sys/file.h>
-#include <unistd.h>
 
 #include "commands.h"
 #include "component_kinds.h"
 #include "config.h"
 #include "data_paths.h"
+#include "domain_lock.h"
 #include "mpc/controller.h"
 #include "planner/planner_config.h"
 #include "plant/plant_config.h"
@@ -40,51 +38,6 @@ config::Scenario scenario_named(const std::string& s, const config::ArmConfig& a
   // A path, or a name in the scenarios folder of the installed program (or of the source tree).
   return load_scenario(require_data_file("scenarios", s), arm);
 }
-
-// Holds an exclusive lock on one DDS domain id for the life of a run, so that runs on one machine
-// never share a domain: one lock file per id, under $XDG_RUNTIME_DIR or /tmp. The kernel drops the
-// lock when the process dies, however it dies.
-class DomainLock {
- public:
-  DomainLock() = default;
-  DomainLock(const DomainLock&) = delete;
-  DomainLock& operator=(const DomainLock&) = delete;
-  ~DomainLock() {
-    if (fd_ >= 0) close(fd_);
-  }
-  // Takes id if free; false if another run holds it.
-  bool take(uint32_t id) {
-    const int fd = open(path(id).c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
-    if (fd < 0) return false;
-    if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
-      close(fd);
-      return false;
-    }
-    if (fd_ >= 0) close(fd_);
-    fd_ = fd;
-    return true;
-  }
-  // The first free id of [lo, hi], starting from a point that depends on the pid (fewer collisions
-  // between runs started together); throws when every one is taken.
-  uint32_t take_free(uint32_t lo, uint32_t hi) {
-    const uint32_t n = hi - lo + 1;
-    const uint32_t start = static_cast<uint32_t>(getpid()) % n;
-    for (uint32_t k = 0; k < n; ++k) {
-      const uint32_t id = lo + (start + k) % n;
-      if (take(id)) return id;
-    }
-    throw std::runtime_error("no free DDS domain: every id in [" + std::to_string(lo) + ", " + std::to_string(hi) +
-                             "] is held by another run (lock files " + path(lo) + " ...); pass --domain N");
-  }
-  static std::string path(uint32_t id) {
-    const char* x = std::getenv("XDG_RUNTIME_DIR");
-    const std::string dir = (x && *x && fs::is_directory(x)) ? std::string(x) : std::string("/tmp");
-    return dir + "/foresight-dds-domain-" + std::to_string(id) + ".lock";
-  }
-
- private:
-  int fd_ = -1;
-};
 
 }  // namespace
 
