@@ -53,6 +53,7 @@ struct ArmResult {
   Measures measures{};
   RunSeries series;
   uint64_t commands = 0;               // its commands seen
+  uint64_t tail_lost = 0;              // steps after the series' last row up to the plant's last (tail_lost)
   double steps_per_s = 0.0;            // its lockstep steps per wall second
   bool has_estimate = false;           // its RLS published a ParameterEstimate
   double theta[5] = {0, 0, 0, 0, 0};

@@ -147,7 +147,12 @@ RunResult report_run(const RunPlan& plan, const RunOptions& o, const fs::path& d
       steps_all += a.truth_seen;
     }
     ar.latency = read_latency(dir / plan.arm_dirs[a.robot_id - 1] / "latency.json");
-    ar.ok = ok && (o.realtime ? ar.series.size() > 0 : ar.series.size() >= total);
+    // Every step of the plant is a row: a series that ends short of the last one (a monitor that
+    // stopped early) lost its tail, counted, and the arm's run is not complete.
+    const uint64_t tail = ok ? tail_lost(ar.series, total, plan.plant.runtime().control_period_s()) : 0;
+    ar.series.lost_samples += tail;
+    ar.tail_lost = tail;
+    ar.ok = ok && tail == 0 && (o.realtime ? ar.series.size() > 0 : ar.series.size() >= total);
     res.arms.push_back(std::move(ar));
   }
   res.series_deadline_misses = w.deadline_misses;
@@ -197,7 +202,10 @@ RunResult report_run(const RunPlan& plan, const RunOptions& o, const fs::path& d
     for (const auto& a : res.arms)
       if (!a.ok) {
         res.error = (n_arms > 1 ? "arm " + std::to_string(a.robot_id) + ": " : std::string()) + "the run ended with " +
-                    std::to_string(a.series.size()) + " of " + std::to_string(total) + " steps";
+                    std::to_string(a.series.size()) + " of " + std::to_string(total + 1) + " steps";
+        if (a.tail_lost > 0 && !a.series.t_s.empty())
+          res.error += "; the monitor's series ends at " + std::to_string(a.series.t_s.back()) + " s, the last " +
+                       std::to_string(a.tail_lost) + " steps lost (counted in lost_samples)";
         break;
       }
   }

@@ -96,6 +96,14 @@ void RunSeries::push_command(double tau1, double tau2) {
   tau2_nm.push_back(tau2);
 }
 
+uint64_t tail_lost(const RunSeries& s, uint64_t last_step, double period_s) {
+  if (s.size() == 0) return last_step + 1;
+  const double k = std::round(s.t_s.back() / period_s);
+  if (!(k >= 0)) return last_step + 1;
+  const auto last_seen = static_cast<uint64_t>(k);
+  return last_seen >= last_step ? 0 : last_step - last_seen;
+}
+
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return kNaN;
   std::sort(v.begin(), v.end());

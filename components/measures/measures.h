@@ -65,6 +65,11 @@ Measures compute_measures(const RunSeries& s);
 // measures.json text: the keys of the foundation issue, NaN written as null.
 std::string measures_json(const Measures& m);
 
+// The steps a series lacks at its end: a plant that ran steps 0..last_step gives one row each, and a
+// series whose last row (at t_s / period_s) is short of last_step lost the rest (a monitor that
+// stopped early); every step when the series is empty. Gaps inside are the sequence counters'.
+uint64_t tail_lost(const RunSeries& s, uint64_t last_step, double period_s);
+
 // Percentile p in [0, 100] of values (nearest rank); NaN when empty.
 double percentile(std::vector<double> values, double p);
 

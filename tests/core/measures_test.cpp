@@ -29,6 +29,17 @@ RunSeries synthetic(double force_err_n, int bounces) {
   return s;
 }
 
+TEST(Measures, ASeriesThatEndsBeforeThePlantsLastStepLostItsTail) {
+  RunSeries s = synthetic(0.0, 0);  // steps 0..7999
+  EXPECT_EQ(tail_lost(s, 7999, 1e-3), 0u);
+  EXPECT_EQ(tail_lost(s, 8000, 1e-3), 1u);
+  // The monitor of issue 25 that stopped at step 6667 of a run of 8001 steps (0..8000).
+  RunSeries early;
+  for (int k = 0; k <= 6667; ++k) early.push(k * 1e-3, 0.3, 0.1, 0, 0.3, 0.1, 0, 0);
+  EXPECT_EQ(tail_lost(early, 8000, 1e-3), 1333u);
+  EXPECT_EQ(tail_lost(RunSeries{}, 8000, 1e-3), 8001u);
+}
+
 TEST(Measures, FreeMotionRmsIsTheConstantError) {
   const Measures m = compute_measures(synthetic(0.0, 0));
   EXPECT_NEAR(m.free_rms_mm, 1.0, 1e-9);
