@@ -27,11 +27,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-void write_file(const fs::path& p, const std::string& text) {
-  std::ofstream f(p);
-  if (!f) throw std::runtime_error(p.string() + ": cannot be written");
-  f << text;
-}
+void write_file(const fs::path& p, const std::string& text) { write_run_file(p, text); }
 
 config::Scenario scenario_named(const std::string& s, const config::ArmConfig& arm) {
   if (s == "thesis") return thesis_scenario();
@@ -66,7 +62,8 @@ RunResult run_scenario(const RunOptions& o) {
     dds.set_domain_id(res.domain_id);
     if (!o.security_dir.empty()) {
       dds.set_security_dir(fs::absolute(o.security_dir).string());
-      security::cyclone_security_element(dds.security_dir(), "plant");  // refuses a folder init did not make, now
+      // A folder init did not make, or one changed since, is refused now, naming the file.
+      for (const char* identity : {"plant", kMonitorIdentity}) security::verify_folder(dds.security_dir(), identity);
     }
 
     // 1. The plan: every configuration and the launch file, written into the run's folder.
@@ -87,11 +84,13 @@ RunResult run_scenario(const RunOptions& o) {
   } catch (const std::exception& e) {
     res.ok = false;
     res.error = e.what();
-    // A run that got as far as starting components leaves a record saying it is not complete.
-    if (started) {
+    // A run refused or failed leaves a record saying it is not complete, and why (a refused one too).
+    if (!o.configs_only && !o.out_dir.empty()) {
       try {
-        write_file(dir / "measures.json", measures_file(res.measures, false, res.error));
-      } catch (const std::exception&) {
+        if (!started) fs::create_directories(o.out_dir);
+        write_file(fs::path(o.out_dir) / "measures.json", measures_file(Measures{}, false, res.error));
+      } catch (const std::exception& w) {
+        res.error += std::string("; and ") + w.what();
       }
     }
   }

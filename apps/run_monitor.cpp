@@ -1,6 +1,8 @@
 #include "run_monitor.h"
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <atomic>
 #include <fstream>
 #include <memory>
@@ -16,6 +18,7 @@
 #include "realtime.h"
 #include "recording/recording_tools.h"
 #include "run_end.h"
+#include "run_report.h"
 #include "runtime.h"
 
 namespace foresight {
@@ -50,11 +53,7 @@ bool has_health(const config::ComponentLaunch& c) {
   return !k || k->has_health;
 }
 
-void write_text(const fs::path& p, const std::string& text) {
-  std::ofstream f(p);
-  if (!f) throw std::runtime_error(p.string() + ": cannot be written");
-  f << text;
-}
+void write_text(const fs::path& p, const std::string& text) { write_run_file(p, text); }
 
 }  // namespace
 
@@ -273,6 +272,10 @@ RunWatch launch_and_watch(const RunPlan& plan, const RunOptions& o, const fs::pa
   w.deadline_misses = mon.deadline_misses_seen();
   for (auto& a : arms) {
     a->cmds.close();
+    if (a->cmds.fail() && w.write_error.empty())
+      w.write_error = (a->dir / "commands.csv").string() + ": cannot be written (" +
+                      (errno ? std::string(std::strerror(errno)) : std::string("write failed")) + ")" +
+                      (errno == ENOSPC ? ": the disk is full; free space or choose another --out" : "");
     a->seen.series = a->sb.series();
     a->seen.deadline_misses = mon.deadline_misses_seen(a->seen.robot_id);
     w.arms.push_back(std::move(a->seen));

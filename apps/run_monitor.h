@@ -41,6 +41,7 @@ struct RunWatch {
   // (ProcessGroup::failure), or the launch's timeout; "" if none.
   std::string process_failure;
   bool process_failed_first = false;   // it came before any Health said FAILED (that one a consequence)
+  std::string write_error;             // a file the monitor could not write (commands.csv), and why ("" if none)
   uint64_t deadline_misses = 0;        // every component's, over every arm
   std::vector<ArmSeen> arms;           // robot 1 first
   std::vector<ChildResult> processes;  // how each process ended and the CPU it used

@@ -1,9 +1,12 @@
 #include "run_report.h"
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <sstream>
 #include <sys/resource.h>
 
 #include <nlohmann/json.hpp>
@@ -13,6 +16,18 @@
 namespace foresight {
 
 namespace fs = std::filesystem;
+
+void write_run_file(const fs::path& p, const std::string& text) {
+  errno = 0;
+  std::ofstream f(p);
+  if (f) f << text;
+  if (f) f.close();
+  if (!f) {
+    const int e = errno;
+    throw std::runtime_error(p.string() + ": cannot be written" + (e ? std::string(" (") + std::strerror(e) + ")" : std::string()) +
+                             (e == ENOSPC ? ": the disk is full; free space or choose another --out" : ""));
+  }
+}
 
 std::string measures_file(const Measures& m, bool complete, const std::string& reason, const LatencyStats& lat) {
   nlohmann::ordered_json j;
@@ -52,10 +67,14 @@ std::string arms_measures_file(const RunResult& r, bool complete, const std::str
 
 namespace {
 
-void write_file(const fs::path& p, const std::string& text) {
-  std::ofstream f(p);
-  if (!f) throw std::runtime_error(p.string() + ": cannot be written");
-  f << text;
+// Writes a file of the report; a failure is noted in *failure (the first only) instead of thrown, so
+// that a run whose files cannot be written still says why it failed first, then which file is missing.
+void write_file(const fs::path& p, const std::string& text, std::string* failure) {
+  try {
+    write_run_file(p, text);
+  } catch (const std::exception& e) {
+    if (failure->empty()) *failure = e.what();
+  }
 }
 
 // The latency file a real-time plant wrote (components/core/realtime.h); empty stats if none.
@@ -106,13 +125,14 @@ void report_cpu(const RunWatch& w, uint64_t steps_per_arm, uint32_t n_arms) {
                sum_s / steps * 1e3);
 }
 
-void write_series(const fs::path& path, const RunSeries& s) {
-  std::ofstream f(path);
+void write_series(const fs::path& path, const RunSeries& s, std::string* failure) {
+  std::ostringstream f;
   f << "t_s,x_m,y_m,fn_n,xd_m,yd_m,fd_n,step_us\n";
   for (size_t i = 0; i < s.size(); ++i) {
     f << s.t_s[i] << ',' << s.x_m[i] << ',' << s.y_m[i] << ',' << s.fn_n[i] << ',' << s.xd_m[i] << ','
       << s.yd_m[i] << ',' << s.fd_n[i] << ',' << (i < s.step_us.size() ? s.step_us[i] : 0.0) << '\n';
   }
+  write_file(path, f.str(), failure);
 }
 
 }  // namespace
@@ -121,6 +141,7 @@ RunResult report_run(const RunPlan& plan, const RunOptions& o, const fs::path& d
   const uint32_t n_arms = o.arms;
   const uint64_t total = plan.steps;
   const bool ok = w.ok;
+  std::string write_failure = w.write_error;
   report_cpu(w, total, n_arms);
 
   // Each arm's series, measures and files; the run's first arm is the run's result.
@@ -186,8 +207,8 @@ RunResult report_run(const RunPlan& plan, const RunOptions& o, const fs::path& d
   } else {
     stats["loop_latency"] = arm_stats[0]["loop_latency"];
   }
-  write_file(dir / "run_stats.json", stats.dump(2) + "\n");
-  for (const auto& a : res.arms) write_series(dir / plan.arm_dirs[a.robot_id - 1] / "series.csv", a.series);
+  write_file(dir / "run_stats.json", stats.dump(2) + "\n", &write_failure);
+  for (const auto& a : res.arms) write_series(dir / plan.arm_dirs[a.robot_id - 1] / "series.csv", a.series, &write_failure);
   // Real time may drop steps that no controller answered in time; lockstep must have them all.
   res.ok = ok && std::all_of(res.arms.begin(), res.arms.end(), [](const ArmResult& a) { return a.ok; });
   if (!w.conflict.empty()) {
@@ -209,14 +230,25 @@ RunResult report_run(const RunPlan& plan, const RunOptions& o, const fs::path& d
         break;
       }
   }
+  // A file that could not be written (a full disk) fails the run, after the reason it failed for.
+  if (!write_failure.empty()) {
+    res.ok = false;
+    res.error = res.error.empty() ? write_failure : res.error + "; and " + write_failure;
+  }
   if (n_arms == 1) {
-    write_file(dir / "measures.json", measures_file(res.measures, res.ok, res.error, res.latency));
+    write_run_file(dir / "measures.json", measures_file(res.measures, res.ok, res.error, res.latency));
   } else {
+    const std::string before = write_failure;
     for (const auto& a : res.arms) {
       const std::string why = a.ok ? "" : res.error.empty() ? "the arm's run is incomplete" : res.error;
-      write_file(dir / plan.arm_dirs[a.robot_id - 1] / "measures.json", measures_file(a.measures, a.ok && res.ok, why, a.latency));
+      write_file(dir / plan.arm_dirs[a.robot_id - 1] / "measures.json", measures_file(a.measures, a.ok && res.ok, why, a.latency),
+                 &write_failure);
     }
-    write_file(dir / "measures.json", arms_measures_file(res, res.ok, res.error));
+    if (write_failure != before) {  // an arm's measures.json
+      res.ok = false;
+      res.error += (res.error.empty() ? "" : "; and ") + write_failure;
+    }
+    write_run_file(dir / "measures.json", arms_measures_file(res, res.ok, res.error));
   }
   return res;
 }

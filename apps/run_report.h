@@ -15,6 +15,10 @@
 
 namespace foresight {
 
+// Writes one file of a run folder; throws std::runtime_error naming the file and why (a full disk
+// too: the write is checked when the file is closed).
+void write_run_file(const std::filesystem::path& p, const std::string& text);
+
 // The result of `plan`'s run as `w` saw it; writes its files into `dir`.
 RunResult report_run(const RunPlan& plan, const RunOptions& o, const std::filesystem::path& dir, RunWatch w);
 

@@ -308,8 +308,16 @@ void Gateway::read(PlantReading* r) {
 }
 
 bool Gateway::estop_engaged() {
-  if (g_estop_signal.load()) estop_latched_ = true;
-  if (!cfg_.estop_file().empty() && ::access(cfg_.estop_file().c_str(), F_OK) == 0) estop_latched_ = true;
+  const bool by_signal = g_estop_signal.load();
+  const bool by_file = !cfg_.estop_file().empty() && ::access(cfg_.estop_file().c_str(), F_OK) == 0;
+  if (by_signal || by_file) estop_latched_ = true;
+  if (estop_latched_ && !estop_said_) {  // once, when it engages: an operator reads why the arm went limp
+    estop_said_ = true;
+    std::fprintf(stderr, "gateway: EMERGENCY STOP engaged in period %llu (%s%s): torque 0, latched until a reset (%s%sSIGUSR2)\n",
+                 period_of(reads_), by_file ? "the estop file exists: " : by_signal ? "SIGUSR1" : "requested",
+                 by_file ? cfg_.estop_file().c_str() : "", cfg_.reset_file().empty() ? "" : cfg_.reset_file().c_str(),
+                 cfg_.reset_file().empty() ? "" : " appearing, or ");
+  }
   return estop_latched_;
 }
 
@@ -325,6 +333,7 @@ bool Gateway::reset_requested() {
 void Gateway::clear_latches() {
   wd_.reset();
   estop_latched_ = false;
+  estop_said_ = false;
   g_estop_signal.store(false);
   valid_since_reset_ = false;
   last_tau_nm_[0] = last_tau_nm_[1] = 0.0;

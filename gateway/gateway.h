@@ -141,6 +141,7 @@ class Gateway final : public PlantInterface {
   Watchdog wd_;
   int64_t last_valid_ns_ = 0;
   bool estop_latched_ = false;
+  bool estop_said_ = false;  // its engagement was logged (once per latch)
   bool valid_since_reset_ = true;  // a valid command came since the last explicit reset (for its message)
   bool refused_reported_ = false;  // said once per latch that valid commands are refused until a reset
   bool zero_reported_ = false;     // said once per gap that the hold ran out

@@ -129,9 +129,18 @@ int info(int argc, char** argv) {
   j["version"] = version;
   for (const auto& [k, v] : config) j["configuration"][k] = v.size();
 
+  // A damaged or truncated file exits non-zero (after its summary), so that a script stops at it.
+  const int rc = r.intact() ? 0 : 1;
+  auto damaged_note = [&] {
+    if (rc != 0)
+      std::fprintf(stderr, "foresight info: %s is damaged (%s); `foresight recover %s --out FIXED.mcap` rewrites what is readable\n",
+                   file.c_str(), r.has_footer ? "lost chunks or records" : r.stop_reason.c_str(), file.c_str());
+    return rc;
+  };
   if (json) {
     std::printf("%s\n", j.dump(1).c_str());
-    return 0;
+    std::fflush(stdout);
+    return damaged_note();
   }
   std::printf("File:          %s\n", file.c_str());
   std::printf("Size:          %s\n", human_bytes(size).c_str());
@@ -187,7 +196,8 @@ int info(int argc, char** argv) {
     std::printf("Configuration (print one with --config-text KEY):\n");
     for (const auto& [k, v] : config) std::printf("  %-14s %zu bytes\n", k.c_str(), v.size());
   }
-  return 0;
+  std::fflush(stdout);
+  return damaged_note();
 }
 
 }  // namespace foresight::cmd

@@ -35,7 +35,11 @@ Writer::~Writer() {
 
 void Writer::emit(const void* p, size_t n) {
   if (!f_) throw Error(path_ + ": write after close");
-  if (n && std::fwrite(p, 1, n, f_) != n) throw Error(path_ + ": write failed at offset " + std::to_string(offset_));
+  if (n && std::fwrite(p, 1, n, f_) != n) {
+    const int e = errno;
+    throw Error(path_ + ": write failed at offset " + std::to_string(offset_) + (e ? std::string(" (") + std::strerror(e) + ")" : "") +
+                (e == ENOSPC ? ": the disk is full" : ""));
+  }
   data_crc_ = crc32(p, n, data_crc_);
   offset_ += n;
 }

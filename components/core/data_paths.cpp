@@ -85,6 +85,10 @@ std::string find_data_file(const std::string& kind, const std::string& path) {
 std::string require_data_file(const std::string& kind, const std::string& path) {
   const std::string found = find_data_file(kind, path);
   if (!found.empty()) return found;
+  std::error_code ec;
+  if (!path.empty() && fs::is_directory(path, ec))
+    throw ConfigError(path + ": is a directory, not a " + kind.substr(0, kind.size() - (kind.back() == 's' ? 1 : 0)) +
+                      " file (name a .textproto file in it)");
   std::string where;
   for (const auto& d : data_dirs(kind)) where += (where.empty() ? "" : ", ") + d;
   throw ConfigError(path + ": no such file, neither from the current folder nor in the " + kind + " folders (" +

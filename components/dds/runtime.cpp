@@ -117,7 +117,9 @@ std::string launch_xml(const config::DdsConfig& dds, const std::string& componen
   const std::string xml = launched ? std::string(std::getenv("CYCLONEDDS_URI")) : cyclone_xml(dds);
   const char* env_dir = launched ? std::getenv("FORESIGHT_SECURITY_DIR") : nullptr;
   const std::string dir = env_dir ? std::string(env_dir) : dds.security_dir();
-  return dir.empty() ? xml : security::with_security(xml, dir, component);
+  if (dir.empty()) return xml;
+  security::verify_folder(dir, component);  // what Cyclone would refuse with "Error" only, named here
+  return security::with_security(xml, dir, component);
 }
 }  // namespace
 

@@ -267,3 +267,72 @@ std::string with_security(const std::string& xml, const std::string& dir, const 
 }
 
 }  // namespace foresight::security
+
+namespace foresight::security {
+
+namespace {
+
+// A PEM certificate or key file, or a refusal naming it.
+Cert read_cert(const fs::path& p) {
+  std::unique_ptr<BIO, BioFree> b(BIO_new_file(p.c_str(), "r"));
+  Cert c(b ? PEM_read_bio_X509(b.get(), nullptr, nullptr, nullptr) : nullptr);
+  if (!c) throw std::runtime_error("security: " + p.string() + " is not a PEM certificate (damaged or replaced)");
+  return c;
+}
+
+}  // namespace
+
+void verify_folder(const std::string& dir_in, const std::string& identity) {
+  const fs::path dir = fs::absolute(dir_in);
+  cyclone_security_element(dir.string(), identity);  // every file there
+  const std::string remake = "; make the folder again with `foresight security init` (or restore the file from it)";
+  const Cert ca = read_cert(dir / "ca_cert.pem");
+  std::unique_ptr<X509_STORE, decltype(&X509_STORE_free)> store(X509_STORE_new(), X509_STORE_free);
+  X509_STORE_add_cert(store.get(), ca.get());
+  std::string permissions;
+  for (const char* doc : {"governance.p7s", "permissions.p7s"}) {
+    const fs::path p = dir / doc;
+    std::unique_ptr<BIO, BioFree> in(BIO_new_file(p.c_str(), "r"));
+    BIO* content = nullptr;
+    std::unique_ptr<PKCS7, Pkcs7Free> p7(in ? SMIME_read_PKCS7(in.get(), &content) : nullptr);
+    std::unique_ptr<BIO, BioFree> content_owner(content);
+    if (!p7 || !content) {
+      ERR_clear_error();
+      throw std::runtime_error("security: " + p.string() + " is not an S/MIME signed document (damaged or edited)" + remake);
+    }
+    std::unique_ptr<BIO, BioFree> out(BIO_new(BIO_s_mem()));
+    const bool ok = PKCS7_verify(p7.get(), nullptr, store.get(), content, out.get(), PKCS7_TEXT) == 1;
+    ERR_clear_error();
+    if (!ok)
+      throw std::runtime_error("security: " + p.string() + ": its signature does not verify against " +
+                               (dir / "ca_cert.pem").string() + " (the document was changed after it was signed, or "
+                               "signed by another authority); every participant would be refused" + remake);
+    if (std::string(doc) == "permissions.p7s") {
+      char* data = nullptr;
+      const long n = BIO_get_mem_data(out.get(), &data);
+      permissions.assign(data, static_cast<size_t>(n));
+    }
+  }
+  const fs::path id = dir / "identities" / identity;
+  const Cert cert = read_cert(id / "cert.pem");
+  std::unique_ptr<EVP_PKEY, KeyFree> ca_pub(X509_get_pubkey(ca.get()));
+  if (X509_verify(cert.get(), ca_pub.get()) != 1) {
+    ERR_clear_error();
+    throw std::runtime_error("security: " + (id / "cert.pem").string() + " is not signed by " + (dir / "ca_cert.pem").string() +
+                             " (an identity of another folder?)" + remake);
+  }
+  {
+    std::unique_ptr<BIO, BioFree> b(BIO_new_file((id / "key.pem").c_str(), "r"));
+    std::unique_ptr<EVP_PKEY, KeyFree> key(b ? PEM_read_bio_PrivateKey(b.get(), nullptr, nullptr, nullptr) : nullptr);
+    const bool ok = key && X509_check_private_key(cert.get(), key.get()) == 1;
+    ERR_clear_error();
+    if (!ok)
+      throw std::runtime_error("security: " + (id / "key.pem").string() + " is not the private key of " + (id / "cert.pem").string() + remake);
+  }
+  if (permissions.find("<subject_name>CN=" + identity + ",O=" + kOrg + "</subject_name>") == std::string::npos)
+    throw std::runtime_error("security: " + (dir / "permissions.p7s").string() + " grants nothing to '" + identity +
+                             "' (CN=" + identity + ",O=" + kOrg + "): it would be refused; make the folder with "
+                             "`foresight security init` from this program, which grants every component");
+}
+
+}  // namespace foresight::security

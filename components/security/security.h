@@ -46,3 +46,14 @@ std::string with_security(const std::string& xml, const std::string& dir, const 
 std::string plugin_dir();
 
 }  // namespace foresight::security
+
+namespace foresight::security {
+
+// Checks, before any participant is made, what Cyclone would refuse with only "Error": the
+// governance and permissions documents' signatures against ca_cert.pem (a document edited after
+// init), identity `identity`'s certificate against it and its key against the certificate, and a
+// grant for its subject in the permissions. Throws std::runtime_error naming the file, what is
+// wrong and what to do.
+void verify_folder(const std::string& dir, const std::string& identity);
+
+}  // namespace foresight::security

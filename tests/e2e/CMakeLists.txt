@@ -1,4 +1,4 @@
-add_executable(e2e_tests e2e_test.cpp run_safety_test.cpp arms_test.cpp run_ports_test.cpp domains_test.cpp)
+add_executable(e2e_tests e2e_test.cpp run_safety_test.cpp arms_test.cpp run_ports_test.cpp domains_test.cpp run_reasons_test.cpp)
 target_link_libraries(e2e_tests PRIVATE GTest::gtest_main foresight_warnings)
 target_include_directories(e2e_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_compile_definitions(e2e_tests PRIVATE FORESIGHT_BIN="$<TARGET_FILE:foresight>")

@@ -40,7 +40,13 @@ TEST(RunSafety, BadScenariosAreRefusedBeforeAnythingStartsNamingTheFile) {
     std::string log;
     EXPECT_NE(sh(kBin + " run --quiet --no-record --scenario " + p.string() + " --out " + (d / "out").string(), &log), 0) << f;
     EXPECT_NE(log.find(p.string()), std::string::npos) << f << ": " << log;
+    if (*f == 0) EXPECT_NE(log.find("is a directory"), std::string::npos) << log;
     EXPECT_EQ(log.find("[plant]"), std::string::npos) << "a component started: " << log;
+    // A refused run still leaves measures.json, saying it is not complete and why.
+    const std::string m = slurp(d / "out" / "measures.json");
+    EXPECT_NE(m.find("\"complete\": false"), std::string::npos) << f << ": " << m;
+    EXPECT_NE(m.find("\"reason\": \"" + p.string()), std::string::npos) << f << ": " << m;
+    fs::remove(d / "out" / "measures.json");
     EXPECT_NE(sh(kBin + " config --check " + p.string() + " --kind scenario", &log), 0) << f;
     EXPECT_NE(log.find(p.string()), std::string::npos) << f << ": " << log;
   }

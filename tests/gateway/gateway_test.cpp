@@ -302,6 +302,7 @@ TEST(Gateway, LimitsNonFiniteAndEmergencyStop) {
   EXPECT_EQ(gw.counters().nonfinite, 1u);
   EXPECT_EQ(gw.last_command().torque_dac_counts[1], 0);
   { std::ofstream(estop) << "stop\n"; }
+  testing::internal::CaptureStderr();
   gw.read(&r);
   gw.write(big);
   EXPECT_EQ(gw.last_command().flags & kCommandEnable, 0);
@@ -309,6 +310,12 @@ TEST(Gateway, LimitsNonFiniteAndEmergencyStop) {
   gw.read(&r);
   gw.write(big);  // latched: the file's removal does not re-arm
   EXPECT_EQ(gw.last_command().flags & kCommandEnable, 0);
+  // Logged once, when it engaged, with what engaged it.
+  const std::string log = testing::internal::GetCapturedStderr();
+  const size_t said = log.find("EMERGENCY STOP engaged in period ");
+  EXPECT_NE(said, std::string::npos) << log;
+  EXPECT_NE(log.find("the estop file exists: " + estop), std::string::npos) << log;
+  EXPECT_EQ(log.find("EMERGENCY STOP", said + 1), std::string::npos) << "logged more than once: " << log;
   EXPECT_GE(gw.counters().estop, 2u);
   EXPECT_NE(gw.end_fault().find("emergency stop"), std::string::npos) << gw.end_fault();
 }

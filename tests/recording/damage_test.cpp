@@ -99,7 +99,8 @@ TEST_P(DamagedGolden, EveryOtherChunkSurvivesInInfoExportMeasureAndRecover) {
   EXPECT_EQ(hurt.lost_messages(), lost);
 
   std::string out;
-  ASSERT_EQ(sh(bin() + " info --json " + damaged_ + " 2>/dev/null", &out), 0) << out;
+  // A damaged file: its summary, and a non-zero exit (a script stops at it).
+  ASSERT_EQ(sh(bin() + " info --json " + damaged_, &out, false), 1) << out;
   const auto j = nlohmann::json::parse(out);
   EXPECT_FALSE(j["complete"].get<bool>());
   EXPECT_EQ(j["messages"].get<uint64_t>(), hurt.message_count);
@@ -110,7 +111,9 @@ TEST_P(DamagedGolden, EveryOtherChunkSurvivesInInfoExportMeasureAndRecover) {
   EXPECT_NEAR(j["damaged"][0]["start_s"].get<double>(), static_cast<double>(chunk_.message_start_time) * 1e-9, 1e-9);
   EXPECT_NEAR(j["damaged"][0]["end_s"].get<double>(), static_cast<double>(chunk_.message_end_time) * 1e-9, 1e-9);
   EXPECT_EQ(j["lost_messages"].get<uint64_t>(), lost);
-  ASSERT_EQ(sh(bin() + " info " + damaged_, &out), 0) << out;
+  ASSERT_EQ(sh(bin() + " info " + damaged_, &out), 1) << out;
+  EXPECT_NE(out.find("is damaged"), std::string::npos) << out;
+  EXPECT_NE(out.find("foresight recover " + damaged_), std::string::npos) << out;
   EXPECT_NE(out.find("Complete:      NO: damaged"), std::string::npos) << out;
   EXPECT_NE(out.find("Lost:          chunk " + std::to_string(middle_) + " of " + std::to_string(chunks_) + " (" +
                      std::to_string(lost) + " messages"),

@@ -348,7 +348,7 @@ TEST_F(RecordedRun, ADamagedChunkLosesOnlyItselfInEveryTool) {
   EXPECT_EQ(r.messages.size() + missing, whole.messages.size());
   EXPECT_EQ(r.messages.back().sequence, 8000u) << "the steps after the damaged chunk are read";
   std::string out;
-  ASSERT_EQ(sh(std::string(FORESIGHT_BIN) + " info --json " + hurt + " 2>/dev/null", &out), 0);
+  ASSERT_EQ(sh(std::string(FORESIGHT_BIN) + " info --json " + hurt + " 2>/dev/null", &out), 1);  // damaged: non-zero
   const auto j = nlohmann::json::parse(out);
   EXPECT_FALSE(j["complete"].get<bool>());
   EXPECT_EQ(j["damaged"][0]["chunks"], nlohmann::json::array({bad}));

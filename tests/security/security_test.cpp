@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "fixtures/shell.h"
@@ -75,6 +76,34 @@ TEST(Security, TheLoopRunsSecuredAndNoOutsiderReadsStateOrCommandsTorque) {
   const std::string a = slurp(d / "sec" / "commands.csv"), b = slurp(d / "plain" / "commands.csv");
   EXPECT_GT(a.size(), 1000u);
   EXPECT_TRUE(a == b) << "secured and unsecured commands differ";
+  fs::remove_all(d);
+}
+
+// A document of the folder changed after init (Cyclone says only "dds_create_participant failed:
+// Error"): refused before anything starts, naming the file, why and what to do (issue 25, item 8).
+TEST(Security, ATamperedPermissionsFileIsRefusedNamingTheFileAndWhatToDo) {
+  const fs::path d = fs::temp_directory_path() / ("foresight_security_tamper_" + std::to_string(getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  ASSERT_EQ(sh(kBin + " security init " + (d / "keys").string()), 0);
+  const fs::path p7s = d / "keys" / "permissions.p7s";
+  std::string text = slurp(p7s);
+  const size_t at = text.find("CN=controller,O=Foresight");
+  ASSERT_NE(at, std::string::npos) << text.substr(0, 2000);
+  text.replace(at, 13, "CN=controllex");  // one grant renamed: the signature no longer holds
+  { std::ofstream(p7s) << text; }
+  std::string log;
+  EXPECT_NE(sh(kBin + " run --quiet --no-record --plant-set 'runtime { duration_s: 1 }' --security " + (d / "keys").string() +
+               " --out " + (d / "run").string(), &log), 0);
+  EXPECT_NE(log.find(p7s.string() + ": its signature does not verify against"), std::string::npos) << log;
+  EXPECT_NE(log.find("foresight security init"), std::string::npos) << log;
+  EXPECT_EQ(log.find("dds_create_participant"), std::string::npos) << log;
+  EXPECT_EQ(log.find("[plant]"), std::string::npos) << "a component started: " << log;
+  EXPECT_NE(slurp(d / "run" / "measures.json").find("its signature does not verify"), std::string::npos);
+  // A component started on its own says the same.
+  { std::ofstream(d / "c.textproto") << "dds { domain_id: 79 security_dir: \"" << (d / "keys").string() << "\" }\n"; }
+  EXPECT_NE(sh(kBin + " controller --config " + (d / "c.textproto").string(), &log), 0);
+  EXPECT_NE(log.find(p7s.string() + ": its signature does not verify"), std::string::npos) << log;
   fs::remove_all(d);
 }
 
