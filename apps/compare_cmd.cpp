@@ -47,10 +47,12 @@ std::string row(const std::string& name, const RunResult& r) {
     s << "failed: " << r.error << " |||||||||||||||\n";
     return s.str();
   }
+  // A count not computed is "–" as a measure not defined is.
+  auto count = [&](auto v) { return m.computed && v >= 0 ? std::to_string(v) : std::string("–"); };
   s << num(m.free_rms_mm, 3) << " | " << num(m.impact_peak_n, 2) << " | " << num(m.impact_slip_mm, 2) << " | "
-    << m.bounces << " | " << num(m.hold_force_rms_n, 3) << " | " << num(m.slide_force_rms_n, 3) << " | "
+    << count(m.bounces) << " | " << num(m.hold_force_rms_n, 3) << " | " << num(m.slide_force_rms_n, 3) << " | "
     << num(m.slide_track_rms_mm, 3) << " | " << num(m.step_us_p50, 2) << " | " << num(m.step_us_p99, 2) << " | "
-    << m.deadline_misses << " | " << m.lost_samples << " | " << num(m.retreat_rms_mm, 3) << " | "
+    << count(m.deadline_misses) << " | " << count(m.lost_samples) << " | " << num(m.retreat_rms_mm, 3) << " | "
     << num(m.retreat_lag_s, 3) << " | " << (m.torque_limit_steps < 0 ? std::string("–") : std::to_string(m.torque_limit_steps))
     << " | " << num(m.max_torque_step_nm, 1) << " |\n";
   return s.str();
@@ -119,12 +121,15 @@ int run_grid(const std::vector<std::string>& kinds, const std::vector<double>& e
   std::ofstream csv(std::filesystem::path(out) / "grid.csv");
   csv << "controller,force_n,cell,bounces,contact_lost_s,max_force_n,hold_force_rms_n,step_overshoot_pct,"
          "slide_start_err_n,impact_peak_n,slide_force_rms_n,slide_track_rms_mm\n";
+  // A measure not computed (NaN: no contact, no slide) is an empty cell, never a number.
+  auto cell = [](double v) { return std::isfinite(v) ? (std::ostringstream() << v).str() : std::string(); };
   for (const Row& r : rows)
     for (size_t i = 0; i < r.m.size(); ++i) {
       const Measures& m = r.m[i];
-      csv << r.kind << ',' << r.force_n << ",\"" << kGrid[i].name << "\"," << m.bounces << ',' << m.contact_lost_s << ','
-          << m.max_force_n << ',' << m.hold_force_rms_n << ',' << m.step_overshoot_pct << ',' << m.slide_start_err_n
-          << ',' << m.impact_peak_n << ',' << m.slide_force_rms_n << ',' << m.slide_track_rms_mm << '\n';
+      csv << r.kind << ',' << r.force_n << ",\"" << kGrid[i].name << "\"," << (m.computed ? std::to_string(m.bounces) : "")
+          << ',' << cell(m.contact_lost_s) << ',' << cell(m.max_force_n) << ',' << cell(m.hold_force_rms_n) << ','
+          << cell(m.step_overshoot_pct) << ',' << cell(m.slide_start_err_n) << ',' << cell(m.impact_peak_n) << ','
+          << cell(m.slide_force_rms_n) << ',' << cell(m.slide_track_rms_mm) << '\n';
     }
   md << "\n## Robustness grid\n\nIn process (`tests/fixtures/closed_loop`: the same plant, force estimator, "
         "planner and controller code as the processes), plant seed "

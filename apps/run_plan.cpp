@@ -10,6 +10,7 @@
 #include "estimator/estimator_config.h"
 #include "gateway/gateway_config.h"
 #include "launch_config.h"
+#include "mpc/controller.h"
 #include "mpc/controller_config.h"
 #include "planner/planner_config.h"
 #include "planner/trajectory.h"
@@ -28,6 +29,12 @@ void check_run_options(const RunOptions& o) {
   if (o.arms > 1 && !o.security_dir.empty())
     throw std::invalid_argument("--security with --arms " + std::to_string(o.arms) +
                                 ": the permissions grant the default DDS partition only (robot 1's); one arm a secured run");
+  const std::vector<std::string> kinds = mpc::controller_kind_names();
+  if (std::find(kinds.begin(), kinds.end(), o.controller) == kinds.end()) {
+    std::string names;
+    for (const auto& k : kinds) names += (names.empty() ? "" : ", ") + k;
+    throw std::invalid_argument("--controller " + o.controller + ": no such controller kind (one of " + names + ")");
+  }
   if (o.plant_kind != "plant" && o.plant_kind != "gateway")
     throw std::invalid_argument("--plant must be plant or gateway (got '" + o.plant_kind + "')");
 }

@@ -116,6 +116,8 @@ Measures compute_measures(const RunSeries& s) {
   Measures m{};
   m.from_truth = s.from_truth;
   const size_t n = s.size();
+  if (n == 0) return m;  // nothing to measure: every measure null
+  m.computed = true;
   const double t_end = n ? s.t_s.back() + 1e-9 : 0.0;
   // Phase boundaries, from the data: first contact, first force request, slide, retreat.
   double tc = kNaN, tf = kNaN, tslide = kNaN, tret = kNaN;
@@ -216,21 +218,22 @@ std::string measures_json(const Measures& m) {
   j["free_rms_mm"] = num(m.free_rms_mm);
   j["impact_peak_n"] = num(m.impact_peak_n);
   j["impact_slip_mm"] = num(m.impact_slip_mm);
-  j["bounces"] = m.bounces;
+  auto count = [&](auto v) -> nlohmann::json { return m.computed && v >= 0 ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  j["bounces"] = count(m.bounces);
   j["hold_force_rms_n"] = num(m.hold_force_rms_n);
   j["slide_force_rms_n"] = num(m.slide_force_rms_n);
   j["slide_track_rms_mm"] = num(m.slide_track_rms_mm);
   j["step_us_p50"] = num(m.step_us_p50);
   j["step_us_p99"] = num(m.step_us_p99);
-  j["deadline_misses"] = m.deadline_misses;
-  j["lost_samples"] = m.lost_samples;
+  j["deadline_misses"] = count(m.deadline_misses);
+  j["lost_samples"] = count(m.lost_samples);
   j["step_overshoot_pct"] = num(m.step_overshoot_pct);
   j["slide_start_err_n"] = num(m.slide_start_err_n);
   j["max_force_n"] = num(m.max_force_n);
   j["contact_lost_s"] = num(m.contact_lost_s);
   j["retreat_rms_mm"] = num(m.retreat_rms_mm);
   j["retreat_lag_s"] = num(m.retreat_lag_s);
-  j["torque_limit_steps"] = m.torque_limit_steps < 0 ? nlohmann::json(nullptr) : nlohmann::json(m.torque_limit_steps);
+  j["torque_limit_steps"] = count(m.torque_limit_steps);
   j["max_torque_step_nm"] = num(m.max_torque_step_nm);
   j["source"] = m.from_truth ? "truth" : "measured";
   return j.dump(2) + "\n";

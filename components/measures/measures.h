@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -33,33 +34,38 @@ struct RunSeries {
   size_t size() const { return t_s.size(); }
 };
 
-// The keys of measures.json (NaN where a run does not define one, e.g. no contact).
+// The keys of measures.json (NaN where a run does not define one, e.g. no contact). A default
+// Measures is one never computed (a run refused or failed before its first step): every measure
+// NaN or -1, written as null, never as a perfect 0.
 struct Measures {
-  double free_rms_mm, impact_peak_n, impact_slip_mm;
-  int bounces;
-  double hold_force_rms_n, slide_force_rms_n, slide_track_rms_mm;
-  double step_us_p50, step_us_p99;
-  uint64_t deadline_misses, lost_samples;
-  bool from_truth;  // the series' source (measures.json "source": "truth" or "measured")
+  static constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
+  bool computed = false;  // compute_measures made it from a series of at least one step
+  double free_rms_mm = kNone, impact_peak_n = kNone, impact_slip_mm = kNone;
+  int bounces = -1;       // -1: not computed
+  double hold_force_rms_n = kNone, slide_force_rms_n = kNone, slide_track_rms_mm = kNone;
+  double step_us_p50 = kNone, step_us_p99 = kNone;
+  uint64_t deadline_misses = 0, lost_samples = 0;  // written as null unless computed
+  bool from_truth = true;  // the series' source (measures.json "source": "truth" or "measured")
   // Off the nominal case (issue 13): largest f_n − f_d over the 0.3 s after the force reference
   // reaches its level, % of that level (0 if the force stays below); largest |f_n − f_d| over the
   // first 0.2 s of the slide, N; largest f_n before the retreat, N; time without contact while a
   // force is requested, from when the reference reaches its level, s.
-  double step_overshoot_pct, slide_start_err_n, max_force_n, contact_lost_s;
+  double step_overshoot_pct = kNone, slide_start_err_n = kNone, max_force_n = kNone, contact_lost_s = kNone;
   // The retreat (docs/design.md §6): tip RMS error against the reference from the end of the force
   // request to the end of the run, mm; from the request's end until the tip is 1 mm off the wall
   // (its x 1 mm short of where it was when the request ended), s (NaN: never); steps with a joint
   // command at its torque limit outside the 10 ms after first touch; largest change of one joint's
   // command between consecutive steps, N·m (NaN where no commands were recorded).
-  double retreat_rms_mm, retreat_lag_s;
-  int64_t torque_limit_steps;  // -1: no commands or no limits recorded
-  double max_torque_step_nm;
+  double retreat_rms_mm = kNone, retreat_lag_s = kNone;
+  int64_t torque_limit_steps = -1;  // -1: no commands or no limits recorded
+  double max_torque_step_nm = kNone;
   // Phase boundaries found from the reference and the force (s; NaN if absent), for reports.
-  double t_contact_s, t_force_s, t_slide_s, t_retreat_s;
-  double t_level_s;  // the force reference first at its hold level (NaN if none is requested)
+  double t_contact_s = kNone, t_force_s = kNone, t_slide_s = kNone, t_retreat_s = kNone;
+  double t_level_s = kNone;  // the force reference first at its hold level (NaN if none is requested)
 };
 
-// Computes the measures of docs/design.md §6 from a run's series.
+// Computes the measures of docs/design.md §6 from a run's series; an empty series gives a Measures
+// not computed (every measure null).
 Measures compute_measures(const RunSeries& s);
 
 // measures.json text: the keys of the foundation issue, NaN written as null.

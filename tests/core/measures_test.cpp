@@ -40,6 +40,23 @@ TEST(Measures, ASeriesThatEndsBeforeThePlantsLastStepLostItsTail) {
   EXPECT_EQ(tail_lost(RunSeries{}, 8000, 1e-3), 8001u);
 }
 
+TEST(Measures, AMeasureNotComputedIsNullNeverZero) {
+  // A run refused before its first step, and one whose series is empty: every key null.
+  for (const Measures& m : {Measures{}, compute_measures(RunSeries{})}) {
+    EXPECT_FALSE(m.computed);
+    const std::string j = measures_json(m);
+    for (const char* key : {"free_rms_mm", "impact_peak_n", "bounces", "hold_force_rms_n", "step_us_p50", "deadline_misses",
+                            "lost_samples", "max_force_n", "contact_lost_s", "torque_limit_steps", "max_torque_step_nm"})
+      EXPECT_NE(j.find(std::string("\"") + key + "\": null"), std::string::npos) << key << " in " << j;
+    EXPECT_EQ(j.find(": 0"), std::string::npos) << "a number for a measure never computed: " << j;
+  }
+  // A computed run keeps its counts, zeros included.
+  const Measures c = compute_measures(synthetic(0.0, 0));
+  EXPECT_TRUE(c.computed);
+  EXPECT_NE(measures_json(c).find("\"bounces\": 0"), std::string::npos);
+  EXPECT_NE(measures_json(c).find("\"lost_samples\": 0"), std::string::npos);
+}
+
 TEST(Measures, FreeMotionRmsIsTheConstantError) {
   const Measures m = compute_measures(synthetic(0.0, 0));
   EXPECT_NEAR(m.free_rms_mm, 1.0, 1e-9);

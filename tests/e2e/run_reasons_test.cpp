@@ -35,7 +35,34 @@ TEST(RunReasons, AFullDiskNamesTheFileThatCouldNotBeWritten) {
   EXPECT_NE(log.find((mnt / "run" / "run.mcap").string() + ": write failed at offset "), std::string::npos) << log;
   EXPECT_NE(log.find("No space left on device"), std::string::npos) << log;
   EXPECT_EQ(log.find("a component failed or the run timed out"), std::string::npos) << log;
-  if (!m.empty()) EXPECT_NE(m.find("\"complete\": false"), std::string::npos) << m;
+  if (!m.empty()) {
+    EXPECT_NE(m.find("\"complete\": false"), std::string::npos) << m;
+  }
+}
+
+// An unknown controller kind is refused before anything starts, and the measures it never
+// computed are null in measures.json and "–" in compare's table (issue 26, item 8).
+TEST(RunReasons, AnUnknownControllerIsRefusedAndItsMeasuresAreNullNotZero) {
+  const fs::path d = fs::temp_directory_path() / ("foresight_reasons_foo_" + std::to_string(getpid()));
+  fs::remove_all(d);
+  std::string log;
+  EXPECT_NE(sh(kBin + " run --quiet --no-record --controller foo --out " + (d / "run").string(), &log), 0);
+  EXPECT_NE(log.find("--controller foo: no such controller kind (one of "), std::string::npos) << log;
+  EXPECT_EQ(log.find("[plant]"), std::string::npos) << "a component started: " << log;
+  for (const fs::path& m : {d / "run" / "measures.json", d / "cmp" / "foo" / "measures.json"}) {
+    if (m.parent_path().filename() == "foo") {
+      EXPECT_NE(sh(kBin + " compare --quiet --controllers foo --no-variants --no-plots --out " + (d / "cmp").string(), &log), 0);
+    }
+    const std::string j = slurp(m);
+    EXPECT_NE(j.find("\"complete\": false"), std::string::npos) << m << ": " << j;
+    EXPECT_NE(j.find("no such controller kind"), std::string::npos) << j;
+    for (const char* key : {"free_rms_mm", "bounces", "deadline_misses", "lost_samples", "max_force_n", "torque_limit_steps"})
+      EXPECT_NE(j.find(std::string("\"") + key + "\": null"), std::string::npos) << key << " in " << j;
+    EXPECT_EQ(j.find(": 0"), std::string::npos) << "a number for a measure never computed: " << j;
+  }
+  EXPECT_NE(slurp(d / "cmp" / "compare.md").find("| foo | failed: --controller foo: no such controller kind"), std::string::npos)
+      << slurp(d / "cmp" / "compare.md");
+  fs::remove_all(d);
 }
 
 }  // namespace

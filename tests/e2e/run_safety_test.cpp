@@ -40,7 +40,9 @@ TEST(RunSafety, BadScenariosAreRefusedBeforeAnythingStartsNamingTheFile) {
     std::string log;
     EXPECT_NE(sh(kBin + " run --quiet --no-record --scenario " + p.string() + " --out " + (d / "out").string(), &log), 0) << f;
     EXPECT_NE(log.find(p.string()), std::string::npos) << f << ": " << log;
-    if (*f == 0) EXPECT_NE(log.find("is a directory"), std::string::npos) << log;
+    if (*f == 0) {
+      EXPECT_NE(log.find("is a directory"), std::string::npos) << log;
+    }
     EXPECT_EQ(log.find("[plant]"), std::string::npos) << "a component started: " << log;
     // A refused run still leaves measures.json, saying it is not complete and why.
     const std::string m = slurp(d / "out" / "measures.json");
