@@ -1,6 +1,7 @@
 #include "component_kinds.h"
 
 #include <algorithm>
+#include <filesystem>
 #include <set>
 
 #include "cli.h"
@@ -67,7 +68,7 @@ void check_launch_file(const std::string& path) {
   config::LaunchFile l = default_launch();
   const auto src = merge_file(path, &l);
   validate(l, src.get());
-  check_launch(l, config_dir(path));
+  check_launch(l, config_dir(path), src.get());
 }
 
 }  // namespace
@@ -150,12 +151,19 @@ std::unique_ptr<pb::Message> default_for(const std::string& kind) { return confi
 
 void check_file(const std::string& kind, const std::string& path) { config_kind_of(kind).check(path); }
 
-void check_launch(const config::LaunchFile& l, const std::string& launch_dir) {
-  for (const auto& c : l.component()) {
+void check_launch(const config::LaunchFile& l, const std::string& launch_dir, const ConfigSource* src) {
+  for (int i = 0; i < l.component_size(); ++i) {
+    const auto& c = l.component(i);
     // A kind the table does not know is the launcher's to refuse (it cannot start it); a launch file
     // is no component.
     if (c.config().empty() || !find_component_kind(c.kind())) continue;
-    check_file(c.kind(), resolve_path(launch_dir, c.config()));
+    const std::string path = resolve_path(launch_dir, c.config());
+    std::error_code ec;
+    if (src && !std::filesystem::is_regular_file(path, ec))  // said at the launch file's line naming it
+      throw ConfigError(src->where(l, "component", i) + ": component " + std::to_string(i) + " ('" + component_name(c) +
+                        "') config '" + c.config() + "': " + path +
+                        (std::filesystem::exists(path, ec) ? " is not a file" : " does not exist"));
+    check_file(c.kind(), path);
   }
 }
 

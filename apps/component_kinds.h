@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "config.h"
 #include "config.pb.h"
 #include "security.h"
 
@@ -60,8 +61,9 @@ std::unique_ptr<google::protobuf::Message> default_for(const std::string& kind);
 void check_file(const std::string& kind, const std::string& path);
 
 // Checks every component configuration a launch file names (relative to `launch_dir`) before any
-// is started; throws ConfigError naming the file at fault.
-void check_launch(const config::LaunchFile& l, const std::string& launch_dir);
+// is started; throws ConfigError naming the file at fault (with the launch file's source `src`, a
+// configuration that does not exist at the launch file's line naming it).
+void check_launch(const config::LaunchFile& l, const std::string& launch_dir, const ConfigSource* src = nullptr);
 
 // The real-time settings `foresight run --realtime` gives a component of `kind`: SCHED_FIFO at its
 // table priority with memory locked, or the normal scheduler for a kind out of the loop (or no kind).

@@ -117,7 +117,7 @@ void validate(const config::GatewayCalibration& g, const ConfigSource* src) {
 }
 
 void validate(const config::EmulatorConfig& e, const ConfigSource* src) {
-  validate(e.plant(), src);
+  validate(e.plant(), nested_source(src, e, "plant").get());
   Checker c(e, src);
   c.in_range("faults.lost", 0.0, 1.0).in_range("faults.delayed", 0.0, 1.0).in_range("faults.duplicated", 0.0, 1.0)
       .in_range("faults.reordered", 0.0, 1.0).in_range("faults.corrupted", 0.0, 1.0).non_negative("idle_exit_s")

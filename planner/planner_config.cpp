@@ -63,16 +63,16 @@ void validate(const config::Scenario& s, const ConfigSource* src) {
     const auto& g = s.segment(i);
     const std::string at = "segment";
     if (!std::isfinite(g.t_end_s()))
-      c.fail(at, "number " + std::to_string(i) + ": t_end_s must be finite (got " + std::to_string(g.t_end_s()) + ")");
+      c.fail_at(at, i, "t_end_s must be finite (got " + std::to_string(g.t_end_s()) + ")");
     else if (!(g.t_end_s() > prev))
-      c.fail(at, "number " + std::to_string(i) + " ends at " + std::to_string(g.t_end_s()) +
+      c.fail_at(at, i, "ends at " + std::to_string(g.t_end_s()) +
                      " s, not after the previous end " + std::to_string(prev) + " s");
-    if (g.to_m_size() != 0 && g.to_m_size() != 2) c.fail(at, "number " + std::to_string(i) + ": to_m needs 0 or 2 values");
-    if (!std::isfinite(g.force_n()) || g.force_n() < 0) c.fail(at, "number " + std::to_string(i) + ": force_n must be finite and >= 0");
+    if (g.to_m_size() != 0 && g.to_m_size() != 2) c.fail_at(at, i, "to_m needs 0 or 2 values");
+    if (!std::isfinite(g.force_n()) || g.force_n() < 0) c.fail_at(at, i, "force_n must be finite and >= 0");
     for (int k = 0; k < g.to_m_size(); ++k)
-      if (!std::isfinite(g.to_m(k))) c.fail(at, "number " + std::to_string(i) + ": to_m must be finite");
+      if (!std::isfinite(g.to_m(k))) c.fail_at(at, i, "to_m must be finite");
     if (!std::isfinite(g.force_step_s()) || g.force_step_s() < 0)
-      c.fail(at, "number " + std::to_string(i) + ": force_step_s must be finite and >= 0");
+      c.fail_at(at, i, "force_step_s must be finite and >= 0");
     if (std::isfinite(g.t_end_s()) && g.t_end_s() > kMaxRunDurationS)
       c.fail_at(at, i, "ends at " + std::to_string(g.t_end_s()) + " s, past the longest run there is, " +
                            std::to_string(kMaxRunDurationS) + " s");
@@ -89,7 +89,7 @@ void validate(const config::PlannerConfig& p, const ConfigSource* src) {
       .in_range("approach.decel_m_s2", 0.01, 1000.0);
   check_arm(c, "approach.arm");
   c.all_finite().throw_if_any();
-  if (p.scenario_file().empty()) validate(p.scenario(), src);
+  if (p.scenario_file().empty()) validate(p.scenario(), nested_source(src, p, "scenario").get());
 }
 
 namespace {
@@ -167,7 +167,7 @@ config::Scenario load_scenario(const std::string& path, const config::ArmConfig&
 config::Scenario planner_scenario(const config::PlannerConfig& p, const std::string& config_path,
                                   const ConfigSource* src, const config::ArmConfig& arm) {
   if (p.scenario_file().empty()) {
-    validate(p.scenario(), arm, src);
+    validate(p.scenario(), arm, nested_source(src, p, "scenario").get());
     return p.scenario();
   }
   const std::string file = resolve_path(config_dir(config_path), p.scenario_file());

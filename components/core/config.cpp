@@ -89,8 +89,9 @@ ConfigSource::ConfigSource(std::string file, std::string text)
 
 std::string ConfigSource::where(const pb::Message& root, const std::string& path, int index) const {
   const pb::Descriptor* d = root.GetDescriptor();
+  if (view_absent_) return file_;
   // ParseInfoTree's getters are non-const in protobuf 3.21.
-  auto* tree = const_cast<pb::TextFormat::ParseInfoTree*>(&tree_);
+  auto* tree = const_cast<pb::TextFormat::ParseInfoTree*>(view_ ? view_ : &tree_);
   std::stringstream ss(path);
   std::string part;
   std::vector<std::string> parts;
@@ -109,6 +110,19 @@ std::string ConfigSource::where(const pb::Message& root, const std::string& path
     d = f->message_type();
   }
   return file_;
+}
+
+std::unique_ptr<ConfigSource> ConfigSource::nested(const pb::Message& root, const std::string& field) const {
+  auto view = std::make_unique<ConfigSource>(file_, text_);
+  auto* tree = const_cast<pb::TextFormat::ParseInfoTree*>(view_ ? view_ : &tree_);
+  const pb::FieldDescriptor* f = root.GetDescriptor()->FindFieldByName(field);
+  view->view_ = f && !view_absent_ ? tree->GetTreeForNested(f, -1) : nullptr;
+  view->view_absent_ = view->view_ == nullptr;
+  return view;
+}
+
+std::unique_ptr<ConfigSource> nested_source(const ConfigSource* src, const pb::Message& root, const std::string& field) {
+  return src ? src->nested(root, field) : nullptr;
 }
 
 namespace {

@@ -46,12 +46,22 @@ class ConfigSource {
   google::protobuf::TextFormat::ParseInfoTree* tree() { return &tree_; }
   // "file:line:col" of a dotted field path ("environment.stiffness_n_m"), or "file" if absent.
   std::string where(const google::protobuf::Message& root, const std::string& path, int index = -1) const;
+  // A view of this source for the message in field `field` of `root` (a nested configuration, as
+  // the emulator's plant, checked by its own validate): its places are found inside that field.
+  // The view reads this source's tree, which must outlive it.
+  std::unique_ptr<ConfigSource> nested(const google::protobuf::Message& root, const std::string& field) const;
 
  private:
   std::string file_;
   std::string text_;
   google::protobuf::TextFormat::ParseInfoTree tree_;
+  const google::protobuf::TextFormat::ParseInfoTree* view_ = nullptr;  // nested(): the field's tree
+  bool view_absent_ = false;  // nested() of a field the text does not name: no place inside it
 };
+
+// src->nested(root, field), or nullptr for no source (a default).
+std::unique_ptr<ConfigSource> nested_source(const ConfigSource* src, const google::protobuf::Message& root,
+                                            const std::string& field);
 
 // Merges `text` (named `file` in messages) over `msg`: scalars replace, repeated fields named in the
 // text replace the default's list, sub-messages merge. Throws ConfigError on a syntax or field error.

@@ -18,3 +18,9 @@ target_compile_definitions(optimality_tests PRIVATE FORESIGHT_BIN="$<TARGET_FILE
 add_dependencies(optimality_tests foresight)
 add_test(NAME optimality_tests COMMAND optimality_tests)
 set_tests_properties(optimality_tests PROPERTIES TIMEOUT 120)
+
+# The randomized configuration fuzz (issue 25): every kind's default mutated, refused with its place
+# or run finite in the in-process closed loop.
+add_executable(config_fuzz_tests config_fuzz_test.cpp)
+target_link_libraries(config_fuzz_tests PRIVATE foresight_component_kinds foresight_test_fixtures GTest::gtest_main foresight_warnings)
+gtest_discover_tests(config_fuzz_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180)
