@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "domain_lock.h"
 #include "recording.h"
 #include "recording_tools.h"
 #include "measures.h"
@@ -46,10 +47,12 @@ std::string row(const std::string& name, const RunResult& r) {
     s << "failed: " << r.error << " |||||||||||||||\n";
     return s.str();
   }
+  // A count not computed is "–" as a measure not defined is.
+  auto count = [&](auto v) { return m.computed && v >= 0 ? std::to_string(v) : std::string("–"); };
   s << num(m.free_rms_mm, 3) << " | " << num(m.impact_peak_n, 2) << " | " << num(m.impact_slip_mm, 2) << " | "
-    << m.bounces << " | " << num(m.hold_force_rms_n, 3) << " | " << num(m.slide_force_rms_n, 3) << " | "
+    << count(m.bounces) << " | " << num(m.hold_force_rms_n, 3) << " | " << num(m.slide_force_rms_n, 3) << " | "
     << num(m.slide_track_rms_mm, 3) << " | " << num(m.step_us_p50, 2) << " | " << num(m.step_us_p99, 2) << " | "
-    << m.deadline_misses << " | " << m.lost_samples << " | " << num(m.retreat_rms_mm, 3) << " | "
+    << count(m.deadline_misses) << " | " << count(m.lost_samples) << " | " << num(m.retreat_rms_mm, 3) << " | "
     << num(m.retreat_lag_s, 3) << " | " << (m.torque_limit_steps < 0 ? std::string("–") : std::to_string(m.torque_limit_steps))
     << " | " << num(m.max_torque_step_nm, 1) << " |\n";
   return s.str();
@@ -118,12 +121,15 @@ int run_grid(const std::vector<std::string>& kinds, const std::vector<double>& e
   std::ofstream csv(std::filesystem::path(out) / "grid.csv");
   csv << "controller,force_n,cell,bounces,contact_lost_s,max_force_n,hold_force_rms_n,step_overshoot_pct,"
          "slide_start_err_n,impact_peak_n,slide_force_rms_n,slide_track_rms_mm\n";
+  // A measure not computed (NaN: no contact, no slide) is an empty cell, never a number.
+  auto cell = [](double v) { return std::isfinite(v) ? (std::ostringstream() << v).str() : std::string(); };
   for (const Row& r : rows)
     for (size_t i = 0; i < r.m.size(); ++i) {
       const Measures& m = r.m[i];
-      csv << r.kind << ',' << r.force_n << ",\"" << kGrid[i].name << "\"," << m.bounces << ',' << m.contact_lost_s << ','
-          << m.max_force_n << ',' << m.hold_force_rms_n << ',' << m.step_overshoot_pct << ',' << m.slide_start_err_n
-          << ',' << m.impact_peak_n << ',' << m.slide_force_rms_n << ',' << m.slide_track_rms_mm << '\n';
+      csv << r.kind << ',' << r.force_n << ",\"" << kGrid[i].name << "\"," << (m.computed ? std::to_string(m.bounces) : "")
+          << ',' << cell(m.contact_lost_s) << ',' << cell(m.max_force_n) << ',' << cell(m.hold_force_rms_n) << ','
+          << cell(m.step_overshoot_pct) << ',' << cell(m.slide_start_err_n) << ',' << cell(m.impact_peak_n) << ','
+          << cell(m.slide_force_rms_n) << ',' << cell(m.slide_track_rms_mm) << '\n';
     }
   md << "\n## Robustness grid\n\nIn process (`tests/fixtures/closed_loop.h`: the same plant, force estimator, "
         "planner and controller code as the processes), plant seed "
@@ -201,7 +207,9 @@ int compare(int argc, char** argv) {
   app.add_option("--scenario", scenario, "built-in scenario name (thesis) or a Scenario textproto")->capture_default_str();
   app.add_option("--out", out, "output folder")->required();
   app.add_option("--controllers", kinds, "controller kinds to compare")->capture_default_str();
-  app.add_option("--domain", domain, "first DDS domain id (one per run, counting up)")->capture_default_str();
+  auto* domain_opt = app.add_option("--domain", domain, "first DDS domain id (one per run, counting up; each must be free); "
+                                    "default: each run takes a free one, as `foresight run` does")
+                        ->check(CLI::Range(0, 230));
   app.add_flag("--no-variants", no_variants, "only the nominal scenario (no wall offsets, no stiffness changes)");
   app.add_flag("--quiet", quiet, "no progress bars");
   app.add_flag("--no-plots", no_plots, "no recordings and no figures (the tables only)");
@@ -232,6 +240,22 @@ int compare(int argc, char** argv) {
     variants.push_back({"-kx4", "contact stiffness ×4", 0.0, 4.0});
     variants.push_back({"-kdiv5", "contact stiffness ÷5", 0.0, 0.2});
   }
+  // Forced domains: every one the runs will use is free before the first run starts (a busy one
+  // would fail its run minutes into the comparison).
+  const bool forced = domain_opt->count() > 0;
+  if (forced && !grid_only) {
+    uint32_t d = domain;
+    for (const auto& v : variants)
+      for (const auto& k : kinds) {
+        if (k == "nlp" && !v.nominal && !nlp_variants) continue;
+        if (DomainLock::busy(d)) {
+          std::fprintf(stderr, "foresight compare: DDS domain %u is in use by another run (lock file %s); choose another "
+                       "--domain, or leave it out to take free ones\n", d, DomainLock::path(d).c_str());
+          return 1;
+        }
+        d = d + 1 > 230 ? domain : d + 1;
+      }
+  }
   std::filesystem::create_directories(out);
   std::ostringstream md;
   md << "# Controllers compared on the `" << scenario << "` scenario\n\n"
@@ -254,6 +278,7 @@ int compare(int argc, char** argv) {
       o.scenario = scenario;
       o.controller = k;
       o.out_dir = (std::filesystem::path(out) / (k + v.suffix)).string();
+      o.auto_domain = !forced;  // a free domain, held by the run (apps/run_cmd.cpp)
       o.domain_id = dom++;
       if (dom > 230) dom = domain;
       o.wall_offset_m = v.wall_offset_m;
@@ -264,7 +289,7 @@ int compare(int argc, char** argv) {
       std::fprintf(stderr, "foresight compare: %s (%s)\n", k.c_str(), v.title);
       const RunResult r = run_scenario(o);
       if (!r.ok) ++failures;
-      std::ofstream(std::filesystem::path(o.out_dir) / "measures.json") << measures_json(r.measures);
+      // Its measures.json is the run's own: complete or not, and why.
       md << row(k, r);
     }
   }

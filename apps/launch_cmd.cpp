@@ -6,10 +6,13 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cstdio>
+
 #include "cli.h"
 #include "commands.h"
 #include "component_kinds.h"
 #include "data_paths.h"
+#include "domain_lock.h"
 #include "launch_config.h"
 #include "launch_results.h"
 #include "launcher.h"
@@ -53,6 +56,15 @@ int launch(int argc, char** argv) {
       std::printf("%s: %s\n", s.name.c_str(), line.c_str());
     }
     return 0;
+  }
+  // One run per domain on this machine, as `foresight run` holds it (components/core/domain_lock.h);
+  // not per host: network-namespace hosts of one machine share its lock folder.
+  DomainLock lock;
+  if (host.empty() && !lock.take(l.dds().domain_id())) {
+    std::fprintf(stderr, "foresight launch: DDS domain %u (%s's dds.domain_id) is in use by another run (lock file %s); "
+                 "nothing started: wait for that run, or give this launch file another domain_id\n",
+                 l.dds().domain_id(), file.c_str(), DomainLock::path(l.dds().domain_id()).c_str());
+    return 1;
   }
   const auto earlier = earlier_results(mine, l, dir);
   if (!earlier.empty()) {

@@ -5,14 +5,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <fcntl.h>
-#include <sys/file.h>
-#include <unistd.h>
 
 #include "commands.h"
 #include "component_kinds.h"
 #include "config.h"
 #include "data_paths.h"
+#include "domain_lock.h"
 #include "mpc/controller.h"
 #include "planner/planner_config.h"
 #include "plant/plant_config.h"
@@ -30,62 +28,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
-void write_file(const fs::path& p, const std::string& text) {
-  std::ofstream f(p);
-  if (!f) throw std::runtime_error(p.string() + ": cannot be written");
-  f << text;
-}
+void write_file(const fs::path& p, const std::string& text) { write_run_file(p, text); }
 
 config::Scenario scenario_named(const std::string& s, const config::ArmConfig& arm) {
   if (s == "thesis") return thesis_scenario();
   // A path, or a name in the scenarios folder of the installed program (or of the source tree).
   return load_scenario(require_data_file("scenarios", s), arm);
 }
-
-// Holds an exclusive lock on one DDS domain id for the life of a run, so that runs on one machine
-// never share a domain: one lock file per id, under $XDG_RUNTIME_DIR or /tmp. The kernel drops the
-// lock when the process dies, however it dies.
-class DomainLock {
- public:
-  DomainLock() = default;
-  DomainLock(const DomainLock&) = delete;
-  DomainLock& operator=(const DomainLock&) = delete;
-  ~DomainLock() {
-    if (fd_ >= 0) close(fd_);
-  }
-  // Takes id if free; false if another run holds it.
-  bool take(uint32_t id) {
-    const int fd = open(path(id).c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
-    if (fd < 0) return false;
-    if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
-      close(fd);
-      return false;
-    }
-    if (fd_ >= 0) close(fd_);
-    fd_ = fd;
-    return true;
-  }
-  // The first free id of [lo, hi], starting from a point that depends on the pid (fewer collisions
-  // between runs started together); throws when every one is taken.
-  uint32_t take_free(uint32_t lo, uint32_t hi) {
-    const uint32_t n = hi - lo + 1;
-    const uint32_t start = static_cast<uint32_t>(getpid()) % n;
-    for (uint32_t k = 0; k < n; ++k) {
-      const uint32_t id = lo + (start + k) % n;
-      if (take(id)) return id;
-    }
-    throw std::runtime_error("no free DDS domain: every id in [" + std::to_string(lo) + ", " + std::to_string(hi) +
-                             "] is held by another run (lock files " + path(lo) + " ...); pass --domain N");
-  }
-  static std::string path(uint32_t id) {
-    const char* x = std::getenv("XDG_RUNTIME_DIR");
-    const std::string dir = (x && *x && fs::is_directory(x)) ? std::string(x) : std::string("/tmp");
-    return dir + "/foresight-dds-domain-" + std::to_string(id) + ".lock";
-  }
-
- private:
-  int fd_ = -1;
-};
 
 // Adds the bare thread's figures beside the run's in a plant's latency file (nothing if it wrote none).
 void add_calibration(const fs::path& path, const WakeupCalibration& c) {
@@ -128,7 +77,8 @@ RunResult run_scenario(const RunOptions& o) {
     dds.set_domain_id(res.domain_id);
     if (!o.security_dir.empty()) {
       dds.set_security_dir(fs::absolute(o.security_dir).string());
-      security::cyclone_security_element(dds.security_dir(), "plant");  // refuses a folder init did not make, now
+      // A folder init did not make, or one changed since, is refused now, naming the file.
+      for (const char* identity : {"plant", kMonitorIdentity}) security::verify_folder(dds.security_dir(), identity);
     }
 
     // 1. The plan: every configuration and the launch file, written into the run's folder.
@@ -163,11 +113,13 @@ RunResult run_scenario(const RunOptions& o) {
   } catch (const std::exception& e) {
     res.ok = false;
     res.error = e.what();
-    // A run that got as far as starting components leaves a record saying it is not complete.
-    if (started) {
+    // A run refused or failed leaves a record saying it is not complete, and why (a refused one too).
+    if (!o.configs_only && !o.out_dir.empty()) {
       try {
-        write_file(dir / "measures.json", measures_file(res.measures, false, res.error));
-      } catch (const std::exception&) {
+        if (!started) fs::create_directories(o.out_dir);
+        write_file(fs::path(o.out_dir) / "measures.json", measures_file(Measures{}, false, res.error));
+      } catch (const std::exception& w) {
+        res.error += std::string("; and ") + w.what();
       }
     }
   }

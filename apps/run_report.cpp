@@ -1,9 +1,12 @@
 #include "run_report.h"
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <sstream>
 #include <sys/resource.h>
 
 #include <nlohmann/json.hpp>
@@ -17,6 +20,18 @@
 namespace foresight {
 
 namespace fs = std::filesystem;
+
+void write_run_file(const fs::path& p, const std::string& text) {
+  errno = 0;
+  std::ofstream f(p);
+  if (f) f << text;
+  if (f) f.close();
+  if (!f) {
+    const int e = errno;
+    throw std::runtime_error(p.string() + ": cannot be written" + (e ? std::string(" (") + std::strerror(e) + ")" : std::string()) +
+                             (e == ENOSPC ? ": the disk is full; free space or choose another --out" : ""));
+  }
+}
 
 std::string measures_file(const Measures& m, bool complete, const std::string& reason, const LatencyStats& lat) {
   nlohmann::ordered_json j;
@@ -56,10 +71,14 @@ std::string arms_measures_file(const RunResult& r, bool complete, const std::str
 
 namespace {
 
-void write_file(const fs::path& p, const std::string& text) {
-  std::ofstream f(p);
-  if (!f) throw std::runtime_error(p.string() + ": cannot be written");
-  f << text;
+// Writes a file of the report; a failure is noted in *failure (the first only) instead of thrown, so
+// that a run whose files cannot be written still says why it failed first, then which file is missing.
+void write_file(const fs::path& p, const std::string& text, std::string* failure) {
+  try {
+    write_run_file(p, text);
+  } catch (const std::exception& e) {
+    if (failure->empty()) *failure = e.what();
+  }
 }
 
 // The latency file a real-time plant wrote (components/core/realtime.h); empty stats if none.
@@ -141,6 +160,7 @@ RunResult report_run(const RunPlan& plan, const RunOptions& o, const fs::path& d
   const uint32_t n_arms = o.arms;
   const uint64_t total = plan.steps;
   const bool ok = w.ok;
+  std::string write_failure = w.write_error;
   report_cpu(w, total, n_arms);
 
   // Each arm's series, measures and files; the run's first arm is the run's result.
@@ -167,7 +187,12 @@ RunResult report_run(const RunPlan& plan, const RunOptions& o, const fs::path& d
       steps_all += a.truth_seen;
     }
     ar.latency = read_latency(dir / plan.arm_dirs[a.robot_id - 1] / "latency.json");
-    ar.ok = ok && (o.realtime ? ar.series.size() > 0 : ar.series.size() >= total);
+    // Every step of the plant is a row: a series that ends short of the last one (a monitor that
+    // stopped early) lost its tail, counted, and the arm's run is not complete.
+    const uint64_t tail = ok ? tail_lost(ar.series, total, plan.plant.runtime().control_period_s()) : 0;
+    ar.series.lost_samples += tail;
+    ar.tail_lost = tail;
+    ar.ok = ok && tail == 0 && (o.realtime ? ar.series.size() > 0 : ar.series.size() >= total);
     res.arms.push_back(std::move(ar));
   }
   res.series_deadline_misses = w.deadline_misses;
@@ -201,33 +226,49 @@ RunResult report_run(const RunPlan& plan, const RunOptions& o, const fs::path& d
   } else {
     stats["loop_latency"] = arm_stats[0]["loop_latency"];
   }
-  write_file(dir / "run_stats.json", stats.dump(2) + "\n");
-  for (const auto& a : res.arms) write_file(dir / plan.arm_dirs[a.robot_id - 1] / "series.csv", series_csv(a.series));
+  write_file(dir / "run_stats.json", stats.dump(2) + "\n", &write_failure);
+  for (const auto& a : res.arms)
+    write_file(dir / plan.arm_dirs[a.robot_id - 1] / "series.csv", series_csv(a.series), &write_failure);
   // Real time may drop steps that no controller answered in time; lockstep must have them all.
   res.ok = ok && std::all_of(res.arms.begin(), res.arms.end(), [](const ArmResult& a) { return a.ok; });
   if (!w.conflict.empty()) {
     res.ok = false;
     res.error = w.conflict;
   } else if (!ok) {
-    res.error = stop_requested()          ? "the run was stopped"
-                : !w.first_failure.empty() ? w.first_failure
-                                           : "a component failed or the run timed out (see the log above)";
+    const std::string why = run_failure(w);
+    res.error = stop_requested() ? "the run was stopped"
+                : !why.empty()   ? why
+                                 : "a component failed or the run timed out (see the log above)";
   } else if (!res.ok) {
     for (const auto& a : res.arms)
       if (!a.ok) {
         res.error = (n_arms > 1 ? "arm " + std::to_string(a.robot_id) + ": " : std::string()) + "the run ended with " +
-                    std::to_string(a.series.size()) + " of " + std::to_string(total) + " steps";
+                    std::to_string(a.series.size()) + " of " + std::to_string(total + 1) + " steps";
+        if (a.tail_lost > 0 && !a.series.t_s.empty())
+          res.error += "; the monitor's series ends at " + std::to_string(a.series.t_s.back()) + " s, the last " +
+                       std::to_string(a.tail_lost) + " steps lost (counted in lost_samples)";
         break;
       }
   }
+  // A file that could not be written (a full disk) fails the run, after the reason it failed for.
+  if (!write_failure.empty()) {
+    res.ok = false;
+    res.error = res.error.empty() ? write_failure : res.error + "; and " + write_failure;
+  }
   if (n_arms == 1) {
-    write_file(dir / "measures.json", measures_file(res.measures, res.ok, res.error, res.latency));
+    write_run_file(dir / "measures.json", measures_file(res.measures, res.ok, res.error, res.latency));
   } else {
+    const std::string before = write_failure;
     for (const auto& a : res.arms) {
       const std::string why = a.ok ? "" : res.error.empty() ? "the arm's run is incomplete" : res.error;
-      write_file(dir / plan.arm_dirs[a.robot_id - 1] / "measures.json", measures_file(a.measures, a.ok && res.ok, why, a.latency));
+      write_file(dir / plan.arm_dirs[a.robot_id - 1] / "measures.json", measures_file(a.measures, a.ok && res.ok, why, a.latency),
+                 &write_failure);
     }
-    write_file(dir / "measures.json", arms_measures_file(res, res.ok, res.error));
+    if (write_failure != before) {  // an arm's measures.json
+      res.ok = false;
+      res.error += (res.error.empty() ? "" : "; and ") + write_failure;
+    }
+    write_run_file(dir / "measures.json", arms_measures_file(res, res.ok, res.error));
   }
   report_estimates(plan, res);
   return res;

@@ -5,6 +5,8 @@
 #include <google/protobuf/io/zero_copy_stream_impl_lite.h>
 
 #include <algorithm>
+#include <cctype>
+#include <cstring>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -87,8 +89,9 @@ ConfigSource::ConfigSource(std::string file, std::string text)
 
 std::string ConfigSource::where(const pb::Message& root, const std::string& path, int index) const {
   const pb::Descriptor* d = root.GetDescriptor();
+  if (view_absent_) return file_;
   // ParseInfoTree's getters are non-const in protobuf 3.21.
-  auto* tree = const_cast<pb::TextFormat::ParseInfoTree*>(&tree_);
+  auto* tree = const_cast<pb::TextFormat::ParseInfoTree*>(view_ ? view_ : &tree_);
   std::stringstream ss(path);
   std::string part;
   std::vector<std::string> parts;
@@ -107,6 +110,19 @@ std::string ConfigSource::where(const pb::Message& root, const std::string& path
     d = f->message_type();
   }
   return file_;
+}
+
+std::unique_ptr<ConfigSource> ConfigSource::nested(const pb::Message& root, const std::string& field) const {
+  auto view = std::make_unique<ConfigSource>(file_, text_);
+  auto* tree = const_cast<pb::TextFormat::ParseInfoTree*>(view_ ? view_ : &tree_);
+  const pb::FieldDescriptor* f = root.GetDescriptor()->FindFieldByName(field);
+  view->view_ = f && !view_absent_ ? tree->GetTreeForNested(f, -1) : nullptr;
+  view->view_absent_ = view->view_ == nullptr;
+  return view;
+}
+
+std::unique_ptr<ConfigSource> nested_source(const ConfigSource* src, const pb::Message& root, const std::string& field) {
+  return src ? src->nested(root, field) : nullptr;
 }
 
 namespace {
@@ -253,6 +269,80 @@ void merge_text(const std::string& file, const std::string& text, pb::Message* m
   clear_named_repeated(*scratch, msg);
   pb::TextFormat::Parser merger;
   if (!merger.MergeFromString(text, msg)) throw ConfigError(file + ": could not be merged");
+}
+
+std::pair<std::string, std::string> split_fields(const std::string& text,
+                                                 const std::function<bool(const std::string&)>& first) {
+  std::string a = text, b = text;
+  auto blank = [](std::string* t, size_t from, size_t to) {
+    for (size_t i = from; i < to && i < t->size(); ++i)
+      if ((*t)[i] != '\n' && (*t)[i] != '\t') (*t)[i] = ' ';
+  };
+  const size_t n = text.size();
+  size_t i = 0;
+  auto space = [&] {  // whitespace and # comments
+    while (i < n) {
+      if (std::isspace(static_cast<unsigned char>(text[i]))) ++i;
+      else if (text[i] == '#') { while (i < n && text[i] != '\n') ++i; }
+      else break;
+    }
+  };
+  auto quoted = [&] {  // a string from its opening quote; false if it does not end on its line
+    const char q = text[i++];
+    while (i < n && text[i] != q && text[i] != '\n') i += text[i] == '\\' ? 2 : 1;
+    if (i >= n || text[i] != q) return false;
+    ++i;
+    return true;
+  };
+  auto group = [&] {  // { ... }, < ... > or [ ... ] with nesting, strings and comments: to its end
+    int depth = 0;
+    while (i < n) {
+      const char c = text[i];
+      if (c == '"' || c == '\'') { if (!quoted()) return false; continue; }
+      if (c == '#') { while (i < n && text[i] != '\n') ++i; continue; }
+      if (c == '{' || c == '<' || c == '[') ++depth;
+      if (c == '}' || c == '>' || c == ']') --depth;
+      ++i;
+      if (depth == 0) return true;
+    }
+    return false;
+  };
+  for (;;) {
+    space();
+    if (i >= n) break;
+    const size_t start = i;
+    bool ok = std::isalpha(static_cast<unsigned char>(text[i])) || text[i] == '_';
+    while (ok && i < n && (std::isalnum(static_cast<unsigned char>(text[i])) || text[i] == '_')) ++i;
+    const std::string name = ok ? text.substr(start, i - start) : std::string();
+    if (ok) {
+      space();
+      if (i < n && text[i] == ':') { ++i; space(); }
+      if (i >= n) ok = false;
+      else if (text[i] == '{' || text[i] == '<' || text[i] == '[') ok = group();
+      else if (text[i] == '"' || text[i] == '\'') {
+        ok = quoted();
+        for (size_t j = i; ok; j = i) {  // adjacent strings are one
+          space();
+          if (i < n && (text[i] == '"' || text[i] == '\'')) ok = quoted();
+          else { i = j; break; }
+        }
+      } else {
+        const size_t v = i;
+        while (i < n && !std::isspace(static_cast<unsigned char>(text[i])) && !std::strchr(",;{}[]<>#:\"'", text[i])) ++i;
+        ok = i > v;
+      }
+    }
+    if (!ok) {  // not a field: the rest is the first text's (its parser says what is wrong)
+      blank(&b, start, n);
+      break;
+    }
+    const size_t after = i;
+    space();
+    if (i < n && (text[i] == ',' || text[i] == ';')) ++i;
+    else i = after;
+    blank(first(name) ? &b : &a, start, i);
+  }
+  return {a, b};
 }
 
 std::unique_ptr<ConfigSource> merge_file(const std::string& path, pb::Message* msg) {
