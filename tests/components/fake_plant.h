@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -75,13 +76,15 @@ class FakePlant final : public PlantInterface {
 };
 
 // Answers the state of step k with tau = 1000 · q (N·m): each command names the state it answers.
+// With `throw_at`, its step of that step throws instead (a law that fails).
 class Echo final : public Component {
  public:
-  Echo() : Component("echo", 1) {
+  explicit Echo(uint64_t throw_at = UINT64_MAX) : Component("echo", 1), throw_at_(throw_at) {
     declare(js_);
     declare(cmd_w_);
   }
   bool step(const StepInfo& s) override {
+    if (s.seq == throw_at_) throw std::runtime_error("the law diverged at step " + std::to_string(s.seq));
     foresight_msg_JointTorqueCommand c{};
     c.seq = s.seq;
     c.stamp_ns = s.stamp_ns;
@@ -92,6 +95,7 @@ class Echo final : public Component {
   }
 
  private:
+  uint64_t throw_at_;
   In<foresight_msg_JointState> js_;
   Out<foresight_msg_JointTorqueCommand> cmd_w_;
 };

@@ -38,6 +38,23 @@ struct Outcome {
   uint64_t truth_samples = 0;                    // PlantTruth samples the observer got
 };
 
+// What the observer printed: the plant's last state, its truth samples and the first failure.
+void read_observer(const std::string& seen, Outcome* out) {
+  std::istringstream in(seen);
+  std::string key;
+  while (in >> key) {
+    if (key == "state") {
+      int s = 0;
+      in >> s;
+      out->plant_state = static_cast<LifeState>(s);
+    } else if (key == "truth") {
+      in >> out->truth_samples;
+    } else if (key == "failure") {
+      std::getline(in, out->failure);
+    }
+  }
+}
+
 // Runs `plant` under run_plant here, the echo component and an observer each in its process.
 Outcome run(FakePlant& plant, config::ClockMode clock = config::LOCKSTEP) {
   Outcome out;
@@ -53,19 +70,7 @@ Outcome run(FakePlant& plant, config::ClockMode clock = config::LOCKSTEP) {
   out.plant_rc = run_plant(plant, fakes::runtime(clock), dds, o);
   echo.join();
   observer.join();
-  std::istringstream in(seen);
-  std::string key;
-  while (in >> key) {
-    if (key == "state") {
-      int s = 0;
-      in >> s;
-      out.plant_state = static_cast<LifeState>(s);
-    } else if (key == "truth") {
-      in >> out.truth_samples;
-    } else if (key == "failure") {
-      std::getline(in, out.failure);
-    }
-  }
+  read_observer(seen, &out);
   return out;
 }
 
@@ -161,43 +166,9 @@ Outcome run_composed(FakePlant& plant, std::vector<Component*> members, std::vec
   for (Component* c : members) o.members.push_back({c, fakes::runtime(config::LOCKSTEP), dds});
   out.plant_rc = run_plant(plant, fakes::runtime(config::LOCKSTEP), dds, o);
   observer.join();
-  std::istringstream in(seen);
-  std::string key;
-  while (in >> key) {
-    if (key == "state") {
-      int st = 0;
-      in >> st;
-      out.plant_state = static_cast<LifeState>(st);
-    } else if (key == "failure") {
-      std::getline(in, out.failure);
-    }
-  }
+  read_observer(seen, &out);
   return out;
 }
-
-// The echo until step `at`, where its step throws.
-class ThrowingEcho final : public Component {
- public:
-  explicit ThrowingEcho(uint64_t at) : Component("echo", 1), at_(at) {
-    declare(js_);
-    declare(cmd_w_);
-  }
-  bool step(const StepInfo& s) override {
-    if (s.seq == at_) throw std::runtime_error("the law diverged at step " + std::to_string(s.seq));
-    foresight_msg_JointTorqueCommand c{};
-    c.seq = s.seq;
-    c.stamp_ns = s.stamp_ns;
-    c.tau_nm[0] = 1000.0 * js_.get()->q_rad[0];
-    c.tau_nm[1] = 1000.0 * js_.get()->q_rad[1];
-    cmd_w_.write(c);
-    return true;
-  }
-
- private:
-  uint64_t at_;
-  In<foresight_msg_JointState> js_;
-  Out<foresight_msg_JointTorqueCommand> cmd_w_;
-};
 
 TEST(PlantDriver, AComposedComponentAnswersEachStepInMemoryWithTheSameCommands) {
   FakePlant plant(false);
@@ -216,7 +187,7 @@ TEST(PlantDriver, AComposedComponentAnswersEachStepInMemoryWithTheSameCommands) 
 
 TEST(PlantDriver, AComposedComponentThatThrowsFailsTheProcessNamingIt) {
   FakePlant plant(false);
-  ThrowingEcho echo(7);
+  Echo echo(/*throw_at=*/7);
   const Outcome r = run_composed(plant, {&echo}, {"echo", "observer"});
   EXPECT_EQ(r.plant_rc, 1);
   EXPECT_EQ(r.plant_state, LifeState::kFailed);

@@ -60,7 +60,7 @@ TEST_F(Package, ExtractedPackageRunsTheThesisScenarioWithoutTheSourceTree) {
   EXPECT_NE(copyright.find("License: Apache-2.0"), std::string::npos) << "no copyright file naming the licence";
   EXPECT_TRUE(fs::exists(root / "usr/share/doc/foresight/LICENSE")) << "the package has no LICENSE";
   for (const char* f : {"scenarios/thesis.textproto", "configs/plant.textproto", "configs/controller.textproto",
-                        "configs/launch.textproto", "launch/two_hosts.textproto", "idl/foresight.idl", "idl/config.proto"})
+                        "configs/launch.textproto", "launch/two_hosts.textproto", "launch/supervised_gateway.textproto", "idl/foresight.idl", "idl/config.proto"})
     EXPECT_TRUE(fs::exists(share / f)) << "the package has no usr/share/foresight/" << f;
   // A shipped default configuration passes the shipped program's own check.
   EXPECT_EQ(sh(bin.string() + " config --check " + (share / "configs/plant.textproto").string() + " --kind plant", &log), 0)
@@ -73,6 +73,19 @@ TEST_F(Package, ExtractedPackageRunsTheThesisScenarioWithoutTheSourceTree) {
   const std::string m = slurp(dir_ / "cwd/run/measures.json");
   EXPECT_NE(m.find("\"complete\": true"), std::string::npos) << m << log;
   EXPECT_TRUE(fs::exists(dir_ / "cwd/run/run.mcap")) << "the installed recorder wrote no recording";
+  // The shipped launch files, given by name to the installed program in a run folder, read that
+  // folder's configurations (as their headers say), each host's part checked and printed.
+  ASSERT_EQ(sh(here + bin.string() + " run --scenario thesis.textproto --configs-only --quiet --out cfg", &log), 0) << log;
+  const std::string in_cfg = "cd " + (dir_ / "cwd/cfg").string() + " && ";
+  for (const char* h : {"robot", "control"}) {
+    EXPECT_EQ(sh(in_cfg + bin.string() + " launch two_hosts.textproto --host " + h + " --dry-run", &log), 0) << h << ": " << log;
+    EXPECT_NE(log.find("is a shipped example"), std::string::npos) << log;
+  }
+  EXPECT_NE(log.find("recorder --config ./recorder.textproto"), std::string::npos) << log;
+  ASSERT_EQ(sh(here + bin.string() + " run --plant gateway --realtime --configs-only --quiet --out gw", &log), 0) << log;
+  EXPECT_EQ(sh("cd " + (dir_ / "cwd/gw").string() + " && " + bin.string() + " launch supervised_gateway.textproto --dry-run", &log), 0)
+      << log;
+  EXPECT_NE(log.find("gateway --config ./gateway.textproto"), std::string::npos) << log;
   // An unknown name is refused with the one folder searched: the package's, never the source tree.
   EXPECT_NE(sh(here + bin.string() + " run --scenario no-such-scenario --quiet --out bad", &log), 0);
   EXPECT_NE(log.find((share / "scenarios").lexically_normal().string()), std::string::npos) << log;
