@@ -68,8 +68,9 @@ TEST(ApproachGuard, ReferenceRespectsTheBoundAndDelaysTheRest) {
     EXPECT_LT((r.pos_m - prev.pos_m).norm(), 0.1 * 1e-4 + 1e-9) << t;  // no jump (speeds ≤ 0.1 m/s)
     // No speed step but the scenario's own corners (the approach segment starts at 2 s and ends
     // at 3 s plus the delay).
-    if (t > 2.001 && t < 2.999 + guarded.guard_delay_s())
+    if (t > 2.001 && t < 2.999 + guarded.guard_delay_s()) {
       EXPECT_LT(std::abs(r.vel_m_s[0] - prev.vel_m_s[0]), g.decel_m_s2 * 1e-4 + 1e-9) << t;
+    }
     prev = r;
   }
   EXPECT_LE(peak_in_band, g.speed_m_s * (1 + 1e-9));
