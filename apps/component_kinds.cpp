@@ -155,22 +155,27 @@ void check_file(const std::string& kind, const std::string& path) { config_kind_
 
 void check_launch(const config::LaunchFile& l, const std::string& launch_dir, const ConfigSource* src) {
   // A composed process (`process`): composable kinds only, and exactly one plant or gateway to drive it.
-  std::map<std::string, int> plants;
-  for (const auto& c : l.component()) {
+  auto at = [&](int i) {
+    return (src ? src->where(l, "component", i) : std::string("launch file")) + ": component " + std::to_string(i) + " ('" +
+           component_name(l.component(i)) + "', " + l.component(i).kind() + ")";
+  };
+  std::map<std::string, int> plants, first;
+  for (int i = 0; i < l.component_size(); ++i) {
+    const auto& c = l.component(i);
     if (c.process().empty()) continue;
     const ComponentKind* k = find_component_kind(c.kind());
-    const std::string who = "'" + component_name(c) + "' (" + c.kind() + ")";
     if (k == nullptr || (k->make == nullptr && k->make_plant == nullptr))
-      throw ConfigError("launch file: " + who + " runs in process '" + c.process() +
-                        "', but a " + c.kind() + " cannot be composed (plant, gateway, planner, force, controller and rls can)");
+      throw ConfigError(at(i) + " runs in process '" + c.process() + "', but a " + c.kind() +
+                        " cannot be composed (plant, gateway, planner, force, controller and rls can)");
     if (!l.dds().security_dir().empty())
-      throw ConfigError("launch file: " + who + " runs composed in process '" + c.process() +
+      throw ConfigError(at(i) + " runs composed in process '" + c.process() +
                         "', but DDS Security gives each component an identity and a process has one: no `process` in a secured launch");
     plants[c.process()] += k->make_plant != nullptr ? 1 : 0;
+    first.emplace(c.process(), i);
   }
   for (const auto& [process, n] : plants)
     if (n != 1)
-      throw ConfigError("launch file: process '" + process + "' holds " + std::to_string(n) +
+      throw ConfigError(at(first[process]) + ": its process '" + process + "' holds " + std::to_string(n) +
                         " plants or gateways; a composed process is driven by exactly one");
   for (int i = 0; i < l.component_size(); ++i) {
     const auto& c = l.component(i);

@@ -43,12 +43,14 @@ int launch(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   const bool shipped = !fs::exists(file);  // not a path from here: a name in the program's launch folder
   file = require_data_file("launch", file);
-  const auto l = load_config(file, default_launch());
+  config::LaunchFile l = default_launch();
+  const auto src = merge_file(file, &l);  // kept: a refusal of its components names their line
+  validate(l, src.get());
   const std::string dir = shipped ? std::string(".") : config_dir(file);
   if (shipped) std::fprintf(stderr, "launch: %s is a shipped example; its configurations are read from the current folder\n", file.c_str());
   config::LaunchFile mine = l;
   if (!host.empty()) mine = launch_for_host(l, host);
-  check_launch(mine, dir);  // every configuration of this host's components, before any starts
+  check_launch(mine, dir, host.empty() ? src.get() : nullptr);  // every configuration of this host's components, before any starts
   if (dry_run) {
     for (const ChildSpec& s : processes_for(mine, dir)) {
       std::string line;

@@ -168,7 +168,10 @@ TEST(ConfigFuzz, EveryMutationOfEveryKindIsRefusedWithItsPlaceOrRunsFinite) {
     // The printed default itself passes: the mutations start from a good file.
     { std::ofstream(p) << base; }
     ASSERT_NO_THROW(check_file(kind, p.string())) << kind;
-    const std::regex place(std::regex_replace(p.string(), std::regex(R"([.^$|()\[\]{}*+?\\])"), R"(\$&)") + R"(:\d+:\d+: )");
+    // The mutated file's place; a launch file's or planner's refusal may be in a file it names (a
+    // component's configuration, a scenario), placed in that file.
+    const std::string own = std::regex_replace(p.string(), std::regex(R"([.^$|()\[\]{}*+?\\])"), R"(\$&)");
+    const std::regex place(std::string(kind) == "launch" || std::string(kind) == "planner" ? std::string(R"([^\s:]+:\d+:\d+: )") : own + R"(:\d+:\d+: )");
     for (int i = 0; i < kMutationsPerKind; ++i) {
       std::string text = mutate(base, rng);
       if (rng() % 3 == 0) text = mutate(text, rng);  // sometimes two edits
