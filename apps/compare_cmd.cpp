@@ -203,6 +203,7 @@ int compare(int argc, char** argv) {
   // periods, mpc/nlp_controller.h); lockstep waits for it, so the slowest row.
   std::vector<std::string> kinds = {"empi", "empi-thesis", "pi", "joint-sd", "bfgs", "nlp", "stiffness", "impedance", "hybrid", "reduced"};
   bool no_variants = false, quiet = false, no_plots = false;
+  std::string compose = "all";
   std::string gnuplot = "gnuplot";
   app.add_option("--scenario", scenario, "built-in scenario name (thesis) or a Scenario textproto")->capture_default_str();
   app.add_option("--out", out, "output folder")->required();
@@ -210,6 +211,11 @@ int compare(int argc, char** argv) {
   auto* domain_opt = app.add_option("--domain", domain, "first DDS domain id (one per run, counting up; each must be free); "
                                     "default: each run takes a free one, as `foresight run` does")
                         ->check(CLI::Range(0, 230));
+  app.add_option("--compose", compose,
+                 "process layout of every run (as `run --compose`): all (the default: each run's loop, planner and rls "
+                 "in one process; the commands are bit-identical to separate processes, the runs faster), loop or none")
+      ->check(CLI::IsMember({"none", "loop", "all"}))
+      ->capture_default_str();
   app.add_flag("--no-variants", no_variants, "only the nominal scenario (no wall offsets, no stiffness changes)");
   app.add_flag("--quiet", quiet, "no progress bars");
   app.add_flag("--no-plots", no_plots, "no recordings and no figures (the tables only)");
@@ -259,7 +265,11 @@ int compare(int argc, char** argv) {
   std::filesystem::create_directories(out);
   std::ostringstream md;
   md << "# Controllers compared on the `" << scenario << "` scenario\n\n"
-     << "Lockstep runs, every component its own process, force estimator on (`foresight run --estimators`); "
+     << "Lockstep runs, "
+     << (compose == "none" ? std::string("every component its own process")
+                           : "processes composed as `foresight run --compose " + compose +
+                                 "` (the commands are those of separate processes, bit for bit)")
+     << ", force estimator on (`foresight run --estimators`); "
         "sim plant with the nominal parameters, controllers with the identified ones, every sensor and "
         "actuator effect on. Measures of docs/design.md §6 from plant truth.\n";
   int failures = 0;
@@ -284,6 +294,7 @@ int compare(int argc, char** argv) {
       o.wall_offset_m = v.wall_offset_m;
       o.stiffness_scale = v.stiffness_scale;
       o.with_estimators = true;
+      o.compose = compose;
       o.record = !no_plots && v.wall_offset_m == 0.0 && v.stiffness_scale == 1.0;  // nominal runs
       o.progress = !quiet;
       std::fprintf(stderr, "foresight compare: %s (%s)\n", k.c_str(), v.title);
