@@ -6,8 +6,6 @@
 
 #include <CLI/CLI.hpp>
 
-#include <cstdio>
-
 #include "cli.h"
 #include "commands.h"
 #include "component_kinds.h"

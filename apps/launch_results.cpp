@@ -2,15 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
-#include <map>
-#include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
 #include "cli.h"
 #include "config.h"
 #include "gateway/gateway_config.h"
+#include "launch_config.h"
 #include "launcher.h"
 #include "plant/plant_config.h"
 #include "recorder_config.h"
@@ -36,7 +34,7 @@ struct LaunchArm {
 std::vector<LaunchArm> launch_arms(const config::LaunchFile& l, const fs::path& launch_dir) {
   std::vector<LaunchArm> arms;
   for (const auto& c : l.component()) {
-    if (c.kind() != "plant" && c.kind() != "gateway") continue;
+    if (!is_plant_kind(c.kind())) continue;
     const std::string path = resolve_path(launch_dir.string(), c.config());
     const config::RuntimeConfig rt =
         c.kind() == "plant" ? load_config(path, default_plant()).runtime() : load_config(path, default_gateway()).runtime();
@@ -58,12 +56,6 @@ fs::path recording_of(const config::LaunchFile& l, const fs::path& launch_dir) {
     return resolve_path(config_dir(cfg), load_config(cfg, default_recorder()).out_file());
   }
   return {};
-}
-
-void write(const fs::path& p, const std::string& text) {
-  std::ofstream f(p, std::ios::binary);
-  f << text;
-  if (!f) throw std::runtime_error(p.string() + ": cannot be written");
 }
 
 }  // namespace
@@ -99,39 +91,31 @@ bool write_launch_results(const config::LaunchFile& here, const config::LaunchFi
   const bool complete = ok && recorded_whole;
 
   const std::vector<LaunchArm> arms = launch_arms(whole, launch_dir);
-  nlohmann::ordered_json all = nlohmann::ordered_json::array();
+  RunResult res;  // what the recording says of each arm, for run's own measures.json writers
   uint64_t steps = 0;
+  std::string run_why = why;  // the launch's, else the first short arm's
   for (const auto& a : arms) {
-    RunSeries s = rec::run_series(r, a.robot_id);
-    const Measures m = compute_measures(s);
-    const bool arm_ok = complete && s.size() >= a.steps;
-    const std::string arm_why = arm_ok ? "" : !why.empty() ? why
-                                            : "the recording has " + std::to_string(s.size()) + " of " +
-                                                  std::to_string(a.steps) + " steps";
-    const std::string text = measures_file(m, arm_ok, arm_why);
-    write(a.dir / "measures.json", text);
-    write(a.dir / "series.csv", series_csv(s));
-    write(a.dir / "commands.csv", rec::commands_csv(r, a.robot_id, a.steps));
-    nlohmann::ordered_json j;
-    j["robot_id"] = a.robot_id;
-    const auto parsed = nlohmann::ordered_json::parse(text);
-    for (auto it = parsed.begin(); it != parsed.end(); ++it) j[it.key()] = it.value();
-    all.push_back(j);
-    steps = std::max<uint64_t>(steps, s.size());
+    ArmResult ar;
+    ar.robot_id = a.robot_id;
+    ar.series = rec::run_series(r, a.robot_id);
+    ar.measures = compute_measures(ar.series);
+    ar.ok = complete && ar.series.size() >= a.steps;
+    const std::string arm_why = ar.ok ? "" : !why.empty() ? why
+                                           : "the recording has " + std::to_string(ar.series.size()) + " of " +
+                                                 std::to_string(a.steps) + " steps";
+    if (run_why.empty()) run_why = arm_why;
+    write_run_file(a.dir / "measures.json", measures_file(ar.measures, ar.ok, arm_why));
+    write_run_file(a.dir / "series.csv", series_csv(ar.series));
+    write_run_file(a.dir / "commands.csv", rec::commands_csv(r, a.robot_id, a.steps));
+    steps = std::max<uint64_t>(steps, ar.series.size());
+    res.arms.push_back(std::move(ar));
   }
-  if (arms.size() > 1) {
-    nlohmann::ordered_json j;
-    j["complete"] = complete;
-    if (!complete) j["reason"] = why;
-    j["arm_count"] = arms.size();
-    j["arms"] = all;
-    write(launch_dir / "measures.json", j.dump(2) + "\n");
-  }
+  if (arms.size() > 1) write_run_file(launch_dir / "measures.json", arms_measures_file(res, run_why.empty(), run_why));
   nlohmann::ordered_json stats;
   stats["steps"] = steps;
   stats["wall_s"] = wall_s;  // the whole launch, process start-up included
   stats["written_by"] = "foresight launch";
-  write(launch_dir / "run_stats.json", stats.dump(2) + "\n");
+  write_run_file(launch_dir / "run_stats.json", stats.dump(2) + "\n");
   return true;
 }
 

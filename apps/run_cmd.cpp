@@ -46,8 +46,7 @@ void add_calibration(const fs::path& path, const WakeupCalibration& c) {
   j["bare_thread_late_periods"] = c.late_full_period;
   j["bare_thread_wakeup_us_p99"] = c.p99_us;
   j["bare_thread_wakeup_us_max"] = c.max_us;
-  std::ofstream out(path);
-  out << j.dump(2) << "\n";
+  write_run_file(path, j.dump(2) + "\n");
 }
 
 }  // namespace
@@ -214,10 +213,8 @@ int run(int argc, char** argv) {
                  static_cast<unsigned long long>(r.latency.unanswered));
   if (o.realtime && r.calibration.periods > 0)
     std::fprintf(stderr,
-                 "foresight run: real time: the stack missed %llu of %zu periods (%.2f %%); a bare thread just before "
-                 "was woken a full period late %llu times in %llu (%.2f %%; wakeup p99 %.1f us, max %.1f us)\n",
-                 static_cast<unsigned long long>(r.measures.deadline_misses), r.series.size(),
-                 r.series.size() ? 100.0 * static_cast<double>(r.measures.deadline_misses) / static_cast<double>(r.series.size()) : 0.0,
+                 "foresight run: real time: beside those misses, a bare thread just before the run was woken a full "
+                 "period late %llu times in %llu (%.2f %%; wakeup p99 %.1f us, max %.1f us)\n",
                  static_cast<unsigned long long>(r.calibration.late_full_period), static_cast<unsigned long long>(r.calibration.periods),
                  100.0 * static_cast<double>(r.calibration.late_full_period) / static_cast<double>(r.calibration.periods),
                  r.calibration.p99_us, r.calibration.max_us);

@@ -20,6 +20,7 @@
 #include "run_end.h"
 #include "run_report.h"
 #include "runtime.h"
+#include "series.h"
 
 namespace foresight {
 
@@ -39,13 +40,6 @@ struct ArmWatch {
   SeriesBuilder sb;
   std::ofstream cmds;
 };
-
-// Whether a component kind is the plant seam (the sim plant or the gateway): its process waits for
-// the monitor and writes its latency file.
-bool is_plant(const std::string& kind) {
-  const ComponentKind* k = find_component_kind(kind);
-  return k && std::string(k->health_key) == "plant";
-}
 
 // Whether it publishes Health (the emulator talks UDP only).
 bool has_health(const std::string& kind) {
@@ -110,7 +104,7 @@ RunWatch launch_and_watch(const RunPlan& plan, const RunOptions& o, const fs::pa
     a.dir = dir / plan.arm_dirs[r - 1];
     fs::remove(a.dir / "latency.json");
     a.cmds.open(a.dir / "commands.csv");
-    a.cmds << "seq,tau1_nm,tau2_nm\n";
+    a.cmds << kCommandsCsvHeader;
   }
   // The arm a sample belongs to; nullptr for a robot id that is no arm of this run (ignored).
   auto arm_of = [&](uint32_t robot) -> ArmWatch* {
@@ -122,7 +116,7 @@ RunWatch launch_and_watch(const RunPlan& plan, const RunOptions& o, const fs::pa
   // Until the run ends and says otherwise, the folder says it is not complete (even if killed).
   write_text(dir / "measures.json", "{\n  \"complete\": false,\n  \"reason\": \"the run was killed before it ended\"\n}\n");
   auto start = [&](ChildSpec spec) {
-    if (std::any_of(spec.kinds.begin(), spec.kinds.end(), is_plant))
+    if (std::any_of(spec.kinds.begin(), spec.kinds.end(), is_plant_kind))
       spec.argv.insert(spec.argv.end(), {"--wait-for", kMonitorIdentity});  // discovery of the monitor
     group.start(spec);
   };
@@ -170,7 +164,7 @@ RunWatch launch_and_watch(const RunPlan& plan, const RunOptions& o, const fs::pa
     // An answer to the plant's final state moves nothing; whether it is sent at all is a race.
     if (s.seq >= total) return;
     char line[128];
-    std::snprintf(line, sizeof line, "%llu,%a,%a\n", static_cast<unsigned long long>(s.seq), s.tau_nm[0], s.tau_nm[1]);
+    command_csv_line(s, line);
     a->cmds << line;  // hex floats: the exact bits, for bit-identical comparisons
     ++a->seen.commands;
   };

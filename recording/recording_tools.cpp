@@ -123,10 +123,10 @@ std::string commands_csv(const Recording& r, uint32_t robot_id, uint64_t steps) 
     const auto& c = s->as<foresight_msg_JointTorqueCommand>();
     if ((robot_id > 0 && c.robot_id != robot_id) || c.seq >= steps) continue;
     char line[128];
-    std::snprintf(line, sizeof line, "%llu,%a,%a\n", static_cast<unsigned long long>(c.seq), c.tau_nm[0], c.tau_nm[1]);
+    command_csv_line(c, line);
     lines.emplace(c.seq, line);  // the first command of a step, as the plant took it
   }
-  std::string out = "seq,tau1_nm,tau2_nm\n";
+  std::string out = kCommandsCsvHeader;
   for (const auto& [seq, line] : lines) out += line;
   return out;
 }

@@ -54,21 +54,17 @@ WakeupCalibration calibrate_wakeups(int64_t period_ns, double duration_s, uint32
         c.refused = "SCHED_FIFO " + std::to_string(fifo_priority) + " refused: " + std::strerror(rc);
       if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) c.refused += (c.refused.empty() ? "" : "; ") + std::string("mlockall refused: ") + std::strerror(errno);
     }
-    timespec next{};
-    clock_gettime(CLOCK_MONOTONIC, &next);
-    auto add = [](timespec& ts, int64_t ns) {
-      ts.tv_nsec += ns;
-      while (ts.tv_nsec >= 1000000000L) {
-        ts.tv_nsec -= 1000000000L;
-        ++ts.tv_sec;
-      }
+    auto now_ns = [] {
+      timespec ts{};
+      clock_gettime(CLOCK_MONOTONIC, &ts);
+      return static_cast<int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
     };
+    int64_t next_ns = now_ns();
     for (uint64_t i = 0; i < n; ++i) {
-      add(next, period_ns);
+      next_ns += period_ns;
+      const timespec next{static_cast<time_t>(next_ns / 1000000000LL), static_cast<long>(next_ns % 1000000000LL)};
       clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
-      timespec now{};
-      clock_gettime(CLOCK_MONOTONIC, &now);
-      late_ns[i] = (static_cast<int64_t>(now.tv_sec) - static_cast<int64_t>(next.tv_sec)) * 1000000000LL + (now.tv_nsec - next.tv_nsec);
+      late_ns[i] = now_ns() - next_ns;
     }
     if (fifo_priority > 0) munlockall();
   });

@@ -80,24 +80,19 @@ std::map<uint32_t, std::weak_ptr<Entity>> domains;
 // domain is up but whose own participant is not yet created refuses the other processes' secure
 // participants it hears of meanwhile ("Remote secure participant ... not allowed": no local
 // participant to match them with; they are matched again once it exists). Before this process's
-// first participant exists that refusal is the start-up race, not news, and is only counted;
-// after, it is printed as Cyclone says it (a participant this domain's permissions do not allow).
+// first participant exists that refusal is the start-up race, not news, and is dropped; after, it
+// is printed as Cyclone says it (a participant this domain's permissions do not allow).
 std::atomic<bool> own_participant_ready{false};
-std::atomic<uint64_t> startup_refusals{0};
 void log_sink(void*, const dds_log_data_t* d) {
   const std::string_view m(d->message, d->size);
   if (!own_participant_ready.load() && m.find("Remote secure participant") != std::string_view::npos &&
-      m.find("not allowed") != std::string_view::npos) {
-    startup_refusals.fetch_add(1);
+      m.find("not allowed") != std::string_view::npos)
     return;
-  }
   std::fwrite(d->message, 1, d->size, stderr);
   if (d->size == 0 || d->message[d->size - 1] != '\n') std::fputc('\n', stderr);
 }
 std::once_flag log_sink_once;
 }  // namespace
-
-uint64_t startup_security_refusals() { return startup_refusals.load(); }
 
 Participant::Participant(uint32_t domain_id, const std::string& cyclone_xml, std::string identity)
     : identity_(std::move(identity)) {

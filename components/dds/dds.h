@@ -191,10 +191,6 @@ std::string second_writer(dds_entity_t reader, const std::string& topic, uint32_
 void watch_matched_writers(dds_entity_t reader, std::atomic<bool>* changed);
 
 // A domain participant on a domain configured by Cyclone XML (see cyclone.h).
-// Cyclone's "Remote secure participant ... not allowed" lines this process heard before its first
-// participant existed (the start-up race of DDS Security; counted, not printed).
-uint64_t startup_security_refusals();
-
 class Participant {
  public:
   // Creates domain `domain_id` from `cyclone_xml` (empty: CYCLONEDDS_URI) and a participant on it.

@@ -1,6 +1,5 @@
 #include "driver.h"
 
-#include <chrono>
 #include <cstdio>
 
 #include "realtime.h"
@@ -95,7 +94,7 @@ std::string DdsBinder::foreign_note() const {
 }
 
 void DdsBinder::report_liveliness() {
-  const int64_t now = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  const int64_t now = steady_now_ns();
   auto say_lost = [&](Lapse& l, const char* why) {
     std::fprintf(stderr, "%s: %s, writer of foresight/%s, lost its liveliness: %s; it no longer counts as a writer\n",
                  component_.c_str(), l.who.c_str(), l.topic.c_str(), why);

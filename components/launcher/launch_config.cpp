@@ -73,6 +73,8 @@ void validate(const config::LaunchFile& l, const ConfigSource* src) {
   c.all_finite().throw_if_any();
 }
 
+bool is_plant_kind(const std::string& kind) { return kind == "plant" || kind == "gateway"; }
+
 std::string component_name(const config::ComponentLaunch& c) {
   return !c.name().empty() ? c.name() : (c.kind() == "gateway" ? std::string("plant") : c.kind());
 }

@@ -20,6 +20,9 @@ void validate(const config::LaunchFile& c, const ConfigSource* src);
 // A component's name in a launch (log prefix, Health key): its `name`, else its kind (a gateway is "plant").
 std::string component_name(const config::ComponentLaunch& c);
 
+// Whether a component kind is the plant seam: the sim plant or the hardware gateway.
+bool is_plant_kind(const std::string& kind);
+
 // ---- one launch file over several machines (LaunchFile.host)
 
 // Checks the hosts: unique non-empty names, every component on one of them (a file without hosts:

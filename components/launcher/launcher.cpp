@@ -431,7 +431,7 @@ ChildSpec child_for(const config::LaunchFile& l, const config::ComponentLaunch& 
   for (const auto& a : c.args()) s.argv.push_back(substitute_dirname(a, launch_dir));
   // A plant or gateway in real time writes its loop latency beside its configuration (a moved run
   // folder keeps it there).
-  if (c.kind() == "plant" || c.kind() == "gateway") {
+  if (is_plant_kind(c.kind())) {
     const std::filesystem::path cfg = resolve_path(launch_dir, c.config().empty() ? std::string("x") : c.config());
     s.env[kLatencyFileEnv] = (cfg.parent_path() / "latency.json").string();
   }
@@ -462,8 +462,7 @@ std::vector<ChildSpec> processes_for(const config::LaunchFile& l, const std::str
     for (const auto& a : c.args()) g.argv.push_back(substitute_dirname(a, launch_dir));
     g.members.push_back(one.name);
     g.kinds.push_back(c.kind());
-    const bool plant = c.kind() == "plant" || c.kind() == "gateway";
-    if (plant) g.health_key = one.name;
+    if (is_plant_kind(c.kind())) g.health_key = one.name;
     // The most urgent member's real-time settings are the process's (its one thread runs them all).
     const config::RealtimeSettings rt = effective_realtime(l, c);
     if (g.members.size() == 1 || rt.fifo_priority() > priority[g.name]) {
@@ -590,7 +589,7 @@ void HostWatch::run() {
         const auto seen = own_.find(name);
         if (info.valid_data) {
           own_[name] = h.state;
-          if (lapsed_since_.erase(name) > 0) ++short_lapses_;
+          lapsed_since_.erase(name);  // back (or never gone): a busy host's lapse is no news
         } else if (info.instance_state != DDS_IST_ALIVE && seen != own_.end() &&
                    seen->second < static_cast<int>(LifeState::kFinished)) {
           lapsed_since_.emplace(name, steady_now_ns());  // its writer lost its liveliness (or left) before it finished
@@ -609,7 +608,7 @@ void HostWatch::run() {
         lapsed_since_.emplace(name, steady_now_ns());  // gone once the lapse outlasts the grace (below)
         return;
       }
-      if (lapsed_since_.erase(name) > 0 && seen != state_.end() && seen->second != kGone) ++short_lapses_;
+      lapsed_since_.erase(name);  // back within the grace: no news
       if (seen != state_.end() && seen->second == h.state) return;
       if (seen == state_.end())
         std::fprintf(stderr, "launch[%s]: %s (%s) appeared on DDS domain: %s\n", host_.c_str(), name.c_str(),

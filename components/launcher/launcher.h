@@ -183,7 +183,6 @@ class HostWatch {
   // (steady clock, ns): gone (or hung) only once the lapse outlasts kLapseGraceMs; a busy host's
   // shorter lapse is no news.
   std::map<std::string, int64_t> lapsed_since_;
-  uint64_t short_lapses_ = 0;
   std::atomic<bool> done_{false};
   struct Dds;
   std::unique_ptr<Dds> dds_;

@@ -1,6 +1,7 @@
 #include "series.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <limits>
 #include <sstream>
 
@@ -143,6 +144,10 @@ uint64_t SeriesBuilder::deadline_misses() const {
   uint64_t n = 0;
   for (const auto& [k, v] : deadline_misses_) n += v;
   return n;
+}
+
+void command_csv_line(const foresight_msg_JointTorqueCommand& c, char (&line)[128]) {
+  std::snprintf(line, sizeof line, "%llu,%a,%a\n", static_cast<unsigned long long>(c.seq), c.tau_nm[0], c.tau_nm[1]);
 }
 
 std::string series_csv(const RunSeries& s) {

@@ -75,4 +75,10 @@ class SeriesBuilder {
 // monitor and `foresight launch` of a run folder write the same text for the same series).
 std::string series_csv(const RunSeries& s);
 
+// commands.csv of a run: its header, and one command's line `seq,tau1_nm,tau2_nm` with the torques
+// (N·m) as hex floats, the exact bits (written into `line`, no allocation; the live monitor and a
+// recording's commands_csv write the same text).
+inline constexpr const char* kCommandsCsvHeader = "seq,tau1_nm,tau2_nm\n";
+void command_csv_line(const foresight_msg_JointTorqueCommand& c, char (&line)[128]);
+
 }  // namespace foresight
